@@ -1,0 +1,50 @@
+# mmlib research compendium.
+#
+#   make reproduce   execute every notebook in place, then write all derived tables
+#   make test        unit tests, then the notebooks under nbval
+#   make clean       remove the virtual environment
+#
+# The virtual environment .venv is built from environment.txt (pinned) and the
+# package itself (editable). It is re-created from scratch whenever
+# environment.txt is newer than .venv/.stamp (or the stamp is missing), and
+# the package is re-installed when pyproject.toml changes.
+
+SHELL := bash
+.SHELLFLAGS := -eu -o pipefail -c
+.DEFAULT_GOAL := test
+
+PYTHON ?= python3
+VENV := .venv
+PY := $(VENV)/bin/python
+PIP_FLAGS := --quiet --progress-bar off
+
+export MPLBACKEND := Agg
+export PYTHONHASHSEED := 0
+
+.PHONY: reproduce test clean
+
+$(VENV)/.stamp: environment.txt pyproject.toml
+	@if [ -d $(VENV) ] && { [ environment.txt -nt $(VENV)/.stamp ] || ! $(PY) -c '' 2>/dev/null; }; then \
+	    echo "environment.txt changed (or $(VENV) is incomplete): re-creating $(VENV)"; \
+	    rm -rf $(VENV); \
+	fi
+	@if [ ! -d $(VENV) ]; then echo "$(PYTHON) -m venv $(VENV)"; $(PYTHON) -m venv $(VENV); fi
+	$(PY) -m pip install $(PIP_FLAGS) -r environment.txt
+	$(PY) -m pip install $(PIP_FLAGS) --no-build-isolation --no-deps -e .
+	touch $@
+
+reproduce: $(VENV)/.stamp
+	$(PY) -m mmlib notebooks
+	$(PY) -m mmlib tables
+
+test: $(VENV)/.stamp
+	$(PY) -m pytest tests
+	@if compgen -G 'notebooks/*.ipynb' >/dev/null; then \
+	    echo "$(PY) -m pytest --nbval-lax --nbval-current-env --nbval-sanitize-with nbval_sanitize.cfg notebooks"; \
+	    $(PY) -m pytest --nbval-lax --nbval-current-env --nbval-sanitize-with nbval_sanitize.cfg notebooks; \
+	else \
+	    echo "no notebooks in notebooks/ yet: skipping the nbval step"; \
+	fi
+
+clean:
+	rm -rf $(VENV)

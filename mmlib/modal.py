@@ -1,0 +1,324 @@
+"""Modal analysis, Guyan reduction and translational decoupling.
+
+References
+----------
+Van Vliet (1997), Appendix C (eq. C.1-C.10), §3.3.4 (eq. 3.21-3.23),
+§6.2.1 (eq. 6.1-6.4), Table 3.1.
+R. J. Guyan, Reduction of stiffness and mass matrices, AIAA J. 3(2):380, 1965.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Sequence
+
+import numpy as np
+import scipy.linalg as sla
+
+from .structures import LinearModel
+
+__all__ = [
+    "ModalResult",
+    "modes",
+    "guyan",
+    "guyan_model",
+    "GuyanResult",
+    "TranslationalDecoupling",
+    "decouple_translations",
+    "normalise_shape",
+    "check_symmetric_pd",
+    "metric_cosine",
+]
+
+
+def metric_cosine(A: np.ndarray, u: np.ndarray, v: np.ndarray) -> float:
+    """Cosine of the angle between ``u`` and ``v`` in the metric ``A``.
+
+    ``u^T A v / sqrt(u^T A u  v^T A v)``.  Modes of ``K x = w^2 M x`` are
+    orthogonal in both the ``K`` and the ``M`` metric, so a printed pair of
+    modes whose ``K``-cosine is far from zero is inconsistent with ``K``
+    (used to check Table 3.1 against eq. 6.1).
+    """
+    A = np.asarray(A, float)
+    u = np.asarray(u, float)
+    v = np.asarray(v, float)
+    return float(u @ A @ v / np.sqrt((u @ A @ u) * (v @ A @ v)))
+
+
+def check_symmetric_pd(name: str, A: np.ndarray, *, semi: bool = False, rtol: float = 1e-9) -> None:
+    """Raise ``ValueError`` naming ``name`` unless ``A`` is symmetric (semi-)definite.
+
+    Parameters
+    ----------
+    name : str
+        Used in the message, e.g. ``"M"`` or ``"K_aa"``.
+    A : ndarray
+        Square matrix.
+    semi : bool
+        Accept positive semi-definite.
+    """
+    A = np.asarray(A, dtype=float)
+    if A.ndim != 2 or A.shape[0] != A.shape[1]:
+        raise ValueError(f"{name} must be square, got shape {A.shape}")
+    if not np.all(np.isfinite(A)):
+        raise ValueError(f"{name} contains non-finite entries")
+    scale = max(np.abs(A).max(), 1e-300)
+    if np.abs(A - A.T).max() > rtol * scale:
+        raise ValueError(f"{name} is not symmetric (max asymmetry {np.abs(A - A.T).max():.3g})")
+    w = np.linalg.eigvalsh(A)
+    tol = -1e-12 * scale if semi else 0.0
+    if (w.min() < tol) or (not semi and w.min() <= 1e-14 * scale):
+        kind = "positive semi-definite" if semi else "positive definite"
+        raise ValueError(f"{name} is not {kind} (smallest eigenvalue {w.min():.3g})")
+
+
+def normalise_shape(v: np.ndarray, sign_index: int | None = None) -> np.ndarray:
+    """Unit Euclidean norm, sign fixed so that ``v[sign_index] > 0``.
+
+    With ``sign_index=None`` the largest-magnitude entry is made positive.
+    The thesis prints base mode shapes of unit norm with ``y_S0 > 0``
+    (Tables 3.1 and 6.2).
+    """
+    v = np.asarray(v, dtype=float)
+    nrm = np.linalg.norm(v)
+    if nrm == 0:
+        raise ValueError("cannot normalise a zero mode shape")
+    v = v / nrm
+    k = int(np.argmax(np.abs(v))) if sign_index is None else sign_index
+    return -v if v[k] < 0 else v
+
+
+@dataclass
+class ModalResult:
+    """Undamped modes of ``M q'' + K q = 0``.
+
+    Attributes
+    ----------
+    omega2 : ndarray
+        Eigenvalues (rad^2/s^2), ascending.
+    freq_hz : ndarray
+        ``sqrt(omega2) / 2 pi``.
+    vectors : ndarray, shape (n, n)
+        Mass-normalised eigenvectors (columns), ``V^T M V = I``.
+    names : list of str
+        Coordinate names of the rows.
+    """
+
+    omega2: np.ndarray
+    freq_hz: np.ndarray
+    vectors: np.ndarray
+    names: list
+
+    def shape(self, mode: int, coords: Sequence[str], *, sign: str | None = None) -> np.ndarray:
+        """Mode ``mode`` (0-based) restricted to ``coords``, unit norm.
+
+        Parameters
+        ----------
+        mode : int
+            Mode index, 0 for the lowest.
+        coords : sequence of str
+            Coordinates to keep (e.g. the SARA base ``x_S0, y_S0, theta_S0``).
+        sign : str, optional
+            Coordinate whose entry is made positive (default: the largest).
+        """
+        idx = [self.names.index(c) for c in coords]
+        k = None if sign is None else list(coords).index(sign)
+        return normalise_shape(self.vectors[idx, mode], k)
+
+
+def modes(model_or_M, K: np.ndarray | None = None, names: Sequence[str] | None = None) -> ModalResult:
+    """Solve the generalised symmetric eigenproblem ``K v = w^2 M v``.
+
+    Parameters
+    ----------
+    model_or_M : LinearModel or ndarray
+        A model, or the mass matrix (then give ``K``).
+    K : ndarray, optional
+    names : sequence of str, optional
+        Row names when matrices are given.
+
+    Returns
+    -------
+    ModalResult
+
+    Raises
+    ------
+    ValueError
+        If ``M`` is not symmetric positive definite or ``K`` not symmetric
+        positive semi-definite.
+    """
+    if isinstance(model_or_M, LinearModel):
+        M, K, names = model_or_M.M, model_or_M.K, model_or_M.names
+    else:
+        M = np.asarray(model_or_M, float)
+        if K is None:
+            raise ValueError("K is required when M is given as an array")
+        names = list(names) if names is not None else [f"q{i}" for i in range(len(M))]
+    check_symmetric_pd("M", M)
+    check_symmetric_pd("K", K, semi=True)
+    w2, V = sla.eigh(K, M)
+    # rigid-body (zero-stiffness) modes come out as round-off of either sign
+    return ModalResult(w2, np.sqrt(np.clip(w2, 0, None)) / (2 * np.pi), V, list(names))
+
+
+@dataclass
+class GuyanResult:
+    """Guyan-reduced matrices onto master coordinates ``b`` (eq. C.7-C.10).
+
+    Attributes
+    ----------
+    M_b, K_b : ndarray
+        Reduced mass (eq. C.9) and stiffness (eq. C.10).
+    T_G : ndarray
+        Transformation ``x = T_G x_b`` in the *original* coordinate order.
+    masters : list of str
+    """
+
+    M_b: np.ndarray
+    K_b: np.ndarray
+    T_G: np.ndarray
+    masters: list
+
+
+def guyan(M: np.ndarray, K: np.ndarray, masters: Sequence[int]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Guyan (static) reduction onto the master indices.
+
+    Parameters
+    ----------
+    M, K : ndarray, shape (n, n)
+        Symmetric mass and stiffness.
+    masters : sequence of int
+        Indices kept (``b`` in Appendix C); the others (``a``) carry no
+        external force.
+
+    Returns
+    -------
+    M_b, K_b, T_G : ndarray
+        ``K_b = K_bb - K_ab^T K_aa^-1 K_ab`` (eq. C.4/C.10), ``M_b = T_G^T M T_G``
+        (eq. C.8-C.9) and ``T_G`` (eq. C.7) with rows in the original order.
+
+    Raises
+    ------
+    ValueError
+        If ``K_aa`` is singular (a slave coordinate without stiffness: a
+        mechanism that static condensation cannot remove).
+
+    References
+    ----------
+    Van Vliet (1997), Appendix C, eq. C.4-C.10.
+    """
+    M = np.asarray(M, float)
+    K = np.asarray(K, float)
+    b = list(masters)
+    a = [i for i in range(len(K)) if i not in b]
+    Kaa, Kab = K[np.ix_(a, a)], K[np.ix_(a, b)]
+    if a:
+        try:
+            c, low = sla.cho_factor(Kaa)
+        except np.linalg.LinAlgError:
+            raise ValueError(
+                "Guyan reduction: K_aa (stiffness of the eliminated coordinates) is singular "
+                "or not positive definite; every slave coordinate needs stiffness") from None
+        X = sla.cho_solve((c, low), Kab)
+    else:
+        X = np.zeros((0, len(b)))
+    T = np.zeros((len(K), len(b)))
+    T[a] = -X
+    T[b] = np.eye(len(b))
+    Kb = T.T @ K @ T
+    Mb = T.T @ M @ T
+    return 0.5 * (Mb + Mb.T), 0.5 * (Kb + Kb.T), T
+
+
+def guyan_model(model: LinearModel, masters: Sequence[str]) -> LinearModel:
+    """Guyan-reduce a :class:`LinearModel` onto the named master coordinates.
+
+    References
+    ----------
+    Van Vliet (1997), Appendix C; §3.3.4 (reduction for P-PED onto the SARA
+    base with LAURA and the base body only); §4.1.2 (reduction for the
+    Coupling Map with the complete, locked micro-manipulator).
+    """
+    idx = model.index(list(masters))
+    Mb, Kb, T = guyan(model.M, model.K, idx)
+    return LinearModel(list(masters), Mb, Kb, {}, dict(model.info, guyan_T=T,
+                                                       guyan_from=list(model.names)))
+
+
+@dataclass
+class TranslationalDecoupling:
+    """Principal translational directions of a base (eq. 3.21-3.23).
+
+    Attributes
+    ----------
+    Z : ndarray, shape (2, 2)
+        Modal matrix of ``M_TT q'' + K_TT q = 0`` with unit-length columns,
+        ordered stiff (largest ``k_hat``) first, as eq. 6.3-6.4 print.
+    M_hat, K_hat : ndarray, shape (2, 2)
+        ``Z^T M_TT Z`` and ``Z^T K_TT Z`` (diagonal).
+    condition_number : float
+        ``max(k_hat) / min(k_hat)`` (§6.2.1).
+    """
+
+    Z: np.ndarray
+    M_hat: np.ndarray
+    K_hat: np.ndarray
+    condition_number: float
+
+    @property
+    def m_hat(self) -> np.ndarray:
+        """Diagonal of ``M_hat`` (kg)."""
+        return np.diag(self.M_hat).copy()
+
+    @property
+    def k_hat(self) -> np.ndarray:
+        """Diagonal of ``K_hat`` (N/m)."""
+        return np.diag(self.K_hat).copy()
+
+
+def decouple_translations(M_b: np.ndarray, K_b: np.ndarray, translations: Sequence[int] = (0, 1),
+                          *, normalisation: str = "unit") -> TranslationalDecoupling:
+    """Diagonalise the translational base dynamics (eq. 3.22-3.23).
+
+    Parameters
+    ----------
+    M_b, K_b : ndarray
+        Base mass and stiffness (Guyan-reduced, 3x3 ``[x, y, theta]``).
+    translations : sequence of int
+        Indices of the translational coordinates ``q_bT``.
+    normalisation : {"unit", "mass"}
+        Column scaling of ``Z``.  ``"unit"`` (default): unit-length columns,
+        so ``M_hat`` and ``K_hat`` keep units of kg and N/m along the principal
+        directions (§3.3.4 calls the diagonal entries "the mass and stiffness
+        along the principle directions"); this reproduces eq. 6.3-6.4.
+        ``"mass"``: ``Z^T M Z = I`` (then ``K_hat`` holds ``omega^2``).
+
+    Returns
+    -------
+    TranslationalDecoupling
+
+    References
+    ----------
+    Van Vliet (1997), eq. 3.21-3.23, eq. 6.3-6.4.
+    """
+    t = list(translations)
+    MTT = np.asarray(M_b, float)[np.ix_(t, t)]
+    KTT = np.asarray(K_b, float)[np.ix_(t, t)]
+    check_symmetric_pd("M_TT", MTT)
+    check_symmetric_pd("K_TT", KTT)
+    w2, V = sla.eigh(KTT, MTT)
+    if normalisation == "unit":
+        V = V / np.linalg.norm(V, axis=0)
+    elif normalisation != "mass":
+        raise ValueError(f"normalisation must be 'unit' or 'mass', got {normalisation!r}")
+    Kh = V.T @ KTT @ V
+    Mh = V.T @ MTT @ V
+    order = np.argsort(-np.diag(Kh))
+    V, Kh, Mh = V[:, order], Kh[np.ix_(order, order)], Mh[np.ix_(order, order)]
+    # sign: first non-negligible component positive (directions, not senses)
+    for j in range(V.shape[1]):
+        k = int(np.argmax(np.abs(V[:, j])))
+        if V[k, j] < 0:
+            V[:, j] *= -1
+    kh = np.diag(Kh)
+    return TranslationalDecoupling(V, Mh, Kh, float(kh.max() / kh.min()))

@@ -1,0 +1,348 @@
+"""Manipulator descriptions and their linearised models.
+
+:class:`LauraSaraParameters` collects the numbers of thesis Chapter 2
+(Tables 2.2 and 2.4, §2.3.1 joint data, eq. 3.25 link stiffness) and
+:func:`laura_sara` assembles the 13-DOF model of Table 2.3 at any nominal
+configuration ``(theta_L2, theta_S1, theta_S2, theta_S3)``.
+
+Readings of the thesis that the code makes (each is an option):
+
+* Global frame: origin at the LAURA shoulder axis, X axis along the LAURA
+  elbow output (link 2) at the nominal configuration, so link 1 lies at
+  ``-theta_L2`` (§2.3.3).  The SARA base frame then has the global
+  orientation, so base coordinates are "expressed in the SARA base frame".
+* Harmonic-drive joints (eq. 2.1-2.3): LAURA angles are absolute; the shoulder
+  input is the ground; the proportional gain ``P`` acts between input and
+  rotor (in series with the gearbox stiffness ``k_g``).  ``joints="rigid"``
+  uses ``P = 1e9``, ``joints="compliant"`` the experimental gains 8000 / 4000
+  Nm/rad (§2.3.1).
+* SARA joint coordinates are *relative* joint angles, so locking SARA
+  (§2.4.3) is dropping them.
+* Links: one Euler-Bernoulli element each, 0.5 m of 50 x 6.35 mm aluminium
+  bending about the weak axis (§2.1), with the rigid massless extensions of
+  Table 2.2.  ``E`` is the value implied by eq. 3.25 (70.05 GPa); the density
+  (2700 kg/m^3, 6061-T6 of Appendix A) is not printed in the thesis.
+* The LAURA2 joint mass (7.558 kg, "complete joint mass", Table 2.4 note b)
+  sits at the elbow axis; LAURA1 output inertia is about the shoulder axis
+  (note d), so its mass is not needed.
+
+References
+----------
+Van Vliet (1997), §2.1, §2.3, Tables 2.2-2.4, eq. 2.1-2.4, eq. 3.25.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+from typing import Literal
+
+import numpy as np
+
+from .structures import Assembly, LinearModel, check_positive
+
+__all__ = [
+    "RigidBody",
+    "HarmonicDriveJoint",
+    "FlexibleLink",
+    "LauraSaraParameters",
+    "LAURA_SARA_COORDINATES",
+    "LAURA_COORDINATES",
+    "SARA_BASE",
+    "SARA_JOINTS",
+    "laura_sara",
+]
+
+#: The 13 coordinates of Table 2.3, in order.
+LAURA_SARA_COORDINATES = [
+    "theta_L1r", "theta_L1o", "x_L2", "y_L2", "theta_L2i", "theta_L2r", "theta_L2o",
+    "x_S0", "y_S0", "theta_S0", "theta_S1", "theta_S2", "theta_S3",
+]
+#: LAURA coordinates (frames 1-5 of Table 2.3).
+LAURA_COORDINATES = LAURA_SARA_COORDINATES[:7]
+#: SARA base (micro-manipulator base) coordinates, ``q_b`` of §6.2.1.
+SARA_BASE = ["x_S0", "y_S0", "theta_S0"]
+#: SARA joint coordinates (relative joint angles), ``q_r``.
+SARA_JOINTS = ["theta_S1", "theta_S2", "theta_S3"]
+
+
+@dataclass(frozen=True)
+class RigidBody:
+    """A rigid body of Table 2.4.
+
+    Attributes
+    ----------
+    name : str
+    mass : float
+        kg (0 where the thesis marks it "not required").
+    r_cg : float
+        Frame origin to centre of mass along the frame x axis (m).
+    I_cg : float
+        Inertia about the centre of mass (kg m^2).
+    L : float
+        Frame origin to the next body frame origin (m).
+    """
+
+    name: str
+    mass: float
+    r_cg: float
+    I_cg: float
+    L: float = 0.0
+
+    def __post_init__(self):
+        check_positive(f"{self.name}.mass", self.mass, allow_zero=True)
+        check_positive(f"{self.name}.I_cg", self.I_cg, allow_zero=True)
+        check_positive(f"{self.name}.L", self.L, allow_zero=True)
+        if not np.isfinite(self.r_cg):
+            raise ValueError(f"{self.name}.r_cg must be finite, got {self.r_cg!r}")
+
+
+@dataclass(frozen=True)
+class HarmonicDriveJoint:
+    """A LAURA harmonic-drive joint (§2.3.1, eq. 2.1-2.3).
+
+    Attributes
+    ----------
+    N : float
+        Gear ratio (51 shoulder, 50 elbow).
+    k_g : float
+        Gearbox stiffness (Nm/rad; 18000 shoulder, 10000 elbow [26]).
+    P_compliant : float
+        Experimental proportional gain (Nm/rad; 8000 shoulder, 4000 elbow).
+    I_i, I_r, I_o : float
+        Input, rotor and output inertias (kg m^2, Table 2.4).
+    """
+
+    name: str
+    N: float
+    k_g: float
+    P_compliant: float
+    I_i: float
+    I_r: float
+    I_o: float
+
+    def __post_init__(self):
+        for f in ("N", "k_g", "P_compliant"):
+            check_positive(f"{self.name}.{f}", getattr(self, f))
+        for f in ("I_i", "I_r", "I_o"):
+            check_positive(f"{self.name}.{f}", getattr(self, f), allow_zero=True)
+
+
+@dataclass(frozen=True)
+class FlexibleLink:
+    """A LAURA flexible link: one beam element with rigid extensions.
+
+    Attributes
+    ----------
+    length : float
+        Flexible length (m; 0.500, §2.1).
+    proximal_ext, distal_ext : float
+        Rigid massless extensions (m; Table 2.2).
+    E : float
+        Young's modulus (Pa).  Default 70.05e9, the value that reproduces
+        eq. 3.25 with this section (k_xx = EA/L = 4.448e7 N/m and
+        k_thetatheta = 4EI/L = 597.9 Nm/rad give 70.05 GPa and 70.04 GPa).
+    width, thickness : float
+        Section (m): 50 x 6.35 mm; in-plane bending uses ``thickness``
+        (I = width thickness^3 / 12), the weak axis.
+    density : float
+        kg/m^3; 2700 (6061-T6, Appendix A); not printed in the thesis.
+    """
+
+    name: str
+    proximal_ext: float
+    distal_ext: float
+    length: float = 0.500
+    E: float = 70.05e9
+    width: float = 0.050
+    thickness: float = 0.00635
+    density: float = 2700.0
+
+    def __post_init__(self):
+        for f in ("length", "E", "width", "thickness"):
+            check_positive(f"{self.name}.{f}", getattr(self, f))
+        for f in ("proximal_ext", "distal_ext", "density"):
+            check_positive(f"{self.name}.{f}", getattr(self, f), allow_zero=True)
+
+    @property
+    def A(self) -> float:
+        """Cross-section area (m^2)."""
+        return self.width * self.thickness
+
+    @property
+    def I(self) -> float:
+        """Second moment of area for in-plane (weak-axis) bending (m^4)."""
+        return self.width * self.thickness**3 / 12.0
+
+    @property
+    def total_length(self) -> float:
+        """Frame-to-frame length, extensions included (m)."""
+        return self.proximal_ext + self.length + self.distal_ext
+
+
+def _default_bodies() -> dict:
+    # Table 2.4; masses marked (a)/(b) are zero here (see module notes).
+    return {
+        "LAURA1_rotor": RigidBody("LAURA1_rotor", 0.0, 0.0, 1.17e-3, 0.0),
+        "LAURA1_output": RigidBody("LAURA1_output", 0.0, 0.0, 1.42e-1, 0.710),
+        "LAURA2_input": RigidBody("LAURA2_input", 0.0, 0.0, 8.13e-3, 0.0),
+        "LAURA2_rotor": RigidBody("LAURA2_rotor", 7.558, 0.0, 4.30e-4, 0.0),
+        "LAURA2_output": RigidBody("LAURA2_output", 0.0, 0.0, 6.52e-3, 0.820),
+        "SARA0": RigidBody("SARA0", 3.946, -0.0262, 3.85e-2, 0.0),
+        "SARA1": RigidBody("SARA1", 2.062, 0.0704, 1.03e-2, 0.128),
+        "SARA2": RigidBody("SARA2", 1.788, 0.0817, 7.88e-3, 0.128),
+        "SARA3": RigidBody("SARA3", 0.731, 0.0144, 8.01e-4, 0.0),
+    }
+
+
+@dataclass(frozen=True)
+class LauraSaraParameters:
+    """All numbers of the LAURA-SARA design model (thesis Chapter 2).
+
+    Use :func:`dataclasses.replace` to change one and re-run, for example
+    ``replace(LauraSaraParameters(), link_density=2800.0)``.
+
+    Attributes
+    ----------
+    bodies : dict of RigidBody
+        Table 2.4.
+    shoulder, elbow : HarmonicDriveJoint
+        §2.3.1 (N, k_g, P) with Table 2.4 inertias.
+    link1, link2 : FlexibleLink
+        §2.1 and Table 2.2.
+    P_rigid : float
+        Proportional gain standing for a rigid rotor-input connection (1e9
+        Nm/rad, §2.3.1).
+    axial_inertia : bool
+        Consistent axial mass of the links (default True).
+    gain_location : {"rotor", "output"}
+        Where the proportional gain acts (eq. 2.3: between input and rotor,
+        the default); ``"output"`` is the alternative reading that the
+        printed Table 2.6 rules out (see notebook 02-Model).
+    """
+
+    bodies: dict = field(default_factory=_default_bodies)
+    shoulder: HarmonicDriveJoint = HarmonicDriveJoint(
+        "LAURA1", N=51.0, k_g=18000.0, P_compliant=8000.0, I_i=0.0, I_r=1.17e-3, I_o=1.42e-1)
+    elbow: HarmonicDriveJoint = HarmonicDriveJoint(
+        "LAURA2", N=50.0, k_g=10000.0, P_compliant=4000.0, I_i=8.13e-3, I_r=4.30e-4, I_o=6.52e-3)
+    link1: FlexibleLink = FlexibleLink("link1", proximal_ext=0.115, distal_ext=0.095)
+    link2: FlexibleLink = FlexibleLink("link2", proximal_ext=0.120, distal_ext=0.200)
+    P_rigid: float = 1e9
+    axial_inertia: bool = True
+    gain_location: str = "rotor"
+
+    def __post_init__(self):
+        check_positive("P_rigid", self.P_rigid)
+        for key in ("LAURA1_output", "LAURA2_output"):
+            L = self.bodies[key].L
+            link = self.link1 if key == "LAURA1_output" else self.link2
+            if abs(L - link.total_length) > 1e-9:
+                raise ValueError(
+                    f"{key}.L = {L} m but {link.name} with extensions is {link.total_length} m")
+
+    def with_link_property(self, **changes) -> "LauraSaraParameters":
+        """Copy with the same change applied to both links (e.g. ``density=0``)."""
+        return replace(self, link1=replace(self.link1, **changes),
+                       link2=replace(self.link2, **changes))
+
+
+Joints = Literal["rigid", "compliant"]
+Sara = Literal["full", "locked", "base"]
+
+
+def laura_sara(theta_L2: float = 0.0, theta_S1: float = 0.0, theta_S2: float = 0.0,
+               theta_S3: float = 0.0, *, joints: Joints = "compliant", sara: Sara = "full",
+               params: LauraSaraParameters | None = None, degrees: bool = True) -> LinearModel:
+    """Linearised LAURA-SARA model (eq. 2.4) at a nominal configuration.
+
+    Parameters
+    ----------
+    theta_L2 : float
+        Nominal LAURA elbow angle ``theta_L2o - theta_L2i`` (§2.3.3).
+    theta_S1, theta_S2, theta_S3 : float
+        Nominal SARA joint angles (straight out at zero).
+    joints : {"compliant", "rigid"}
+        ``P`` in eq. 2.3: the experimental gains (8000 / 4000 Nm/rad) or
+        ``params.P_rigid`` (1e9), §2.3.1 and Table 2.6.
+    sara : {"full", "locked", "base"}
+        ``"full"``: all 13 coordinates of Table 2.3.  ``"locked"``: SARA joints
+        mechanically locked, their coordinates dropped (§2.4.3, 10
+        coordinates).  ``"base"``: SARA arm removed, only the SARA0 body at
+        the LAURA tip (Table 3.1 and eq. 6.1-6.4, 10 coordinates).
+    params : LauraSaraParameters, optional
+        Model numbers; default the thesis values.
+    degrees : bool
+        Angles in degrees (default) or radians.
+
+    Returns
+    -------
+    LinearModel
+        Coordinates named as in :data:`LAURA_SARA_COORDINATES` (fewer when
+        SARA is locked or reduced to its base); frames ``"L1o"``, ``"L2i"``, ``"L2o"``,
+        ``"S0"``, ``"S1"``, ``"S2"``, ``"S3"`` for plotting.
+
+    References
+    ----------
+    Van Vliet (1997), §2.3, eq. 2.1-2.4, Tables 2.2-2.4.
+    """
+    p = params or LauraSaraParameters()
+    if joints not in ("rigid", "compliant"):
+        raise ValueError(f"joints must be 'rigid' or 'compliant', got {joints!r}")
+    if sara not in ("full", "locked", "base"):
+        raise ValueError(f"sara must be 'full', 'locked' or 'base', got {sara!r}")
+    conv = np.pi / 180.0 if degrees else 1.0
+    tL2, t1, t2, t3 = (float(a) * conv for a in (theta_L2, theta_S1, theta_S2, theta_S3))
+    for nm, v in (("theta_L2", tL2), ("theta_S1", t1), ("theta_S2", t2), ("theta_S3", t3)):
+        if not np.isfinite(v):
+            raise ValueError(f"{nm} must be finite, got {v!r}")
+    b = p.bodies
+    asm = Assembly(LAURA_SARA_COORDINATES)
+
+    # LAURA shoulder (frames 1, 2): input fixed to the ground
+    alpha1 = -tL2  # link 1 direction; global X lies along link 2
+    L1r = asm.child_frame("L1r", asm.ground_frame("ground", angle=alpha1), theta_abs="theta_L1r")
+    L1o = asm.child_frame("L1o", asm.frames["ground"], theta_abs="theta_L1o")
+    P1 = p.shoulder.P_compliant if joints == "compliant" else p.P_rigid
+    asm.add_harmonic_drive(np.zeros(asm.n), L1r.T[2], L1o.T[2], I_i=p.shoulder.I_i,
+                           I_r=p.shoulder.I_r, I_o=p.shoulder.I_o, N=p.shoulder.N,
+                           k_g=p.shoulder.k_g, P=P1, gain_location=p.gain_location)
+
+    # LAURA elbow (frames 3-5) at the end of link 1
+    o3 = np.array([np.cos(alpha1), np.sin(alpha1)]) * b["LAURA1_output"].L
+    L2i = asm.free_frame("L2i", o3, alpha1, "x_L2", "y_L2", "theta_L2i")
+    L2r = asm.child_frame("L2r", L2i, theta_abs="theta_L2r")
+    L2o = asm.child_frame("L2o", L2i, rel_angle=tL2, theta_abs="theta_L2o")
+    P2 = p.elbow.P_compliant if joints == "compliant" else p.P_rigid
+    asm.add_harmonic_drive(L2i.T[2], L2r.T[2], L2o.T[2], I_i=p.elbow.I_i, I_r=p.elbow.I_r,
+                           I_o=p.elbow.I_o, N=p.elbow.N, k_g=p.elbow.k_g, P=P2,
+                           gain_location=p.gain_location)
+    # translational mass of the elbow joint (complete joint mass on the rotor body)
+    for key, fr in (("LAURA2_input", L2i), ("LAURA2_rotor", L2r), ("LAURA2_output", L2o)):
+        asm.add_body(fr, b[key].mass, b[key].r_cg, 0.0)
+
+    def link(name, fl, prox, dist):
+        asm.add_beam(name, prox, dist, length=fl.length, E=fl.E, A=fl.A, I=fl.I,
+                     mass_per_length=fl.density * fl.A, proximal_ext=fl.proximal_ext,
+                     distal_ext=fl.distal_ext, axial_inertia=p.axial_inertia)
+
+    link("link1", p.link1, L1o, L2i)  # LAURA1 output -> LAURA2 input
+
+    # SARA base (frame 6) at the end of link 2
+    o6 = o3 + np.array([1.0, 0.0]) * b["LAURA2_output"].L
+    S0 = asm.free_frame("S0", o6, 0.0, "x_S0", "y_S0", "theta_S0")
+    link("link2", p.link2, L2o, S0)  # LAURA2 output -> SARA base
+
+    asm.add_body(S0, b["SARA0"].mass, b["SARA0"].r_cg, b["SARA0"].I_cg)
+    S1 = asm.child_frame("S1", S0, (b["SARA0"].L, 0.0), rel_angle=t1, theta_rel="theta_S1")
+    S2 = asm.child_frame("S2", S1, (b["SARA1"].L, 0.0), rel_angle=t2, theta_rel="theta_S2")
+    S3 = asm.child_frame("S3", S2, (b["SARA2"].L, 0.0), rel_angle=t3, theta_rel="theta_S3")
+    if sara in ("full", "locked"):
+        for key, fr in (("SARA1", S1), ("SARA2", S2), ("SARA3", S3)):
+            asm.add_body(fr, b[key].mass, b[key].r_cg, b[key].I_cg)
+
+    info = dict(theta_L2_deg=np.degrees(tL2), theta_S_deg=tuple(np.degrees([t1, t2, t3])),
+                joints=joints, sara=sara)
+    model = asm.model(**info)
+    if sara != "full":
+        model = model.drop(SARA_JOINTS)
+    return model

@@ -1,0 +1,139 @@
+"""Figures in the style of the thesis: arm mode shapes and surface maps.
+
+References
+----------
+Van Vliet (1997), Figure 2.6 (model), Figures C.1-C.5 (surfaces over the
+SARA shoulder and elbow angles).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .structures import LinearModel
+
+__all__ = ["arm_polyline", "plot_arm", "plot_surface", "grid_to_matrix", "savefig"]
+
+
+def _hermite(x, L):
+    s = x / L
+    return (1 - 3 * s**2 + 2 * s**3, L * (s - 2 * s**2 + s**3), 3 * s**2 - 2 * s**3,
+            L * (-s**2 + s**3))
+
+
+def arm_polyline(model: LinearModel, vector: np.ndarray | None = None, scale: float = 1.0,
+                 *, n_beam: int = 21) -> np.ndarray:
+    """Points along the arm, nominal or displaced by ``scale * vector``.
+
+    The path runs shoulder -> link 1 (cubic Hermite deflection between its
+    nodes) -> elbow -> link 2 -> SARA base -> SARA elbow and wrist axes.  Works for any model built by :func:`mmlib.models.laura_sara`.
+
+    Parameters
+    ----------
+    model : LinearModel
+    vector : ndarray, optional
+        Displacement of the model's coordinates (a mode shape).
+    scale : float
+        Multiplier on ``vector`` for display.
+    n_beam : int
+        Points per flexible link.
+
+    Returns
+    -------
+    ndarray, shape (k, 2)
+    """
+    q = np.zeros(model.n) if vector is None else scale * np.asarray(vector, float)
+    fr = model.frames
+
+    def at(name):
+        f = fr[name]
+        d = f.T @ q
+        return f.origin + d[:2], d
+
+    pts = [at("ground")[0]]
+    for beam, prox, dist in (("link1", "L1o", "L2i"), ("link2", "L2o", "S0")):
+        n1, n2 = fr[beam + "_n1"], fr[beam + "_n2"]
+        d1, d2 = n1.T @ q, n2.T @ q
+        e = n2.origin - n1.origin
+        L = np.linalg.norm(e)
+        e /= L
+        nvec = np.array([-e[1], e[0]])
+        v1, v2 = d1[:2] @ nvec, d2[:2] @ nvec
+        u1, u2 = d1[:2] @ e, d2[:2] @ e
+        for x in np.linspace(0.0, L, n_beam):
+            h = _hermite(x, L)
+            v = h[0] * v1 + h[1] * d1[2] + h[2] * v2 + h[3] * d2[2]
+            u = u1 + (u2 - u1) * x / L
+            pts.append(n1.origin + x * e + u * e + v * nvec)
+        pts.append(at(dist)[0])
+    for name in ("S1", "S2", "S3"):
+        if name in fr:
+            pts.append(at(name)[0])
+    return np.array(pts)
+
+
+def plot_arm(ax, model: LinearModel, vector=None, *, scale: float = 0.15, label=None,
+             nominal: bool = True, **kw):
+    """Draw the nominal arm (grey) and its displaced shape on ``ax``.
+
+    ``scale`` is the display size of the largest frame translation in
+    ``vector`` (m), so mode shapes of any normalisation look alike.
+    """
+    if nominal:
+        p0 = arm_polyline(model)
+        ax.plot(p0[:, 0], p0[:, 1], color="0.7", lw=2, zorder=1)
+    if vector is not None:
+        v = np.asarray(vector, float)
+        trans = max(np.abs(f.T[:2] @ v).max() for f in model.frames.values())
+        p = arm_polyline(model, v, scale / trans if trans > 0 else 1.0)
+        ax.plot(p[:, 0], p[:, 1], label=label, **kw)
+    ax.set_aspect("equal")
+    ax.set_xlabel("X (m)")
+    ax.set_ylabel("Y (m)")
+    return ax
+
+
+def grid_to_matrix(df, x: str, y: str, z: str):
+    """Pivot a tidy table into ``(X, Y, Z)`` mesh arrays for surface plots."""
+    tab = df.pivot_table(index=y, columns=x, values=z)
+    X, Y = np.meshgrid(tab.columns.to_numpy(float), tab.index.to_numpy(float))
+    return X, Y, tab.to_numpy(float)
+
+
+def plot_surface(ax, X, Y, Z, *, zlabel="", title="", cmap="viridis", ticks=(-180, -90, 0, 90, 180),
+                 **kw):
+    """Surface plot over (theta_S1, theta_S2) like the thesis's figures.
+
+    ``ax`` must be a 3-D axes (``fig.add_subplot(projection="3d")``).
+    """
+    ax.plot_surface(X, Y, Z, cmap=cmap, linewidth=0.2, edgecolor="k", antialiased=True, **kw)
+    ax.set_xlabel(r"$\bar\theta_{S1}$ (deg)")
+    ax.set_ylabel(r"$\bar\theta_{S2}$ (deg)")
+    ax.set_zlabel(zlabel)
+    ax.set_xticks(ticks)
+    ax.set_yticks(ticks)
+    if title:
+        ax.set_title(title)
+    return ax
+
+
+def savefig(fig, name: str, *, directory=None, dpi: int = 120):
+    """Save ``fig`` as ``data/derived/figures/NAME.png``, atomically.
+
+    The PNG carries no timestamp or software metadata, so regenerating an
+    unchanged figure leaves the file byte-identical.
+
+    Returns
+    -------
+    pathlib.Path
+        The written file.
+    """
+    import io
+
+    from . import paths
+    from .io import write_bytes_atomic
+
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=dpi, metadata={"Software": None})
+    target = (paths.FIGURES if directory is None else directory) / f"{name}.png"
+    return write_bytes_atomic(buf.getvalue(), target)

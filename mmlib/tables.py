@@ -1,0 +1,368 @@
+"""The registry of derived tables behind ``python -m mmlib tables``.
+
+A derived table is a zero-argument function that returns a
+:class:`pandas.DataFrame`, registered under a name with :func:`register`::
+
+    from mmlib.tables import register
+
+    @register("modal_frequencies", description="Natural frequencies of LAURA-SARA")
+    def modal_frequencies():
+        ...
+        return df
+
+:func:`write` builds tables and writes them to ``data/derived/tables/NAME.csv``
+(atomically, via :mod:`mmlib.io`), so every CSV under ``data/derived/tables``
+can be regenerated with one command.
+
+The definitions live in :mod:`mmlib.tabledefs`, which is imported lazily the
+first time the registry is queried (:func:`available`, :func:`describe`,
+:func:`build` or :func:`write`), so that ``import mmlib.tables`` stays cheap
+and free of import cycles. If :mod:`mmlib.tabledefs` does not exist the
+registry is simply empty; any other import error inside it propagates.
+
+Tests replace the registry with a fresh, non-loading one::
+
+    monkeypatch.setattr(tables, "REGISTRY", tables.Registry(autoload=False))
+"""
+
+from __future__ import annotations
+
+import importlib
+import os
+import re
+import sys
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import TextIO, TypeVar
+
+import pandas as pd
+
+from . import paths
+from .io import ensure_writable_dir, write_csv_atomic
+
+__all__ = [
+    "DEFINITIONS_MODULE",
+    "Registry",
+    "REGISTRY",
+    "TableSpec",
+    "UnknownTableError",
+    "available",
+    "build",
+    "describe",
+    "register",
+    "write",
+]
+
+#: The module whose import populates the registry.
+DEFINITIONS_MODULE = "mmlib.tabledefs"
+
+_NAME_RE = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]*$")
+
+TableFunc = Callable[[], pd.DataFrame]
+F = TypeVar("F", bound=TableFunc)
+
+
+class UnknownTableError(KeyError):
+    """A table name that is not registered.
+
+    Parameters
+    ----------
+    names : str or list of str
+        The unknown name(s).
+    available : list of str
+        The registered names, in registration order.
+
+    Attributes
+    ----------
+    names : list of str
+    available : list of str
+    """
+
+    def __init__(self, names: str | list[str], available: list[str]) -> None:
+        self.names = [names] if isinstance(names, str) else list(names)
+        self.available = list(available)
+        super().__init__(self.message)
+
+    @property
+    def message(self) -> str:
+        """Human-readable message, ``unknown table 'x'; available: a, b``."""
+        quoted = ", ".join(repr(n) for n in self.names)
+        noun = "table" if len(self.names) == 1 else "tables"
+        avail = ", ".join(self.available) if self.available else "(none)"
+        return f"unknown {noun} {quoted}; available: {avail}"
+
+    def __str__(self) -> str:  # KeyError would repr() the message
+        return self.message
+
+
+@dataclass(frozen=True)
+class TableSpec:
+    """A registered table.
+
+    Attributes
+    ----------
+    name : str
+        Registry name; also the CSV file stem.
+    func : callable
+        Zero-argument function returning a :class:`pandas.DataFrame`.
+    description : str
+        One-line description, shown by ``python -m mmlib tables --list``.
+    default_dir : pathlib.Path, optional
+        Where :func:`write` puts this table when no ``out`` is given
+        (default :data:`mmlib.paths.TABLES`); the scorecard lives in
+        ``data/derived/``.
+    """
+
+    name: str
+    func: TableFunc
+    description: str
+    default_dir: Path | None = None
+
+
+class Registry:
+    """An ordered collection of :class:`TableSpec`.
+
+    Parameters
+    ----------
+    autoload : bool, default True
+        Import :data:`DEFINITIONS_MODULE` on first query.
+    """
+
+    def __init__(self, *, autoload: bool = True) -> None:
+        self._specs: dict[str, TableSpec] = {}
+        self._loaded = not autoload
+
+    # -- population -------------------------------------------------------
+    def add(self, spec: TableSpec) -> None:
+        """Add a table; re-registering the same function replaces it.
+
+        Raises
+        ------
+        ValueError
+            If the name is invalid as a file stem, or already taken by a
+            different function.
+        """
+        if not _NAME_RE.match(spec.name):
+            raise ValueError(
+                f"invalid table name {spec.name!r}: use letters, digits, '_', '-', '.'"
+            )
+        old = self._specs.get(spec.name)
+        if old is not None and _func_id(old.func) != _func_id(spec.func):
+            raise ValueError(
+                f"table {spec.name!r} is already registered by {_func_id(old.func)}"
+            )
+        self._specs[spec.name] = spec
+
+    def load(self) -> None:
+        """Import :data:`DEFINITIONS_MODULE` once, tolerating its absence."""
+        if self._loaded:
+            return
+        try:
+            importlib.import_module(DEFINITIONS_MODULE)
+        except ModuleNotFoundError as exc:
+            if exc.name != DEFINITIONS_MODULE:
+                raise
+        self._loaded = True
+
+    # -- queries ----------------------------------------------------------
+    def names(self) -> list[str]:
+        """Registered names in registration order."""
+        self.load()
+        return list(self._specs)
+
+    def get(self, name: str) -> TableSpec:
+        """Return the spec of `name` or raise :class:`UnknownTableError`."""
+        self.load()
+        try:
+            return self._specs[name]
+        except KeyError:
+            raise UnknownTableError(name, list(self._specs)) from None
+
+    def check(self, names: Iterable[str]) -> list[str]:
+        """Return `names` without duplicates, or raise if any is unknown."""
+        self.load()
+        wanted = list(dict.fromkeys(names))
+        unknown = [n for n in wanted if n not in self._specs]
+        if unknown:
+            raise UnknownTableError(unknown, list(self._specs))
+        return wanted
+
+
+def _func_id(func: Callable[..., object]) -> str:
+    return f"{getattr(func, '__module__', '?')}.{getattr(func, '__qualname__', repr(func))}"
+
+
+#: The registry used by the module-level functions (replaceable in tests).
+REGISTRY = Registry()
+
+
+def register(name: str, *, description: str,
+             default_dir: str | os.PathLike[str] | None = None) -> Callable[[F], F]:
+    """Register a zero-argument function returning a DataFrame as a table.
+
+    Parameters
+    ----------
+    name : str
+        Table name, used as the CSV file stem (letters, digits, ``_``, ``-``
+        and ``.``).
+    description : str
+        One-line description.
+    default_dir : str or os.PathLike, optional
+        Output directory used by :func:`write` when it is given no ``out``.
+
+    Returns
+    -------
+    callable
+        A decorator that registers the function and returns it unchanged.
+
+    Raises
+    ------
+    ValueError
+        If the name is invalid or already registered by another function.
+    """
+
+    def decorator(func: F) -> F:
+        if not callable(func):
+            raise TypeError(f"@register({name!r}) must decorate a function")
+        REGISTRY.add(TableSpec(name=name, func=func, description=str(description).strip(),
+                               default_dir=None if default_dir is None else Path(default_dir)))
+        return func
+
+    return decorator
+
+
+def available() -> list[str]:
+    """Return the registered table names, in registration order.
+
+    Returns
+    -------
+    list of str
+    """
+    return REGISTRY.names()
+
+
+def describe(name: str) -> str:
+    """Return the description of a table.
+
+    Parameters
+    ----------
+    name : str
+
+    Returns
+    -------
+    str
+
+    Raises
+    ------
+    UnknownTableError
+        If `name` is not registered.
+    """
+    return REGISTRY.get(name).description
+
+
+def build(name: str) -> pd.DataFrame:
+    """Build one table.
+
+    Parameters
+    ----------
+    name : str
+
+    Returns
+    -------
+    pandas.DataFrame
+
+    Raises
+    ------
+    UnknownTableError
+        If `name` is not registered (the message lists the available names).
+    TypeError
+        If the table function does not return a DataFrame.
+    """
+    spec = REGISTRY.get(name)
+    try:
+        df = spec.func()
+    except Exception as exc:
+        exc.add_note(f"while building table {name!r} ({_func_id(spec.func)})")
+        raise
+    if not isinstance(df, pd.DataFrame):
+        raise TypeError(
+            f"table {name!r} ({_func_id(spec.func)}) returned {type(df).__name__}, "
+            "not a pandas DataFrame"
+        )
+    return df
+
+
+def _display_path(path: Path) -> str:
+    try:
+        return str(path.resolve().relative_to(paths.ROOT))
+    except ValueError:
+        return str(path)
+
+
+def write(
+    names: Iterable[str] | None = None,
+    out: str | os.PathLike[str] | None = None,
+    *,
+    echo: bool = True,
+    stream: TextIO | None = None,
+) -> list[Path]:
+    """Build tables and write each to ``OUT/NAME.csv``.
+
+    All names are validated before anything is built, and all tables are
+    built before anything is written: an unknown name, or a table function
+    that raises, leaves the output directory untouched. Each file is written
+    atomically with :func:`mmlib.io.write_csv_atomic`.
+
+    Parameters
+    ----------
+    names : iterable of str, optional
+        Tables to write; all registered tables when None or empty.
+        Duplicates are written once.
+    out : str or os.PathLike, optional
+        Output directory (created if needed); default
+        :data:`mmlib.paths.TABLES`.
+    echo : bool, default True
+        Print each table (``DataFrame.to_string``) under a header line.
+    stream : file-like, optional
+        Where to print; default :data:`sys.stdout`.
+
+    Returns
+    -------
+    list of pathlib.Path
+        The files written, in order.
+
+    Raises
+    ------
+    UnknownTableError
+        If any name is unknown; nothing is written.
+    OSError
+        If the output directory cannot be created or written to (the
+        message names it).
+    """
+    names = list(names) if names is not None else []
+    selected = REGISTRY.check(names) if names else REGISTRY.names()
+    stream = stream if stream is not None else sys.stdout
+
+    def out_dir(name: str) -> Path:
+        if out is not None:
+            return Path(out)
+        return REGISTRY.get(name).default_dir or paths.TABLES
+
+    for d in dict.fromkeys(out_dir(n) for n in selected):
+        ensure_writable_dir(d)  # fail before the (possibly slow) builds
+
+    frames = [(name, build(name)) for name in selected]
+    written: list[Path] = []
+    for name, df in frames:
+        target = write_csv_atomic(df, out_dir(name) / f"{name}.csv")
+        written.append(target)
+        if echo:
+            desc = REGISTRY.get(name).description
+            header = f"== {name} -> {_display_path(target)}"
+            print(header + (f"  ({desc})" if desc else ""), file=stream)
+            print(df.to_string(), file=stream)
+            print(file=stream)
+    if echo and not selected:
+        print("no tables are registered", file=stream)
+    return written

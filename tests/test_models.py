@@ -1,0 +1,89 @@
+"""LAURA-SARA design model: structure, invariants and the thesis's numbers."""
+
+import numpy as np
+import pytest
+
+from mmlib import thesis
+from mmlib.modal import modes
+from mmlib.models import (LAURA_SARA_COORDINATES, SARA_BASE, SARA_JOINTS, LauraSaraParameters,
+                          laura_sara)
+from mmlib.testing import assert_rel_close
+
+CONFIGS = [(0, 0, 0, 0), (-15, 45, -90, 0), (60, 135, 30, 10), (45, 180, 0, 0)]
+
+
+@pytest.mark.parametrize("cfg", CONFIGS)
+@pytest.mark.parametrize("sara", ["full", "locked", "base"])
+def test_matrices_symmetric_and_definite(cfg, sara):
+    m = laura_sara(*cfg, sara=sara)
+    assert np.allclose(m.M, m.M.T, rtol=0, atol=1e-12 * np.abs(m.M).max())
+    assert np.allclose(m.K, m.K.T, rtol=0, atol=1e-12 * np.abs(m.K).max())
+    assert np.linalg.eigvalsh(m.M).min() > 0
+    wK = np.linalg.eigvalsh(m.K)
+    if sara == "full":
+        # the free SARA joints are the only zero-stiffness directions (eq. 3.2)
+        assert np.sum(np.abs(wK) < 1e-6) == 3
+        Kr = m.K[np.ix_(m.index(SARA_JOINTS), m.index(SARA_JOINTS))]
+        assert np.abs(Kr).max() == 0.0
+    else:
+        assert wK.min() > 0
+
+
+def test_coordinates_are_table_2_3():
+    assert laura_sara().names == LAURA_SARA_COORDINATES
+    assert len(LAURA_SARA_COORDINATES) == 13
+    assert laura_sara(sara="locked").n == 10
+
+
+def test_locking_equals_a_very_stiff_joint():
+    # dropping relative joint coordinates is the limit of stiff joint springs
+    locked = modes(laura_sara(20, 30, -60, 15, sara="locked")).freq_hz[:3]
+    full = laura_sara(20, 30, -60, 15, sara="full")
+    idx = full.index(SARA_JOINTS)
+    K = full.K.copy()
+    K[idx, idx] += 1e9
+    stiff = modes(full.M, K, full.names).freq_hz[:3]
+    assert_rel_close(stiff, locked, 1e-5, "stiff-joint limit")
+
+
+def test_wrist_inertia_about_its_axis():
+    # M_rr entry of the last joint is I_cg + m r_cg^2 of SARA3 (Table 2.4)
+    m = laura_sara(0, 10, 20, 30)
+    j = m.index("theta_S3")[0]
+    b = LauraSaraParameters().bodies["SARA3"]
+    assert_rel_close(m.M[j, j], b.I_cg + b.mass * b.r_cg**2, 1e-12, "SARA3 inertia")
+
+
+def test_rigid_joints_stiffen():
+    for cfg in thesis.IMPACT_CONFIGS.values():
+        r = modes(laura_sara(*cfg, joints="rigid", sara="locked")).freq_hz[:2]
+        c = modes(laura_sara(*cfg, joints="compliant", sara="locked")).freq_hz[:2]
+        assert np.all(r > c)
+
+
+def test_mirror_symmetry_of_laura2_angle():
+    # with SARA straight, +theta_L2 and -theta_L2 are mirror images
+    for a in (15.0, 60.0):
+        assert_rel_close(modes(laura_sara(a, sara="locked")).freq_hz[:4],
+                         modes(laura_sara(-a, sara="locked")).freq_hz[:4], 1e-10, "mirror")
+
+
+def test_sara_angle_periodicity():
+    f1 = modes(laura_sara(30, 45, 90, sara="locked")).freq_hz[:3]
+    f2 = modes(laura_sara(30, 45 + 360, 90 - 360, sara="locked")).freq_hz[:3]
+    assert_rel_close(f1, f2, 1e-10, "360 deg periodicity")
+
+
+@pytest.mark.parametrize("bad", [dict(joints="stiff"), dict(sara="partial"),
+                                 dict(theta_L2=float("nan"))])
+def test_bad_options_rejected(bad):
+    with pytest.raises(ValueError):
+        laura_sara(**bad)
+
+
+def test_link_density_is_a_parameter():
+    p0 = LauraSaraParameters()
+    p1 = p0.with_link_property(density=0.0)
+    f0 = modes(laura_sara(-15, sara="base", params=p0)).freq_hz[0]
+    f1 = modes(laura_sara(-15, sara="base", params=p1)).freq_hz[0]
+    assert f1 > f0  # massless links vibrate faster

@@ -1,0 +1,111 @@
+"""Beam element, rigid body and harmonic-drive pieces against closed forms."""
+
+import numpy as np
+import pytest
+
+from mmlib import structures as st
+from mmlib import thesis
+from mmlib.models import FlexibleLink, RigidBody, LauraSaraParameters
+from mmlib.testing import assert_rel_close
+
+E, A, I, L = 70e9, 3e-4, 1e-9, 0.5
+
+
+def test_cantilever_tip_stiffness_reproduces_eq_3_25():
+    fl = FlexibleLink("link", 0.0, 0.0)
+    K = st.cantilever_tip_stiffness(fl.E, fl.A, fl.I, fl.length)
+    for key, (i, j) in dict(k_xx=(0, 0), k_yy=(1, 1), k_ytheta=(1, 2),
+                            k_thetatheta=(2, 2)).items():
+        assert_rel_close(K[i, j], thesis.EQ_3_25[key], 1e-3, f"eq. 3.25 {key}")
+    assert K[0, 1] == K[0, 2] == 0.0
+
+
+def test_cantilever_static_deflection_matches_beam_theory():
+    # unit tip force on a cantilever: delta = L^3/(3EI), slope = L^2/(2EI)
+    K = st.cantilever_tip_stiffness(E, A, I, L)
+    d = np.linalg.solve(K, [0.0, 1.0, 0.0])
+    assert_rel_close(d[1], L**3 / (3 * E * I), 1e-12, "tip deflection")
+    assert_rel_close(d[2], L**2 / (2 * E * I), 1e-12, "tip slope")
+    assert_rel_close(np.linalg.solve(K, [1.0, 0, 0])[0], L / (E * A), 1e-12, "axial")
+
+
+def test_beam_stiffness_has_three_rigid_body_modes():
+    K = st.beam_stiffness(E, A, I, L)
+    rigid = np.array([[1, 0, 0, 1, 0, 0], [0, 1, 0, 0, 1, 0], [0, 0, 1, 0, L, 1]], float).T
+    assert np.abs(K @ rigid).max() < 1e-6 * np.abs(K).max()
+    assert np.linalg.matrix_rank(K) == 3
+
+
+@pytest.mark.parametrize("axial", [True, False])
+def test_consistent_mass_sums_to_element_mass(axial):
+    m = 2.0
+    M = st.beam_mass(m / L, L, axial_inertia=axial)
+    ux = np.array([1, 0, 0, 1, 0, 0.0])
+    uy = np.array([0, 1, 0, 0, 1, 0.0])
+    assert_rel_close(uy @ M @ uy, m, 1e-12, "transverse translation")
+    assert_rel_close(ux @ M @ ux if axial else m, m, 1e-12, "axial translation")
+    if not axial:
+        assert ux @ M @ ux == 0.0
+    # rigid rotation about node 1: a rod about its end, m L^2 / 3
+    rot = np.array([0, 0, 1, 0, L, 1.0])
+    assert_rel_close(rot @ M @ rot, m * L**2 / 3, 1e-12, "rotation about end")
+
+
+def test_rigid_body_mass_parallel_axis():
+    Mb = st.rigid_body_mass(2.0, [0.3, -0.4], 0.1)
+    # rotation about the frame origin: I_cg + m r^2
+    assert_rel_close(Mb[2, 2], 0.1 + 2.0 * 0.25, 1e-12, "parallel axis")
+    assert np.allclose(Mb, Mb.T)
+    assert np.all(np.linalg.eigvalsh(Mb) > 0)
+
+
+def test_harmonic_drive_inertia_eq_2_2():
+    Ii, Ir, Io, N = 0.2, 0.01, 0.3, 50.0
+    Ih = st.harmonic_drive_inertia(Ii, Ir, Io, N)
+    together = np.array([1.0, 1.0, 0.0])   # rotor turns with input: I_r (section 2.3.1)
+    assert_rel_close(together @ Ih @ together, Ii + Ir, 1e-12, "rotor with input")
+    rel = np.array([0.0, 1.0, 0.0])        # rotor alone: effective N^2 I_r (+ I_r/4)
+    assert_rel_close(rel @ Ih @ rel, Ir * (N**2 + 0.25), 1e-12, "rotor relative")
+    assert Ih[2, 2] == Io and Ih[0, 2] == Ih[1, 2] == 0.0
+
+
+def test_harmonic_drive_stiffness_series_springs():
+    kg, P = 10000.0, 4000.0
+    Kh = st.harmonic_drive_stiffness(kg, P)
+    # condense the rotor: input-output stiffness is P k_g / (P + k_g)
+    a, b = [1], [0, 2]
+    Kc = Kh[np.ix_(b, b)] - Kh[np.ix_(b, a)] @ np.linalg.solve(Kh[np.ix_(a, a)], Kh[np.ix_(a, b)])
+    assert_rel_close(Kc[0, 0], P * kg / (P + kg), 1e-12, "series stiffness")
+    assert_rel_close(-Kc[0, 1], P * kg / (P + kg), 1e-12, "series stiffness coupling")
+
+
+@pytest.mark.parametrize("call, field", [
+    (lambda: st.beam_stiffness(E, A, I, 0.0), "length"),
+    (lambda: st.beam_stiffness(-1.0, A, I, L), "E"),
+    (lambda: st.beam_mass(-1.0, L), "mass_per_length"),
+    (lambda: st.rigid_body_mass(-2.0, [0, 0], 0.1), "mass"),
+    (lambda: RigidBody("SARA1", -2.062, 0.0704, 1.03e-2, 0.128), "SARA1.mass"),
+    (lambda: RigidBody("SARA1", 2.062, 0.0704, 1.03e-2, -0.1), "SARA1.L"),
+    (lambda: FlexibleLink("link1", 0.115, 0.095, length=0.0), "link1.length"),
+    (lambda: FlexibleLink("link1", 0.115, 0.095, E=float("nan")), "link1.E"),
+])
+def test_bad_input_names_the_field(call, field):
+    with pytest.raises(ValueError, match=field.replace(".", r"\.")):
+        call()
+
+
+def test_inconsistent_link_length_rejected():
+    from dataclasses import replace
+    p = LauraSaraParameters()
+    with pytest.raises(ValueError, match="LAURA1_output.L"):
+        replace(p, link1=replace(p.link1, length=0.6))
+
+
+def test_harmonic_drive_gain_location_alternative():
+    # P between input and output: the rotor hangs on k_g alone, input-output stiffness P
+    Kh = st.harmonic_drive_stiffness(10000.0, 4000.0, gain_location="output")
+    a, b = [1], [0, 2]
+    Kc = Kh[np.ix_(b, b)] - Kh[np.ix_(b, a)] @ np.linalg.solve(Kh[np.ix_(a, a)], Kh[np.ix_(a, b)])
+    assert_rel_close(Kc[0, 0], 4000.0, 1e-12, "parallel reading")
+    with pytest.raises(ValueError, match="gain_location"):
+        st.harmonic_drive_stiffness(1.0, 1.0, gain_location="input")

@@ -1,0 +1,213 @@
+import subprocess
+import sys
+import textwrap
+
+import pandas as pd
+import pytest
+
+from mmlib import paths
+from mmlib.cli import main
+
+
+@pytest.fixture
+def demo(table_registry):
+    """A fresh registry with two small test tables."""
+    tables = table_registry
+
+    @tables.register("demo_modes", description="Two demo modes")
+    def demo_modes():
+        return pd.DataFrame({"mode": [1, 2], "f_hz": [3.5, 12.25]})
+
+    @tables.register("demo_gains", description="Demo gains")
+    def demo_gains():
+        return pd.DataFrame({"k": [0.1]}, index=pd.Index(["joint1"], name="joint"))
+
+    return tables
+
+
+# -- registry ---------------------------------------------------------------
+def test_registry_api(demo):
+    assert demo.available() == ["demo_modes", "demo_gains"]  # registration order
+    assert demo.describe("demo_gains") == "Demo gains"
+    df = demo.build("demo_modes")
+    assert list(df.columns) == ["mode", "f_hz"]
+
+
+def test_unknown_table_error(demo):
+    with pytest.raises(demo.UnknownTableError) as info:
+        demo.build("nosuch")
+    assert isinstance(info.value, KeyError)
+    assert str(info.value) == "unknown table 'nosuch'; available: demo_modes, demo_gains"
+    with pytest.raises(KeyError):
+        demo.describe("nosuch")
+
+
+def test_register_rejects_bad_and_duplicate_names(demo):
+    with pytest.raises(ValueError, match="invalid table name"):
+        demo.register("../evil", description="")(lambda: pd.DataFrame())
+    with pytest.raises(ValueError, match="already registered"):
+        demo.register("demo_modes", description="")(lambda: pd.DataFrame())
+
+
+def test_build_checks_return_type(demo):
+    @demo.register("not_a_frame", description="")
+    def not_a_frame():
+        return [1, 2]
+
+    with pytest.raises(TypeError, match="not_a_frame"):
+        demo.build("not_a_frame")
+
+
+def test_write_validates_all_names_first(demo, tmp_path):
+    out = tmp_path / "out"
+    with pytest.raises(demo.UnknownTableError, match="'nosuch'"):
+        demo.write(["demo_modes", "nosuch"], out, echo=False)
+    assert not out.exists()
+
+
+def test_write_all_and_echo(demo, tmp_path, capsys):
+    written = demo.write(None, tmp_path)
+    assert [p.name for p in written] == ["demo_modes.csv", "demo_gains.csv"]
+    assert (tmp_path / "demo_modes.csv").read_text() == "mode,f_hz\n1,3.5\n2,12.25\n"
+    assert (tmp_path / "demo_gains.csv").read_text() == "joint,k\njoint1,0.1\n"
+    out = capsys.readouterr().out
+    assert "== demo_modes -> " in out and "(Two demo modes)" in out
+    assert "12.25" in out
+
+
+def test_write_default_out_is_tables_dir(demo, tmp_path, monkeypatch):
+    monkeypatch.setattr(paths, "TABLES", tmp_path / "tables")
+    (written,) = demo.write(["demo_gains"], echo=False)
+    assert written == tmp_path / "tables" / "demo_gains.csv"
+
+
+# -- lazy loading of mmlib.tabledefs ------------------------------------------
+def test_missing_definitions_module_is_tolerated(monkeypatch):
+    from mmlib import tables
+
+    monkeypatch.setattr(tables, "DEFINITIONS_MODULE", "mmlib._no_such_tabledefs_module")
+    monkeypatch.setattr(tables, "REGISTRY", tables.Registry())
+    assert tables.available() == []
+
+
+def test_other_import_errors_propagate(monkeypatch, tmp_path):
+    from mmlib import tables
+
+    (tmp_path / "broken_tabledefs_for_test.py").write_text("import no_such_dependency_xyz\n")
+    monkeypatch.syspath_prepend(str(tmp_path))
+    monkeypatch.setattr(tables, "DEFINITIONS_MODULE", "broken_tabledefs_for_test")
+    monkeypatch.setattr(tables, "REGISTRY", tables.Registry())
+    with pytest.raises(ModuleNotFoundError, match="no_such_dependency_xyz"):
+        tables.available()
+
+
+def test_definitions_module_is_imported_once(monkeypatch, tmp_path):
+    from mmlib import tables
+
+    (tmp_path / "good_tabledefs_for_test.py").write_text(
+        textwrap.dedent(
+            """
+            import pandas as pd
+            from mmlib.tables import register
+
+            LOADS = globals().get("LOADS", 0) + 1
+
+            @register("from_defs", description="registered by the definitions module")
+            def from_defs():
+                return pd.DataFrame({"a": [1]})
+            """
+        )
+    )
+    monkeypatch.syspath_prepend(str(tmp_path))
+    monkeypatch.delitem(sys.modules, "good_tabledefs_for_test", raising=False)
+    monkeypatch.setattr(tables, "DEFINITIONS_MODULE", "good_tabledefs_for_test")
+    monkeypatch.setattr(tables, "REGISTRY", tables.Registry())
+    assert tables.available() == ["from_defs"]
+    assert tables.describe("from_defs") == "registered by the definitions module"
+    assert tables.available() == ["from_defs"]
+    assert sys.modules["good_tabledefs_for_test"].LOADS == 1
+
+
+# -- command line -------------------------------------------------------------
+def test_cli_unknown_table(demo, tmp_path, capsys):
+    assert main(["tables", "nosuch", "--out", str(tmp_path)]) == 2
+    err = capsys.readouterr().err
+    assert err.strip() == "error: unknown table 'nosuch'; available: demo_modes, demo_gains"
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_cli_unwritable_out(demo, tmp_path, capsys):
+    # chmod does not stop root, so make --out's parent a regular file.
+    blocker = tmp_path / "not_a_dir"
+    blocker.write_text("")
+    out = blocker / "tables"
+    assert main(["tables", "--out", str(out)]) == 1
+    captured = capsys.readouterr()
+    assert str(out) in captured.err
+    assert captured.err.startswith("error: ")
+    assert "Traceback" not in captured.err
+    assert captured.out == ""
+
+
+def test_cli_writes_csv(demo, tmp_path, capsys):
+    assert main(["tables", "demo_modes", "--out", str(tmp_path)]) == 0
+    assert pd.read_csv(tmp_path / "demo_modes.csv").shape == (2, 2)
+    assert not (tmp_path / "demo_gains.csv").exists()
+    assert "demo_modes" in capsys.readouterr().out
+
+
+def test_cli_list_and_quiet(demo, tmp_path, capsys):
+    assert main(["tables", "--list"]) == 0
+    assert capsys.readouterr().out.splitlines() == [
+        "demo_modes\tTwo demo modes",
+        "demo_gains\tDemo gains",
+    ]
+    assert main(["tables", "-q", "--out", str(tmp_path)]) == 0
+    assert capsys.readouterr().out.splitlines() == [
+        str(tmp_path / "demo_modes.csv"),
+        str(tmp_path / "demo_gains.csv"),
+    ]
+
+
+def test_cli_usage_errors_return_2(capsys):
+    assert main([]) == 2
+    assert main(["no-such-command"]) == 2
+    assert "usage:" in capsys.readouterr().err
+    assert main(["--help"]) == 0
+
+
+def test_cli_unknown_notebook(capsys):
+    assert main(["notebooks", "no-such-notebook"]) == 2
+    assert "unknown notebook 'no-such-notebook'" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("argv", [["--help"], ["tables", "--help"], ["notebooks", "--help"]])
+def test_module_help_runs(argv, tmp_path):
+    proc = subprocess.run(
+        [sys.executable, "-m", "mmlib", *argv],
+        capture_output=True, text=True, cwd=tmp_path, timeout=120,
+    )
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.startswith("usage: python -m mmlib")
+    if argv[0] == "tables":
+        assert "--out DIR" in proc.stdout
+
+
+def test_write_uses_a_tables_own_default_dir(table_registry, tmp_path, monkeypatch):
+    import pandas as pd
+
+    monkeypatch.setattr(table_registry.paths, "TABLES", tmp_path / "tables")
+    table_registry.register("card", description="d", default_dir=tmp_path / "derived")(
+        lambda: pd.DataFrame({"a": [1]}))
+    table_registry.register("plain", description="d")(lambda: pd.DataFrame({"b": [2]}))
+    written = table_registry.write(echo=False)
+    assert written == [tmp_path / "derived" / "card.csv", tmp_path / "tables" / "plain.csv"]
+    # an explicit --out wins over the table's default
+    assert table_registry.write(["card"], tmp_path / "o", echo=False) == [tmp_path / "o" / "card.csv"]
+
+
+def test_scorecard_lives_in_data_derived():
+    from mmlib import paths, tables
+
+    tables.available()
+    assert tables.REGISTRY.get("scorecard").default_dir == paths.DATA_DERIVED

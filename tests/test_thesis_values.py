@@ -1,0 +1,110 @@
+"""The thesis's printed numbers, reproduced within the tolerances the issue states.
+
+Tolerances: Table 2.6 1.5 %; Table 3.1 frequencies 0.6 %, mode shapes 0.002;
+eq. 6.1-6.4 0.3 %; condition numbers 1 %; Appendix C second-mode errors of
+14-23 % at theta_L2 = 0 and small elsewhere.  Two printed values are treated
+as misprints, each with its own independent check.
+"""
+
+import numpy as np
+import pytest
+
+from mmlib import tabledefs, thesis
+from mmlib.testing import assert_abs_close, assert_rel_close
+
+
+@pytest.fixture(scope="module")
+def t26():
+    return tabledefs.table_2_6().set_index(["config", "mode"])
+
+
+@pytest.mark.parametrize("key", list(thesis.TABLE_2_6))
+def test_table_2_6(t26, key):
+    ref = thesis.TABLE_2_6[key]
+    row = t26.loc[key]
+    assert_rel_close(row.compliant_hz, ref["compliant"], 0.015, f"Table 2.6 {key} compliant")
+    if key == ("II", 2):
+        # printed 4.01 Hz; the printed 16.1 % error over 3.50 Hz implies 4.06-4.07 Hz
+        lo = ref["meas"] * (1 + (ref["rigid_err"] - 0.05) / 100)
+        hi = ref["meas"] * (1 + (ref["rigid_err"] + 0.05) / 100)
+        assert lo * 0.995 <= row.rigid_hz <= hi * 1.005
+        assert abs(row.rigid_hz / ref["rigid"] - 1) > 0.01  # and so not the printed value
+    else:
+        assert_rel_close(row.rigid_hz, ref["rigid"], 0.015, f"Table 2.6 {key} rigid")
+
+
+def test_table_2_6_error_statements(t26):
+    # section 2.4.4: compliant model over-estimates everywhere
+    assert (t26.compliant_error_pct > 0).all() and (t26.rigid_error_pct > 0).all()
+
+
+@pytest.mark.parametrize("key", list(thesis.TABLE_3_1))
+def test_table_3_1(key):
+    t = tabledefs.table_3_1().set_index(["laura2_deg", "mode", "model"])
+    ref = thesis.TABLE_3_1[key]
+    row = t.loc[key]
+    assert_rel_close(row.freq_hz, ref[0], 0.006, f"Table 3.1 {key} freq")
+    shape = np.array([row.x_S0, row.y_S0, row.theta_S0])
+    expect = np.array(ref[1:])
+    if key[:2] == (-15, 2):
+        expect[0] = -expect[0]  # sign misprint of x_S0, see test below
+    assert_abs_close(shape, expect, 0.002, f"Table 3.1 {key} shape")
+
+
+def test_table_3_1_sign_misprint_evidence():
+    # With the thesis's own K_b (eq. 6.1) the printed reduced modes 1 and 2 at -15 deg
+    # must be K-orthogonal; as printed they are not, with x_S0 of mode 2 flipped they are.
+    K = np.array([[1.648e5, 2.148e4, -9.960e3], [2.148e4, 3.296e3, -1.701e3],
+                  [-9.960e3, -1.701e3, 1.001e3]])
+    p1 = np.array(thesis.TABLE_3_1[(-15, 1, "reduced")][1:])
+    p2 = np.array(thesis.TABLE_3_1[(-15, 2, "reduced")][1:])
+    cos = lambda a, b: a @ K @ b / np.sqrt((a @ K @ a) * (b @ K @ b))
+    flipped = p2 * [-1, 1, 1]
+    assert abs(cos(p1, p2)) > 10 * abs(cos(p1, flipped))
+    assert abs(cos(p1, flipped)) < 0.01
+
+
+def test_table_6_2():
+    t = tabledefs.table_6_2().set_index("laura2_deg")
+    for a, ref in thesis.TABLE_6_2.items():
+        assert_abs_close(t.loc[a, ["x_S0", "y_S0", "theta_S0"]].to_numpy(float), ref, 0.002,
+                         f"Table 6.2 {a}")
+
+
+def test_eq_6_1_to_6_4_and_condition_numbers():
+    t = tabledefs.stiffness_6_1_to_6_4().set_index("laura2_deg")
+    for a, ref in thesis.EQ_6_1_6_2.items():
+        for c, v in ref.items():
+            assert_rel_close(t.loc[a, c], v, 0.003, f"K_b {c} at {a} deg")
+    for a, (k1, k2) in thesis.EQ_6_3_6_4.items():
+        assert_rel_close(t.loc[a, ["khat_1", "khat_2"]].to_numpy(float), [k1, k2], 0.003,
+                         f"K_hat at {a} deg")
+    for a, ref in thesis.CONDITION_NUMBERS.items():
+        assert_rel_close(t.loc[a, "condition_number"], ref, 0.01, f"condition at {a} deg")
+
+
+def test_appendix_c_error_ranges():
+    t = tabledefs.appendix_c()
+    e2_0 = 100 * t[(t.laura2_deg == 0) & (t["mode"] == 2)].rel_error
+    assert 13.0 <= e2_0.min() and e2_0.max() <= 24.0          # "between 14% and 23%"
+    e2_45 = 100 * t[(t.laura2_deg == 45) & (t["mode"] == 2)].rel_error
+    assert e2_45.max() < 0.3                                    # "only 0.16%"
+    e1 = 100 * t[t["mode"] == 1].rel_error
+    assert e1.max() < 0.1 and (t.rel_error >= -1e-12).all()     # tiny over-estimates
+
+
+def test_appendix_c_sweep_error_peaks_at_zero():
+    s = tabledefs.appendix_c_sweep()
+    i = int(np.argmax(s.rel_error.to_numpy()))
+    assert s.laura2_deg.iloc[i] == 0.0
+    assert s[s.laura2_deg.abs() >= 30].rel_error.max() < 0.01
+
+
+def test_scorecard_all_reproduced_or_explained():
+    sc = tabledefs.scorecard()
+    assert list(sc.columns) == ["claim", "source", "unit", "thesis", "reproduced", "rel_diff",
+                                "verdict", "note"]
+    bad = sc[~sc.verdict.isin(["reproduced", "thesis misprint"])]
+    assert bad.empty, bad.to_string()
+    # Table 2.6 II mode 2 rigid, and x_S0 of Table 3.1 mode 2 at -15 deg (complete and reduced)
+    assert (sc.verdict == "thesis misprint").sum() == 3
