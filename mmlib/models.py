@@ -50,6 +50,13 @@ __all__ = [
     "SARA_BASE",
     "SARA_JOINTS",
     "laura_sara",
+    "VSParameters",
+    "VS_SYSTEMS",
+    "VS_COORDINATES",
+    "vs_manipulator",
+    "OLSParameters",
+    "OLS_COORDINATES",
+    "ols",
 ]
 
 #: The 13 coordinates of Table 2.3, in order.
@@ -343,6 +350,194 @@ def laura_sara(theta_L2: float = 0.0, theta_S1: float = 0.0, theta_S2: float = 0
     info = dict(theta_L2_deg=np.degrees(tL2), theta_S_deg=tuple(np.degrees([t1, t2, t3])),
                 joints=joints, sara=sara)
     model = asm.model(**info)
+    if sara != "full":
+        model = model.drop(SARA_JOINTS)
+    return model
+
+
+# --------------------------------------------------------------------------
+# Chapter 5 manipulators: VS1-VS4 and OLS
+# --------------------------------------------------------------------------
+@dataclass(frozen=True)
+class VSParameters:
+    """A very simple (VS) manipulator of Table 5.1 (§5.1.1).
+
+    Attributes
+    ----------
+    name : str
+    m_b, R_b : float
+        Round base mass (kg) and radius (m); its inertia is that of a disc,
+        ``m_b R_b^2 / 2`` (not printed; a "round base").
+    m_r, L_r : float
+        Rigid link mass (kg) and length (m), a uniform rod:
+        ``J_r = m_r L_r^2 / 3`` about the joint (§5.1.2, eq. 5.3).
+    L_e : float
+        Flexible link length (m), massless, axially rigid.
+    E : float
+        68.95 GPa (§5.1.1).
+    width, thickness : float
+        10 cm x 1 cm section; bending in the plane about the weak axis
+        (``I = width thickness^3 / 12``) unless ``bending="strong"``.
+    joint_position : {"centre", "rim"}
+        Where the micro-manipulator joint sits on the base; not stated in the
+        thesis.  ``"centre"`` (default): on the base axis, the link tip; the
+        simplest reading, and the one under which the virtual manipulator of
+        eq. 5.1 is measured from the base frame origin.  ``"rim"``: at
+        ``R_b`` along the flexible link's axis.
+    bending : {"weak", "strong"}
+    """
+
+    name: str
+    L_e: float
+    L_r: float
+    m_b: float = 3.0
+    R_b: float = 0.1
+    m_r: float = 1.0
+    E: float = 68.95e9
+    width: float = 0.10
+    thickness: float = 0.01
+    joint_position: str = "centre"
+    bending: str = "weak"
+
+    def __post_init__(self):
+        for f in ("L_e", "L_r", "m_b", "R_b", "m_r", "E", "width", "thickness"):
+            check_positive(f"{self.name}.{f}", getattr(self, f))
+        if self.joint_position not in ("centre", "rim"):
+            raise ValueError(f"{self.name}.joint_position must be 'centre' or 'rim', "
+                             f"got {self.joint_position!r}")
+        if self.bending not in ("weak", "strong"):
+            raise ValueError(f"{self.name}.bending must be 'weak' or 'strong', got {self.bending!r}")
+
+    @property
+    def I_area(self) -> float:
+        """Second moment of area for in-plane bending (m^4)."""
+        b, h = (self.width, self.thickness) if self.bending == "weak" else (self.thickness,
+                                                                             self.width)
+        return b * h**3 / 12.0
+
+    @property
+    def J_r(self) -> float:
+        """Rigid link inertia about its joint, ``m_r L_r^2 / 3`` (kg m^2)."""
+        return self.m_r * self.L_r**2 / 3.0
+
+
+#: Table 5.1.
+VS_SYSTEMS = {
+    "VS1": VSParameters("VS1", L_e=1.0, L_r=0.2),
+    "VS2": VSParameters("VS2", L_e=1.0, L_r=1.0),
+    "VS3": VSParameters("VS3", L_e=3.0, L_r=0.2),
+    "VS4": VSParameters("VS4", L_e=3.0, L_r=1.0),
+}
+
+#: VS coordinates (§5.1.1): base transverse and angular deflection, link angle.
+VS_COORDINATES = ["y_b", "theta_b", "theta_r"]
+
+
+def vs_manipulator(system: str | VSParameters, theta_r: float = 0.0, *, locked: bool = False,
+                   base_only: bool = False, degrees: bool = True) -> LinearModel:
+    """Linearised VS manipulator ``q = [y_b, theta_b, theta_r]`` (§5.1.1).
+
+    A single rigid link on a round base at the tip of a massless, axially
+    rigid flexible link cantilevered at the ground along the global X axis.
+
+    Parameters
+    ----------
+    system : str or VSParameters
+        ``"VS1"``-``"VS4"`` (Table 5.1) or custom parameters.
+    theta_r : float
+        Nominal link angle (0 along the flexible link, outward).
+    locked : bool
+        Drop ``theta_r`` (micro-manipulator locked).
+    base_only : bool
+        Omit the rigid link (the P-PED base model, §3.3.4).
+    degrees : bool
+
+    References
+    ----------
+    Van Vliet (1997), §5.1.1, Table 5.1, Figure 5.1.
+    """
+    p = VS_SYSTEMS[system] if isinstance(system, str) else system
+    th = float(theta_r) * (np.pi / 180.0 if degrees else 1.0)
+    asm = Assembly(["x_b"] + VS_COORDINATES)
+    g = asm.ground_frame("ground")
+    base = asm.free_frame("S0", (p.L_e, 0.0), 0.0, "x_b", "y_b", "theta_b")
+    asm.add_beam("link", g, base, length=p.L_e, E=p.E, A=p.width * p.thickness, I=p.I_area,
+                 mass_per_length=0.0)
+    asm.add_body(base, p.m_b, 0.0, 0.5 * p.m_b * p.R_b**2)
+    offset = 0.0 if p.joint_position == "centre" else p.R_b
+    link = asm.child_frame("S1", base, (offset, 0.0), rel_angle=th, theta_rel="theta_r")
+    if not base_only:
+        asm.add_body(link, p.m_r, p.L_r / 2.0, p.m_r * p.L_r**2 / 12.0)
+    model = asm.model(system=p.name, theta_r_deg=np.degrees(th)).drop(["x_b"])
+    if locked or base_only:
+        model = model.drop(["theta_r"])
+    return model
+
+
+#: OLS coordinates (§5.2.1).
+OLS_COORDINATES = ["y_b", "theta_b", "theta_S1", "theta_S2", "theta_S3"]
+
+
+@dataclass(frozen=True)
+class OLSParameters:
+    """The OLS manipulator (One Link plus SARA, §5.2.1).
+
+    Attributes
+    ----------
+    link : FlexibleLink
+        1.215 m of the LAURA section (E 70.05 GPa, 2700 kg/m^3), with the
+        outer rigid extensions of Table 2.2 (0.115 m at the shoulder, 0.200 m
+        at the SARA coupler), so that link plus extensions equals LAURA
+        straight out (1.53 m, "the length matches that of LAURA in the
+        straight-out configuration").  One beam element, cantilevered at the
+        ground, axially rigid.
+    bodies : dict of RigidBody
+        SARA0-SARA3 of Table 2.4.
+    """
+
+    link: FlexibleLink = FlexibleLink("OLS link", proximal_ext=0.115, distal_ext=0.200,
+                                      length=1.215)
+    bodies: dict = field(default_factory=_default_bodies)
+
+
+def ols(theta_S1: float = 0.0, theta_S2: float = 0.0, theta_S3: float = 0.0, *,
+        sara: Sara = "full", params: OLSParameters | None = None,
+        degrees: bool = True) -> LinearModel:
+    """Linearised OLS manipulator, ``q = [y_b, theta_b, theta_S1, theta_S2, theta_S3]``.
+
+    Parameters
+    ----------
+    theta_S1, theta_S2, theta_S3 : float
+        Nominal SARA joint angles.
+    sara : {"full", "locked", "base"}
+        As in :func:`laura_sara`.
+    params : OLSParameters, optional
+
+    References
+    ----------
+    Van Vliet (1997), §5.2.1, Figure 5.7.
+    """
+    p = params or OLSParameters()
+    if sara not in ("full", "locked", "base"):
+        raise ValueError(f"sara must be 'full', 'locked' or 'base', got {sara!r}")
+    conv = np.pi / 180.0 if degrees else 1.0
+    t1, t2, t3 = (float(a) * conv for a in (theta_S1, theta_S2, theta_S3))
+    b = p.bodies
+    fl = p.link
+    asm = Assembly(["x_b"] + OLS_COORDINATES)
+    g = asm.ground_frame("ground")
+    S0 = asm.free_frame("S0", (fl.total_length, 0.0), 0.0, "x_b", "y_b", "theta_b")
+    asm.add_beam("link", g, S0, length=fl.length, E=fl.E, A=fl.A, I=fl.I,
+                 mass_per_length=fl.density * fl.A, proximal_ext=fl.proximal_ext,
+                 distal_ext=fl.distal_ext)
+    asm.add_body(S0, b["SARA0"].mass, b["SARA0"].r_cg, b["SARA0"].I_cg)
+    S1 = asm.child_frame("S1", S0, (b["SARA0"].L, 0.0), rel_angle=t1, theta_rel="theta_S1")
+    S2 = asm.child_frame("S2", S1, (b["SARA1"].L, 0.0), rel_angle=t2, theta_rel="theta_S2")
+    S3 = asm.child_frame("S3", S2, (b["SARA2"].L, 0.0), rel_angle=t3, theta_rel="theta_S3")
+    if sara in ("full", "locked"):
+        for key, fr in (("SARA1", S1), ("SARA2", S2), ("SARA3", S3)):
+            asm.add_body(fr, b[key].mass, b[key].r_cg, b[key].I_cg)
+    model = asm.model(theta_S_deg=tuple(np.degrees([t1, t2, t3])), sara=sara).drop(["x_b"])
     if sara != "full":
         model = model.drop(SARA_JOINTS)
     return model

@@ -8,7 +8,8 @@ scorecard sets every reproduced number beside the thesis's printed value
 Tables of this module (thesis Chapter 2, §3.3.4, §6.2.1, Appendix C):
 
 ``table_2_6``, ``table_3_1``, ``table_6_2``, ``stiffness_6_1_to_6_4``,
-``eq_3_25``, ``appendix_c``, ``appendix_c_sweep``, ``scorecard``.
+``eq_3_25``, ``appendix_c``, ``appendix_c_sweep``; Chapter 3 and Appendix B:
+``appendix_b``, ``gains_examples``; and ``scorecard``.
 """
 
 from __future__ import annotations
@@ -18,9 +19,9 @@ from functools import lru_cache
 import numpy as np
 import pandas as pd
 
-from . import paths, thesis
+from . import gains, msd, paths, thesis
 from .modal import decouple_translations, guyan_model, modes
-from .models import SARA_BASE, FlexibleLink, laura_sara
+from .models import SARA_BASE, VS_SYSTEMS, FlexibleLink, laura_sara, vs_manipulator
 from .structures import cantilever_tip_stiffness
 from .tables import register
 
@@ -177,6 +178,126 @@ def appendix_c_sweep() -> pd.DataFrame:
 
 
 # --------------------------------------------------------------------------
+# Chapter 3 and Appendix B
+# --------------------------------------------------------------------------
+#: Mass ratios m_r / m_b of the Appendix B table, both sides of m_r = 4 m_b.
+APPENDIX_B_RATIOS = (0.1, 0.25, 0.5, 1.0, 2.0, 3.0, 4.0, 5.0, 8.0, 20.0)
+
+
+@lru_cache(maxsize=None)
+def _appendix_b() -> pd.DataFrame:
+    rows = []
+    m_b, k_b = 1.0, 1.0
+    for ratio in APPENDIX_B_RATIOS:
+        m_r = ratio * m_b
+        a = msd.optimal_gains_analytic(m_b, m_r, k_b)
+        n = msd.optimal_gains_numeric(m_b, m_r, k_b)
+        rows.append(dict(m_b=m_b, m_r=m_r, k_b=k_b, regime=a.regime, k_r_analytic=a.k_r,
+                         c_r_analytic=a.c_r, k_r_numeric=n.k_r, c_r_numeric=n.c_r,
+                         min_damping_ratio=a.min_damping_ratio,
+                         slowest_decay_analytic_per_s=a.slowest_decay_rate,
+                         slowest_decay_numeric_per_s=n.slowest_decay_rate))
+    return pd.DataFrame(rows)
+
+
+@register("appendix_b", description="Appendix B: analytic (eq. B.5-B.8) vs numerical "
+          "(max-min damping) optimal absorber gains, m_b = k_b = 1, both sides of m_r = 4 m_b")
+def appendix_b() -> pd.DataFrame:
+    """Appendix B optimum over mass ratios (``m_b = 1`` kg, ``k_b = 1`` N/m).
+
+    ``min_damping_ratio`` and ``slowest_decay_analytic_per_s`` belong to the
+    B.5-B.8 design; the numeric design maximises the least damping ratio and,
+    where every pole can be made real (``m_r >= 4 m_b``), the slowest decay.
+    """
+    return _appendix_b().copy()
+
+
+#: Configurations of the gain examples: (theta_S1, theta_S2) in degrees.
+GAIN_EXAMPLE_CONFIGS = {"laura_sara": [(-15.0, 45.0, -90.0), (60.0, -45.0, -90.0)],
+                        "ols": [(45.0, -90.0), (0.0, 90.0)]}
+
+
+def _gain_example_sets():
+    out = []
+    for cfg in GAIN_EXAMPLE_CONFIGS["laura_sara"]:
+        label = f"theta_L2={cfg[0]:g} theta_S1={cfg[1]:g} theta_S2={cfg[2]:g}"
+        for meth in ("pped", "im"):
+            for diagonal in (True, False):
+                out.append(("laura_sara", label, diagonal,
+                            gains.laura_sara_gains(meth, *cfg, diagonal=diagonal)))
+    for cfg in GAIN_EXAMPLE_CONFIGS["ols"]:
+        label = f"theta_S1={cfg[0]:g} theta_S2={cfg[1]:g}"
+        for meth in ("pped_a", "pped_b", "im"):
+            for diagonal in (True, False):
+                out.append(("ols", label, diagonal, gains.ols_gains(meth, *cfg, diagonal=diagonal)))
+    return out
+
+
+@register("gains_examples", description="example P-PED and IM joint gain matrices (full and "
+          "diagonal) for LAURA-SARA and OLS configurations")
+def gains_examples() -> pd.DataFrame:
+    """Tidy gain matrices: one row per matrix entry.
+
+    Columns ``manipulator, method, matrices (diagonal/full), config, row, col``
+    (joint names), ``p`` (Nm/rad), ``d`` (Nm s/rad).  LAURA-SARA gains are
+    computed as the experimenters did (P-PED with both base translations; IM
+    with the 7 % reduction), OLS gains as the simulations (no reduction).
+    """
+    rows = []
+    for manip, label, diagonal, g in _gain_example_sets():
+        for i, ri in enumerate(g.joints):
+            for j, cj in enumerate(g.joints):
+                rows.append(dict(manipulator=manip, method=g.method,
+                                 matrices="diagonal" if diagonal else "full", config=label,
+                                 row=ri, col=cj, p=g.P[i, j], d=g.D[i, j]))
+    return pd.DataFrame(rows)
+
+
+def chapter3_claims() -> list[dict]:
+    """Scorecard rows for Appendix B and eq. 5.2."""
+    out = []
+    ab = _appendix_b()
+    sub = ab[ab.m_r < 4 * ab.m_b]
+    rel = np.maximum(np.abs(sub.k_r_numeric / sub.k_r_analytic - 1),
+                     np.abs(sub.c_r_numeric / sub.c_r_analytic - 1)).max()
+    out.append(dict(claim="App. B: B.7-B.8 gains identical to the iterative (numerical) optimum, "
+                    "m_r < 4 m_b, max relative difference", source="App. B.3", unit="-",
+                    thesis=0.0, reproduced=float(rel), rel_diff=np.nan,
+                    verdict="reproduced" if rel <= 1e-6 else "differs",
+                    note="tolerance 1e-6 relative (issue 3)"))
+    crit = msd.optimal_gains_analytic(1.0, 4.0, 1.0)
+    out.append(_claim("App. B: m_r = 4 m_b critically damped (least damping ratio)", "App. B.3",
+                      "-", 1.0, crit.min_damping_ratio, 1e-6, absolute=True))
+    over = ab[ab.m_r > 4 * ab.m_b]
+    gain = float((over.slowest_decay_numeric_per_s / over.slowest_decay_analytic_per_s).min())
+    out.append(dict(claim="App. B: repeated-pole design optimal also for m_r > 4 m_b "
+                    "(numeric / analytic slowest decay, minimum over ratios)",
+                    source="App. B.1/B.3", unit="-", thesis=1.0, reproduced=gain,
+                    rel_diff=gain - 1.0, verdict="thesis error" if gain > 1.01 else "reproduced",
+                    note="all poles real for m_r > 4 m_b; a triple pole decays faster than the "
+                    "two double poles of eq. B.5-B.6 (notebook 03)"))
+    A = msd.system_matrix(1.0, 2.0, 3.0, 0.7, 0.4)
+    B = msd.printed_system_matrix_B2(1.0, 2.0, 3.0, 0.7, 0.4)
+    wrong = int(np.sum(~np.isclose(A, B)))
+    out.append(dict(claim="App. B: printed system matrix eq. B.2 consistent with eq. B.3 "
+                    "(entries that differ from the derived matrix)", source="eq. B.2", unit="-",
+                    thesis=0.0, reproduced=float(wrong), rel_diff=np.nan,
+                    verdict="thesis misprint" if wrong else "reproduced",
+                    note="sign errors in rows 3-4 of B.2; B.3 is right (notebook 03)"))
+    for name, p in VS_SYSTEMS.items():
+        th = 30.0
+        k_b = vs_manipulator(name, base_only=True).K[0, 0]
+        opt = msd.optimal_gains_analytic(p.m_b, p.m_r, k_b)
+        for var, factor in (("pped_a", np.cos(np.radians(th)) ** 2), ("pped_b", 1.0)):
+            g = gains.vs_gains(var, name, th)
+            out.append(_claim(f"eq. 5.2 p_{var[-1].upper()} ({name}, theta_r = {th:g} deg)",
+                              "eq. 5.2", "Nm/rad", 0.25 * opt.k_r * p.L_r**2 * factor,
+                              float(g.P[0, 0]), 1e-9,
+                              note="thesis value = eq. 5.2 evaluated with the App. B k_ry"))
+    return out
+
+
+# --------------------------------------------------------------------------
 # scorecard
 # --------------------------------------------------------------------------
 #: Tolerances the compendium holds itself to (relative unless noted), from
@@ -290,6 +411,6 @@ def scorecard() -> pd.DataFrame:
     tolerance stated for each group (:data:`TOLERANCES`; absolute where the
     note says so).
     """
-    return pd.DataFrame(chapter2_claims(),
+    return pd.DataFrame(chapter2_claims() + chapter3_claims(),
                         columns=["claim", "source", "unit", "thesis", "reproduced", "rel_diff",
                                  "verdict", "note"])

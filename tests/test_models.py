@@ -87,3 +87,46 @@ def test_link_density_is_a_parameter():
     f0 = modes(laura_sara(-15, sara="base", params=p0)).freq_hz[0]
     f1 = modes(laura_sara(-15, sara="base", params=p1)).freq_hz[0]
     assert f1 > f0  # massless links vibrate faster
+
+
+# -- Chapter 5 manipulators ----------------------------------------------------
+from mmlib.models import (OLS_COORDINATES, VS_COORDINATES, VS_SYSTEMS, OLSParameters,  # noqa
+                          VSParameters, ols, vs_manipulator)
+
+
+@pytest.mark.parametrize("system", list(VS_SYSTEMS))
+def test_vs_models(system):
+    m = vs_manipulator(system, 40.0)
+    assert m.names == VS_COORDINATES
+    assert np.allclose(m.M, m.M.T) and np.linalg.eigvalsh(m.M).min() > 0
+    p = VS_SYSTEMS[system]
+    # joint inertia about the axis: J_r = m_r L_r^2 / 3 (eq. 5.3)
+    assert_rel_close(m.M[2, 2], p.J_r, 1e-12, "J_r")
+    # massless cantilever: the base stiffness is the eq. 3.25 tip block
+    EI = p.E * p.I_area
+    assert_rel_close(m.K[:2, :2].ravel(), np.array([12 * EI / p.L_e**3, -6 * EI / p.L_e**2,
+                                                    -6 * EI / p.L_e**2, 4 * EI / p.L_e]),
+                     1e-12, "VS K_b")
+    mirror = modes(vs_manipulator(system, -40.0, locked=True)).freq_hz
+    assert_rel_close(modes(vs_manipulator(system, 40.0, locked=True)).freq_hz, mirror, 1e-10,
+                     "mirror")
+
+
+def test_vs_joint_position_option():
+    rim = VSParameters("VS2rim", L_e=1.0, L_r=1.0, joint_position="rim")
+    f_c = modes(vs_manipulator("VS2", 0.0, locked=True)).freq_hz[0]
+    f_r = modes(vs_manipulator(rim, 0.0, locked=True)).freq_hz[0]
+    assert f_r < f_c  # the link further out adds inertia
+    with pytest.raises(ValueError, match="joint_position"):
+        VSParameters("bad", L_e=1.0, L_r=1.0, joint_position="edge")
+
+
+def test_ols_model():
+    m = ols(30.0, -45.0, 0.0)
+    assert m.names == OLS_COORDINATES
+    assert np.allclose(m.M, m.M.T) and np.linalg.eigvalsh(m.M).min() > 0
+    # link plus extensions equals LAURA straight out (section 5.2.1)
+    p = LauraSaraParameters()
+    assert_rel_close(OLSParameters().link.total_length,
+                     p.bodies["LAURA1_output"].L + p.bodies["LAURA2_output"].L, 1e-12, "length")
+    assert ols(sara="locked").n == 2 and ols(sara="base").n == 2

@@ -104,7 +104,11 @@ def test_scorecard_all_reproduced_or_explained():
     sc = tabledefs.scorecard()
     assert list(sc.columns) == ["claim", "source", "unit", "thesis", "reproduced", "rel_diff",
                                 "verdict", "note"]
-    bad = sc[~sc.verdict.isin(["reproduced", "thesis misprint"])]
+    bad = sc[~sc.verdict.isin(["reproduced", "thesis misprint", "thesis error"])]
     assert bad.empty, bad.to_string()
-    # Table 2.6 II mode 2 rigid, and x_S0 of Table 3.1 mode 2 at -15 deg (complete and reduced)
-    assert (sc.verdict == "thesis misprint").sum() == 3
+    # Table 2.6 II mode 2 rigid; x_S0 of Table 3.1 mode 2 at -15 deg (complete and reduced);
+    # the signs of eq. B.2
+    assert sorted(sc.loc[sc.verdict == "thesis misprint", "source"]) == [
+        "Table 2.6", "Table 3.1", "Table 3.1", "eq. B.2"]
+    # the repeated-pole optimum of Appendix B does not extend to m_r > 4 m_b
+    assert list(sc.loc[sc.verdict == "thesis error", "source"]) == ["App. B.1/B.3"]

@@ -1,0 +1,677 @@
+"""Active damping joint gains: Impedance Matching, P-PED pieces, closed loop.
+
+Work in progress towards the gains issue (thesis Chapter 3): this module
+holds the pieces that do not depend on the Appendix B optimum
+(:mod:`mmlib.msd`):
+
+* :func:`im_objective` -- ``g(mu, zeta)`` of eq. 3.30;
+* :func:`im_gains_full` -- eq. 3.32;
+* :func:`im_gains_diagonal` -- the two-joint diagonal solution, eq. 3.33-3.39;
+* :func:`virtual_link_lengths`, :func:`virtual_jacobian` -- eq. 3.8-3.11;
+* :func:`pped_joint_gains` -- eq. 3.20 from Cartesian spring/damper gains;
+* :func:`pped_direction_gains`, :func:`pped_design` -- the complete P-PED
+  procedure of §3.3.2-3.3.4 (principal directions, Appendix B optimum per
+  direction, variants A / B, eq. 3.24, eq. 3.20, full or diagonal);
+* :func:`im_tuning_frequencies` -- the frequencies IM is tuned to (§3.4.2);
+* :func:`closed_loop` -- first-order state matrix and poles of
+  ``M q'' + D' q' + (K + P') q = 0`` with joint gains on chosen coordinates.
+
+References
+----------
+Van Vliet (1997), §3.3.2-3.3.3 (eq. 3.8-3.20), §3.4 (eq. 3.26-3.39).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Sequence
+
+import numpy as np
+import scipy.linalg as sla
+
+from . import msd
+from .modal import check_symmetric_pd, decouple_translations, modes
+from .structures import check_positive
+
+__all__ = [
+    "im_objective",
+    "im_gains_full",
+    "im_gains_diagonal",
+    "virtual_link_lengths",
+    "virtual_jacobian",
+    "pped_joint_gains",
+    "pped_direction_gains",
+    "PPEDDesign",
+    "pped_design",
+    "pped_design_principal",
+    "pped_design_axially_rigid",
+    "im_tuning_frequencies",
+    "GainSet",
+    "laura_sara_gains",
+    "ols_gains",
+    "vs_gains",
+    "ClosedLoop",
+    "closed_loop",
+]
+
+
+def im_objective(mu, zeta):
+    """Impedance Matching objective ``g(mu, zeta)``, eq. 3.30.
+
+    ``g = mu zeta / (mu^2 (mu^2 - 1)^2 + 4 zeta^2)``, proportional to the mean
+    power the derivative gain dissipates for base motion at ``omega_e`` with
+    ``mu = omega_e / omega_r`` (eq. 3.29).
+
+    References
+    ----------
+    Van Vliet (1997), eq. 3.29-3.30, Figure 3.4.
+    """
+    mu = np.asarray(mu, float)
+    zeta = np.asarray(zeta, float)
+    return mu * zeta / (mu**2 * (mu**2 - 1.0) ** 2 + 4.0 * zeta**2)
+
+
+def im_gains_full(M_rr: np.ndarray, omega_e: float, zeta: float = 0.5):
+    """Full Impedance Matching gain matrices, eq. 3.32.
+
+    ``P = M_rr omega_e^2``, ``D = 2 zeta M_rr omega_e``: every closed-loop
+    micro-manipulator frequency (base fixed) is ``omega_e``.
+
+    Parameters
+    ----------
+    M_rr : ndarray, shape (n, n)
+        Micro-manipulator mass matrix block (symmetric positive definite).
+    omega_e : float
+        Tuned frequency (rad/s), normally the dominant (first) frequency.
+    zeta : float
+        Damping ratio (default 0.5, §6.2.2).
+
+    Returns
+    -------
+    P, D : ndarray
+    """
+    check_symmetric_pd("M_rr", M_rr)
+    w = check_positive("omega_e", omega_e)
+    z = check_positive("zeta", zeta)
+    M = np.asarray(M_rr, float)
+    return M * w**2, 2.0 * z * M * w
+
+
+def im_gains_diagonal(M_rr: np.ndarray, omega_1: float, omega_2: float, zeta: float = 0.5, *,
+                      root: str = "rule_of_thumb"):
+    """Diagonal two-joint Impedance Matching gains, eq. 3.33-3.39.
+
+    Chooses ``p_1, p_2`` so that the two closed-loop frequencies of the
+    micro-manipulator (base fixed, eq. 3.36) are ``omega_1`` and
+    ``omega_2``, then ``d_i = 2 zeta sqrt(m_ii p_i)`` (eq. 3.39).
+
+    Parameters
+    ----------
+    M_rr : ndarray, shape (2, 2)
+        Mass matrix of the two active joints.
+    omega_1, omega_2 : float
+        Tuned frequencies (rad/s), e.g. the first two LAURA-SARA frequencies
+        with SARA locked, reduced by 7 % for the experiments (§3.4.2).
+    zeta : float
+        Damping ratio (default 0.5).
+    root : {"rule_of_thumb", "printed", "other"}
+        Eq. 3.37 has two solutions (signs of the square root swapped).
+        ``"printed"``: the signs as printed (minus in ``p_1``); without
+        inertial coupling it tunes joint 1 alone to ``omega_1``.  ``"other"``:
+        the reversed signs.  ``"rule_of_thumb"`` (default, §3.4.2: "focus the
+        first mode in the larger micro-manipulator joint"): the solution in
+        which the joint with the larger diagonal inertia ``m_ii`` has the
+        lower uncoupled frequency ``p_i / m_ii``.
+
+    Returns
+    -------
+    P, D : ndarray, shape (2, 2)
+        Diagonal gain matrices.
+
+    Raises
+    ------
+    ValueError
+        If the requested pair has no real solution (negative discriminant of
+        eq. 3.37), naming the frequencies.
+
+    References
+    ----------
+    Van Vliet (1997), eq. 3.33-3.39.
+    """
+    check_symmetric_pd("M_rr", M_rr)
+    M = np.asarray(M_rr, float)
+    if M.shape != (2, 2):
+        raise ValueError(f"M_rr must be 2x2 for the diagonal IM solution, got {M.shape}")
+    w1 = check_positive("omega_1", omega_1)
+    w2 = check_positive("omega_2", omega_2)
+    z = check_positive("zeta", zeta)
+    N = np.linalg.inv(M)
+    n11, n22, n12 = N[0, 0], N[1, 1], N[0, 1]
+    l1, l2 = w1**2, w2**2
+    det = n11 * n22 - n12**2
+    disc = (l1 + l2) ** 2 - 4.0 * n11 * n22 * l1 * l2 / det
+    if disc < 0:
+        raise ValueError(
+            f"no real diagonal IM gains place the frequencies at omega_1 = {w1:.4g} and "
+            f"omega_2 = {w2:.4g} rad/s: eq. 3.37 discriminant is {disc:.4g} < 0 "
+            f"(the ratio omega_2/omega_1 = {w2 / w1:.4g} is too close to 1 for this M_rr)")
+    r = np.sqrt(disc)
+    printed = ((l1 + l2 - r) / (2 * n11), (l1 + l2 + r) / (2 * n22))
+    other = ((l1 + l2 + r) / (2 * n11), (l1 + l2 - r) / (2 * n22))
+    if root == "printed":
+        p = printed
+    elif root == "other":
+        p = other
+    elif root == "rule_of_thumb":
+        big = 0 if M[0, 0] >= M[1, 1] else 1
+        small = 1 - big
+        p = printed if printed[big] / M[big, big] <= printed[small] / M[small, small] else other
+    else:
+        raise ValueError(f"root must be 'rule_of_thumb', 'printed' or 'other', got {root!r}")
+    P = np.diag(p)
+    D = np.diag([2 * z * np.sqrt(M[0, 0] * p[0]), 2 * z * np.sqrt(M[1, 1] * p[1])])
+    return P, D
+
+
+def virtual_link_lengths(masses: Sequence[float], r_cg: Sequence[float],
+                         lengths: Sequence[float]) -> np.ndarray:
+    """Virtual manipulator link lengths, eq. 3.8-3.10 (any number of links).
+
+    ``L_vi = (m_i r_i + (sum_{j>i} m_j) L_i) / sum_j m_j``.
+
+    Parameters
+    ----------
+    masses, r_cg, lengths : sequence of float
+        Body masses (kg), frame-to-centre-of-mass distances and frame-to-next-
+        frame distances (m) of the micro-manipulator bodies, base excluded
+        (the last length is unused).
+
+    References
+    ----------
+    Van Vliet (1997), eq. 3.8-3.10 (after Vafa [25]).
+    """
+    m = np.array([check_positive(f"masses[{i}]", v) for i, v in enumerate(masses)])
+    r = np.asarray(r_cg, float)
+    L = np.asarray(lengths, float)
+    if not (len(m) == len(r) == len(L)):
+        raise ValueError("masses, r_cg and lengths must have the same length")
+    total = m.sum()
+    outboard = np.concatenate([np.cumsum(m[::-1])[::-1][1:], [0.0]])
+    return (m * r + outboard * L) / total
+
+
+def virtual_jacobian(Lv: Sequence[float], angles: Sequence[float], *, base_angle: float = 0.0,
+                     degrees: bool = False) -> np.ndarray:
+    """Virtual manipulator Jacobian ``J_cm`` (2 x n), eq. 3.11.
+
+    Parameters
+    ----------
+    Lv : sequence of float
+        Virtual link lengths (:func:`virtual_link_lengths`).
+    angles : sequence of float
+        Nominal relative joint angles.
+    base_angle : float
+        Orientation of the first joint's zero direction in the frame in which
+        ``J_cm`` is expressed (0 for the SARA base frame).
+    degrees : bool
+        Angles in degrees.
+
+    References
+    ----------
+    Van Vliet (1997), eq. 3.11-3.14.
+    """
+    conv = np.pi / 180.0 if degrees else 1.0
+    th = base_angle * conv + np.cumsum(np.asarray(angles, float) * conv)
+    Lv = np.asarray(Lv, float)
+    n = len(Lv)
+    J = np.zeros((2, n))
+    for j in range(n):
+        J[0, j] = -np.sum(Lv[j:] * np.sin(th[j:]))
+        J[1, j] = np.sum(Lv[j:] * np.cos(th[j:]))
+    return J
+
+
+def pped_joint_gains(J_cm: np.ndarray, K_r: np.ndarray, C_r: np.ndarray, *,
+                     diagonal: bool = False):
+    """P-PED joint gains ``P = J^T K_r J``, ``D = J^T C_r J`` (eq. 3.20).
+
+    Parameters
+    ----------
+    J_cm : ndarray, shape (2, n)
+    K_r, C_r : ndarray, shape (2, 2)
+        Cartesian spring and damper gains in the frame of ``J_cm`` (diagonal
+        in the principal directions; transformed by eq. 3.24 otherwise).
+    diagonal : bool
+        Keep only the diagonal of ``P`` and ``D`` (§3.3.4, used in the
+        experiments).
+    """
+    J = np.asarray(J_cm, float)
+    P = J.T @ np.asarray(K_r, float) @ J
+    D = J.T @ np.asarray(C_r, float) @ J
+    if diagonal:
+        P, D = np.diag(np.diag(P)), np.diag(np.diag(D))
+    return P, D
+
+
+@dataclass
+class ClosedLoop:
+    """First-order closed-loop model ``x' = A x``, ``x = [q, q']``.
+
+    Attributes
+    ----------
+    A : ndarray, shape (2n, 2n)
+    poles : ndarray
+        Eigenvalues of ``A`` sorted by increasing damping ratio.
+    freq_hz : ndarray
+        Damped frequency ``|Im s| / 2 pi`` of each pole.
+    zeta : ndarray
+        Damping ratio ``-Re s / |s|`` (1 for real negative poles).
+    """
+
+    A: np.ndarray
+    poles: np.ndarray
+    freq_hz: np.ndarray
+    zeta: np.ndarray
+
+    @property
+    def stable(self) -> bool:
+        """All poles strictly in the left half plane (zero poles excluded)."""
+        nz = np.abs(self.poles) > 1e-9 * max(1.0, np.abs(self.poles).max())
+        return bool(np.all(self.poles.real[nz] < 0))
+
+
+def closed_loop(M: np.ndarray, K: np.ndarray, P: np.ndarray, D: np.ndarray,
+                idx: Sequence[int], C: np.ndarray | None = None) -> ClosedLoop:
+    """Closed loop of ``M q'' + C q' + K q = tau`` with ``tau_r = -P q_r - D q_r'``.
+
+    Parameters
+    ----------
+    M, K : ndarray, shape (n, n)
+        Manipulator mass and stiffness (eq. 3.1).
+    P, D : ndarray, shape (m, m)
+        Joint proportional and derivative gains acting on the coordinates
+        ``idx`` (the micro-manipulator joints ``q_r``).
+    idx : sequence of int
+        Indices of the controlled coordinates.
+    C : ndarray, optional
+        Passive damping matrix (default none).
+
+    Returns
+    -------
+    ClosedLoop
+    """
+    check_symmetric_pd("M", M)
+    M = np.asarray(M, float)
+    n = len(M)
+    idx = list(idx)
+    Kc = np.array(K, float, copy=True)
+    Cc = np.zeros((n, n)) if C is None else np.array(C, float, copy=True)
+    Kc[np.ix_(idx, idx)] += np.asarray(P, float)
+    Cc[np.ix_(idx, idx)] += np.asarray(D, float)
+    Minv = sla.inv(M)
+    A = np.block([[np.zeros((n, n)), np.eye(n)], [-Minv @ Kc, -Minv @ Cc]])
+    s = np.linalg.eigvals(A)
+    mag = np.abs(s)
+    zeta = np.where(mag > 0, -s.real / np.where(mag > 0, mag, 1.0), 1.0)
+    order = np.argsort(zeta)
+    s, zeta = s[order], zeta[order]
+    return ClosedLoop(A, s, np.abs(s.imag) / (2 * np.pi), zeta)
+
+
+def pped_direction_gains(m_hat: Sequence[float], k_hat: Sequence[float], m_r: float, *,
+                         variant: str = "both", branch: str = "repeated"):
+    """Optimal spring and damper gains along each principal direction (§3.3.3-3.3.4).
+
+    Parameters
+    ----------
+    m_hat, k_hat : sequence of float
+        Base mass (kg) and stiffness (N/m) along each principal translational
+        direction (diagonals of eq. 3.23).  ``numpy.inf`` marks a rigid
+        direction (an axially rigid link, §5.1.1).
+    m_r : float
+        Total micro-manipulator mass (the virtual manipulator's tip mass).
+    variant : {"both", "A", "B"}
+        ``"both"``: every direction with its own stiffness (the experiments,
+        §3.3.4 last paragraph).  ``"A"`` (P-PED_A): the stiffest direction is
+        dropped, its gains are zero.  ``"B"`` (P-PED_B): the stiffest
+        direction's stiffness is set equal to the most compliant one's.
+    branch : {"repeated", "optimal"}
+        Passed to :func:`mmlib.msd.optimal_gains_analytic`; the thesis uses
+        the repeated-pole design of eq. B.5-B.8 ("repeated").
+
+    Returns
+    -------
+    k_r, c_r : ndarray
+        Gains per direction (N/m, Ns/m).
+
+    References
+    ----------
+    Van Vliet (1997), §3.3.3, §3.3.4 "Poorly Conditioned Base Stiffness
+    Matrix", Appendix B.
+    """
+    m_hat = np.asarray(m_hat, float)
+    k_hat = np.asarray(k_hat, float)
+    if m_hat.shape != k_hat.shape or m_hat.ndim != 1:
+        raise ValueError("m_hat and k_hat must be 1-D of equal length")
+    check_positive("m_r", m_r)
+    for i, (m, k) in enumerate(zip(m_hat, k_hat)):
+        check_positive(f"m_hat[{i}]", m)
+        if not (k > 0):
+            raise ValueError(f"k_hat[{i}] must be positive, got {k!r}")
+    stiff = int(np.argmax(k_hat))
+    k_use = k_hat.copy()
+    if variant == "both":
+        if not np.all(np.isfinite(k_hat)):
+            raise ValueError("variant 'both' needs finite stiffness in every direction; "
+                             "use 'A' or 'B' for a rigid direction")
+    elif variant == "B":
+        k_use[stiff] = k_hat.min()
+    elif variant != "A":
+        raise ValueError(f"variant must be 'both', 'A' or 'B', got {variant!r}")
+    k_r = np.zeros(len(k_hat))
+    c_r = np.zeros(len(k_hat))
+    for i in range(len(k_hat)):
+        if variant == "A" and i == stiff:
+            continue
+        g = msd.optimal_gains_analytic(m_hat[i], m_r, k_use[i], branch=branch)
+        k_r[i], c_r[i] = g.k_r, g.c_r
+    return k_r, c_r
+
+
+@dataclass
+class PPEDDesign:
+    """The intermediate and final quantities of a P-PED design.
+
+    Attributes
+    ----------
+    Z : ndarray (2, 2)
+        Principal directions (unit columns) in the base frame.
+    m_hat, k_hat : ndarray
+        Base mass and stiffness along them.
+    k_r_hat, c_r_hat : ndarray
+        Optimal spring / damper gains per direction.
+    K_r, C_r : ndarray (2, 2)
+        Cartesian gains in the base frame, eq. 3.24.
+    J_cm : ndarray (2, n)
+        Virtual manipulator Jacobian.
+    P, D : ndarray (n, n)
+        Joint gain matrices, eq. 3.20 (diagonal part only if requested).
+    """
+
+    Z: np.ndarray
+    m_hat: np.ndarray
+    k_hat: np.ndarray
+    k_r_hat: np.ndarray
+    c_r_hat: np.ndarray
+    K_r: np.ndarray
+    C_r: np.ndarray
+    J_cm: np.ndarray
+    P: np.ndarray
+    D: np.ndarray
+
+
+def pped_design(M_b: np.ndarray, K_b: np.ndarray, m_r: float, J_cm: np.ndarray, *,
+                translations: Sequence[int] = (0, 1), variant: str = "both",
+                diagonal: bool = False, branch: str = "repeated") -> PPEDDesign:
+    """P-PED joint gains for a micro-manipulator on a (reduced) flexible base.
+
+    The procedure of §3.3.2-3.3.4: take the translational block of the base
+    mass and stiffness (``M_b``, ``K_b`` already Guyan-reduced onto the base
+    when the structure has mass, §3.3.4 "Significant Macro-Manipulator
+    Mass"), decouple it into principal directions (eq. 3.21-3.23, unit-length
+    ``Z``), compute the Appendix B optimum per direction
+    (:func:`pped_direction_gains`), transform back (eq. 3.24) and map to the
+    joints through the virtual manipulator (eq. 3.20).
+
+    Parameters
+    ----------
+    M_b, K_b : ndarray
+        Base mass and stiffness (e.g. 3x3 over ``[x, y, theta]``).
+    m_r : float
+        Total micro-manipulator mass.
+    J_cm : ndarray, shape (2, n)
+        Virtual manipulator Jacobian in the base frame (eq. 3.11).
+    translations : sequence of int
+        Indices of the two translational base coordinates.
+    variant : {"both", "A", "B"}
+        See :func:`pped_direction_gains`.
+    diagonal : bool
+        Keep only the diagonals of the joint gain matrices (§3.3.4, the
+        experiments).
+    branch : {"repeated", "optimal"}
+        Appendix B branch for over-damped directions.
+
+    Returns
+    -------
+    PPEDDesign
+
+    References
+    ----------
+    Van Vliet (1997), eq. 3.20-3.24, §6.2.1.
+    """
+    dec = decouple_translations(M_b, K_b, translations)
+    return pped_design_principal(dec.Z, dec.m_hat, dec.k_hat, m_r, J_cm, variant=variant,
+                                 diagonal=diagonal, branch=branch)
+
+
+def pped_design_principal(Z: np.ndarray, m_hat, k_hat, m_r: float, J_cm: np.ndarray, *,
+                          variant: str = "both", diagonal: bool = False,
+                          branch: str = "repeated") -> PPEDDesign:
+    """P-PED from given principal directions ``Z`` (columns) and their ``m_hat``, ``k_hat``.
+
+    The core of :func:`pped_design` (eq. 3.24 and 3.20 after the Appendix B
+    optimum per direction); also used directly for axially rigid links
+    (:func:`pped_design_axially_rigid`).
+    """
+    Z = np.asarray(Z, float)
+    k_r, c_r = pped_direction_gains(m_hat, k_hat, m_r, variant=variant, branch=branch)
+    Zi = np.linalg.inv(Z)
+    K_r = Zi.T @ np.diag(k_r) @ Zi
+    C_r = Zi.T @ np.diag(c_r) @ Zi
+    P, D = pped_joint_gains(J_cm, K_r, C_r, diagonal=diagonal)
+    return PPEDDesign(Z, np.asarray(m_hat, float), np.asarray(k_hat, float), k_r, c_r, K_r, C_r,
+                      np.asarray(J_cm, float), P, D)
+
+
+def pped_design_axially_rigid(M_b: np.ndarray, K_b: np.ndarray, m_r: float, J_cm: np.ndarray, *,
+                              y_index: int = 0, variant: str = "A", diagonal: bool = False,
+                              branch: str = "repeated") -> PPEDDesign:
+    """P-PED on a base whose link is axially rigid (VS and OLS manipulators, §5.1-5.2).
+
+    The base coordinates hold no axial translation, so the principal
+    directions are the link axis (x of the base frame, infinitely stiff) and
+    the transverse direction y with ``m_y = M_b[y, y]``, ``k_y = K_b[y, y]``
+    (the translational block of eq. 3.22; the rotation is neglected, §3.3.2).
+    The axial mass is taken equal to ``m_y`` (the base translates as one
+    body), which P-PED_B needs and which makes eq. 5.2 hold.
+
+    Parameters
+    ----------
+    variant : {"A", "B"}
+        P-PED_A drops the axial direction, P-PED_B gives it the transverse
+        stiffness (§3.3.4, §5.1.2).
+    """
+    if variant not in ("A", "B"):
+        raise ValueError(f"an axially rigid base needs variant 'A' or 'B', got {variant!r}")
+    M_b = np.asarray(M_b, float)
+    K_b = np.asarray(K_b, float)
+    m_y = float(M_b[y_index, y_index])
+    k_y = float(K_b[y_index, y_index])
+    return pped_design_principal(np.eye(2), [m_y, m_y], [np.inf, k_y], m_r, J_cm,
+                                 variant=variant, diagonal=diagonal, branch=branch)
+
+
+def im_tuning_frequencies(locked_model, n: int = 2, *, reduction: float = 0.0) -> np.ndarray:
+    """Frequencies (rad/s) Impedance Matching is tuned to (§3.4.1-3.4.2).
+
+    The first ``n`` modal frequencies of the manipulator with the
+    micro-manipulator locked at its nominal configuration, optionally reduced
+    by a fraction: ``reduction=0.07`` is the 7 % the thesis applied for the
+    experiments because the model over-estimated the measured frequencies
+    (§3.4.2); the simulations of Chapter 5 use the model frequencies.
+
+    Parameters
+    ----------
+    locked_model : LinearModel
+        Model with the micro-manipulator joints dropped.
+    n : int
+    reduction : float
+        Fraction in [0, 1).
+    """
+    if not (0.0 <= reduction < 1.0):
+        raise ValueError(f"reduction must be in [0, 1), got {reduction!r}")
+    w = 2 * np.pi * modes(locked_model).freq_hz[:n]
+    return w * (1.0 - reduction)
+
+
+# --------------------------------------------------------------------------
+# gains for the thesis's manipulators
+# --------------------------------------------------------------------------
+@dataclass
+class GainSet:
+    """Joint gains for one manipulator configuration and method.
+
+    Attributes
+    ----------
+    method : str
+        ``"pped_a"``, ``"pped_b"``, ``"pped"`` (both directions, the
+        experiments) or ``"im"``.
+    joints : list of str
+        Coordinates the gains act on (rows/columns of ``P`` and ``D``).
+    P, D : ndarray
+        Proportional (Nm/rad) and derivative (Nm s/rad) gain matrices.
+    locked : list of str
+        Micro-manipulator coordinates held (stiffly) at their nominal value
+        (the SARA wrist for diagonal IM, §3.4.2); dropped in the closed loop.
+    info : dict
+        Intermediate quantities (PPEDDesign, tuned frequencies, ...).
+    """
+
+    method: str
+    joints: list
+    P: np.ndarray
+    D: np.ndarray
+    locked: list
+    info: dict
+
+    def closed_loop(self, model) -> ClosedLoop:
+        """Closed loop of ``model`` (with its micro-manipulator free) under these gains."""
+        m = model.drop(self.locked) if self.locked else model
+        return closed_loop(m.M, m.K, self.P, self.D, m.index(self.joints))
+
+
+def _sara_virtual(bodies) -> tuple[np.ndarray, float]:
+    keys = ["SARA1", "SARA2", "SARA3"]
+    m = [bodies[k].mass for k in keys]
+    Lv = virtual_link_lengths(m, [bodies[k].r_cg for k in keys], [bodies[k].L for k in keys])
+    return Lv, float(sum(m))
+
+
+def _im_sara(full, locked, joints, *, diagonal, zeta, reduction) -> GainSet:
+    if diagonal:
+        w = im_tuning_frequencies(locked, 2, reduction=reduction)
+        act = joints[:2]
+        idx = full.index(act)
+        P, D = im_gains_diagonal(full.M[np.ix_(idx, idx)], w[0], w[1], zeta)
+        return GainSet("im", act, P, D, [joints[2]], dict(omega_tuned=w))
+    w = im_tuning_frequencies(locked, 1, reduction=reduction)
+    idx = full.index(joints)
+    P, D = im_gains_full(full.M[np.ix_(idx, idx)], w[0], zeta)
+    return GainSet("im", list(joints), P, D, [], dict(omega_tuned=w))
+
+
+def laura_sara_gains(method: str, theta_L2: float, theta_S1: float, theta_S2: float,
+                     theta_S3: float = 0.0, *, diagonal: bool = True, zeta: float = 0.5,
+                     reduction: float = 0.07, params=None) -> GainSet:
+    """P-PED or IM gains for LAURA-SARA as the experimenters computed them (§6.2).
+
+    Parameters
+    ----------
+    method : {"pped", "im"}
+        ``"pped"``: both base translations used (§3.3.4 last paragraph),
+        Guyan reduction of LAURA + SARA base onto the base, decoupling,
+        Appendix B per direction.  ``"im"``: Impedance Matching.
+    diagonal : bool
+        Diagonal gain matrices (default, as in all experiments, §6.2.1-6.2.2).
+        For diagonal IM the wrist is locked and SARA1/SARA2 are tuned to the
+        first two frequencies with SARA locked (eq. 3.33-3.39); full IM tunes
+        all three joints to the first (eq. 3.32).
+    zeta : float
+        IM damping ratio (0.5, §6.2.2).
+    reduction : float
+        Fractional reduction of the model frequencies for IM (0.07 for the
+        experiments, §3.4.2; 0 for simulations).
+    """
+    from .models import SARA_BASE, SARA_JOINTS, LauraSaraParameters, laura_sara
+    from .modal import guyan_model
+
+    p = params or LauraSaraParameters()
+    angles = (theta_L2, theta_S1, theta_S2, theta_S3)
+    full = laura_sara(*angles, params=p)
+    if method == "im":
+        locked = laura_sara(*angles, sara="locked", params=p)
+        return _im_sara(full, locked, SARA_JOINTS, diagonal=diagonal, zeta=zeta,
+                        reduction=reduction)
+    if method != "pped":
+        raise ValueError(f"method must be 'pped' or 'im' for LAURA-SARA, got {method!r}")
+    base = guyan_model(laura_sara(theta_L2, sara="base", params=p), SARA_BASE)
+    Lv, m_r = _sara_virtual(p.bodies)
+    J = virtual_jacobian(Lv, [theta_S1, theta_S2, theta_S3], degrees=True)
+    d = pped_design(base.M, base.K, m_r, J, variant="both", diagonal=diagonal)
+    return GainSet("pped", list(SARA_JOINTS), d.P, d.D, [], dict(design=d))
+
+
+def ols_gains(method: str, theta_S1: float, theta_S2: float, theta_S3: float = 0.0, *,
+              diagonal: bool = True, zeta: float = 0.5, reduction: float = 0.0,
+              params=None) -> GainSet:
+    """P-PED_A, P-PED_B or IM gains for the OLS manipulator (§5.2).
+
+    Parameters
+    ----------
+    method : {"pped_a", "pped_b", "im"}
+    diagonal : bool
+        Diagonal matrices (default; the thesis presents diagonal IM for OLS,
+        §5.2.2).  For P-PED this keeps the diagonal of ``J^T K_r J``.
+    reduction : float
+        IM frequency reduction; 0 for the simulations (the 7 % belongs to
+        the experiments, §3.4.2).
+    """
+    from .models import SARA_JOINTS, OLSParameters, ols
+
+    p = params or OLSParameters()
+    angles = (theta_S1, theta_S2, theta_S3)
+    full = ols(*angles, params=p)
+    if method == "im":
+        return _im_sara(full, ols(*angles, sara="locked", params=p), SARA_JOINTS,
+                        diagonal=diagonal, zeta=zeta, reduction=reduction)
+    if method not in ("pped_a", "pped_b"):
+        raise ValueError(f"method must be 'pped_a', 'pped_b' or 'im' for OLS, got {method!r}")
+    base = ols(sara="base", params=p)
+    Lv, m_r = _sara_virtual(p.bodies)
+    J = virtual_jacobian(Lv, angles, degrees=True)
+    d = pped_design_axially_rigid(base.M, base.K, m_r, J, y_index=base.index("y_b")[0],
+                                  variant=method[-1].upper(), diagonal=diagonal)
+    return GainSet(method, list(SARA_JOINTS), d.P, d.D, [], dict(design=d))
+
+
+def vs_gains(method: str, system, theta_r: float, *, zeta: float = 0.5) -> GainSet:
+    """P-PED_A, P-PED_B or IM gains for a VS manipulator (eq. 5.1-5.3).
+
+    IM: ``p = J_r omega_e^2``, ``d = 2 zeta J_r omega_e`` with ``omega_e`` the
+    first frequency with the link locked (eq. 5.3).
+    """
+    from .models import VS_SYSTEMS, vs_manipulator
+
+    p = VS_SYSTEMS[system] if isinstance(system, str) else system
+    if method == "im":
+        w = im_tuning_frequencies(vs_manipulator(p, theta_r, locked=True), 1)[0]
+        P, D = im_gains_full(np.array([[p.J_r]]), w, zeta)
+        return GainSet("im", ["theta_r"], P, D, [], dict(omega_tuned=np.array([w])))
+    if method not in ("pped_a", "pped_b"):
+        raise ValueError(f"method must be 'pped_a', 'pped_b' or 'im' for VS, got {method!r}")
+    base = vs_manipulator(p, base_only=True)
+    Lv = virtual_link_lengths([p.m_r], [p.L_r / 2.0], [p.L_r])
+    J = virtual_jacobian(Lv, [theta_r], degrees=True)
+    d = pped_design_axially_rigid(base.M, base.K, p.m_r, J, y_index=base.index("y_b")[0],
+                                  variant=method[-1].upper())
+    return GainSet(method, ["theta_r"], d.P, d.D, [], dict(design=d))

@@ -1,0 +1,194 @@
+"""Impedance Matching, virtual manipulator and closed-loop pieces of mmlib.gains."""
+
+import numpy as np
+import pytest
+
+from mmlib import gains
+from mmlib.models import SARA_JOINTS, LauraSaraParameters, laura_sara
+from mmlib.testing import assert_rel_close
+
+
+def _sara_mrr(s1=30.0, s2=-60.0):
+    m = laura_sara(-15, s1, s2, 0)
+    i = m.index(SARA_JOINTS[:2])
+    return m.M[np.ix_(i, i)]
+
+
+def test_im_objective_peaks_near_mu_one():
+    mu = np.linspace(0.2, 3.0, 2801)
+    # section 3.4.1: "for any value of zeta, g is maximized with mu ~ 1" (reasonable zeta)
+    for zeta in (0.05, 0.1, 0.3, 0.5):
+        g = gains.im_objective(mu, zeta)
+        assert abs(mu[np.argmax(g)] - 1.0) < 0.1
+    for zeta in (0.1, 0.5, 2.0):  # at mu = 1, g = 1 / (4 zeta)
+        assert_rel_close(gains.im_objective(1.0, zeta), 1 / (4 * zeta), 1e-12, "g(1, zeta)")
+
+
+@pytest.mark.parametrize("root", ["rule_of_thumb", "printed", "other"])
+def test_diagonal_im_places_both_frequencies(root):
+    M = _sara_mrr()
+    w1, w2 = 2 * np.pi * 0.7, 2 * np.pi * 3.6
+    P, D = gains.im_gains_diagonal(M, w1, w2, 0.5, root=root)
+    assert np.count_nonzero(P - np.diag(np.diag(P))) == 0
+    lam = np.sort(np.linalg.eigvals(np.linalg.solve(M, P)).real)   # eq. 3.36
+    assert_rel_close(np.sqrt(lam), [w1, w2], 1e-10, "closed-loop frequencies")
+    assert_rel_close(np.diag(D), 2 * 0.5 * np.sqrt(np.diag(M) * np.diag(P)), 1e-12, "eq. 3.39")
+
+
+def test_rule_of_thumb_focuses_first_mode_in_larger_joint():
+    M = _sara_mrr()
+    P, _ = gains.im_gains_diagonal(M, 4.0, 20.0)
+    big = int(np.argmax(np.diag(M)))
+    w2 = np.diag(P) / np.diag(M)
+    assert w2[big] < w2[1 - big]
+
+
+def test_full_im_places_all_frequencies():
+    m = laura_sara(60, 45, 90, 0)
+    i = m.index(SARA_JOINTS)
+    M = m.M[np.ix_(i, i)]
+    P, D = gains.im_gains_full(M, 5.0, 0.5)
+    assert_rel_close(np.sqrt(np.linalg.eigvals(np.linalg.solve(M, P)).real), [5.0] * 3, 1e-10,
+                     "full IM")
+    cl = gains.closed_loop(M, np.zeros((3, 3)), P, D, [0, 1, 2])
+    assert_rel_close(cl.zeta, [0.5] * 6, 1e-9, "damping ratio")
+
+
+def test_diagonal_im_no_real_solution_is_clear():
+    M = np.array([[1.0, 0.9], [0.9, 1.0]])
+    with pytest.raises(ValueError, match="no real diagonal IM gains"):
+        gains.im_gains_diagonal(M, 5.0, 5.1)
+
+
+def test_virtual_jacobian_matches_centre_of_mass_kinematics():
+    # J_cm of eq. 3.11 is the derivative of the real manipulator's centre of mass
+    b = LauraSaraParameters().bodies
+    keys = ["SARA1", "SARA2", "SARA3"]
+    m = [b[k].mass for k in keys]
+    r = [b[k].r_cg for k in keys]
+    L = [b[k].L for k in keys]
+    Lv = gains.virtual_link_lengths(m, r, L)
+
+    def com(q):
+        th = np.cumsum(q)
+        p = np.zeros(2)
+        out = np.zeros(2)
+        for mi, ri, Li, t in zip(m, r, L, th):
+            e = np.array([np.cos(t), np.sin(t)])
+            out += mi * (p + ri * e)
+            p = p + Li * e
+        return out / sum(m)
+
+    q0 = np.radians([30.0, -75.0, 40.0])
+    h = 1e-6
+    Jfd = np.column_stack([(com(q0 + h * np.eye(3)[j]) - com(q0 - h * np.eye(3)[j])) / (2 * h)
+                           for j in range(3)])
+    assert np.allclose(gains.virtual_jacobian(Lv, q0), Jfd, atol=1e-8)
+
+
+def test_pped_joint_gains_single_link_eq_5_2():
+    # one link of length L_r (uniform rod, r = L/2): L_v = L/2; p = k_ry L_v^2 cos^2
+    L, k_ry, c_ry, th = 0.4, 300.0, 12.0, np.radians(35.0)
+    Lv = gains.virtual_link_lengths([1.0], [L / 2], [L])
+    J = gains.virtual_jacobian(Lv, [th])
+    P, D = gains.pped_joint_gains(J, np.diag([0.0, k_ry]), np.diag([0.0, c_ry]))
+    assert_rel_close(P[0, 0], 0.25 * k_ry * L**2 * np.cos(th) ** 2, 1e-12, "p_A")
+    assert_rel_close(D[0, 0], 0.25 * c_ry * L**2 * np.cos(th) ** 2, 1e-12, "d_A")
+    P, _ = gains.pped_joint_gains(J, np.diag([k_ry, k_ry]), np.diag([c_ry, c_ry]))
+    assert_rel_close(P[0, 0], 0.25 * k_ry * L**2, 1e-12, "p_B")
+
+
+def test_closed_loop_single_oscillator():
+    cl = gains.closed_loop(np.array([[2.0]]), np.array([[0.0]]), np.array([[8.0]]),
+                           np.array([[1.6]]), [0])
+    # m = 2, p = 8 -> omega_n = 2 rad/s, zeta = d / (2 sqrt(m p)) = 0.2
+    assert_rel_close(np.abs(cl.poles), [2.0, 2.0], 1e-12, "|s|")
+    assert_rel_close(cl.zeta, [0.2, 0.2], 1e-12, "zeta")
+    assert cl.stable
+    unstable = gains.closed_loop(np.eye(1), np.zeros((1, 1)), np.eye(1), -np.eye(1), [0])
+    assert not unstable.stable
+
+
+# -- P-PED -----------------------------------------------------------------
+from mmlib import msd, thesis  # noqa: E402
+from mmlib.models import VS_SYSTEMS, ols, vs_manipulator  # noqa: E402
+
+
+@pytest.mark.parametrize("system", list(VS_SYSTEMS))
+@pytest.mark.parametrize("theta", [0.0, 30.0, 90.0, 135.0, -60.0])
+def test_pped_on_vs_geometry_is_eq_5_2(system, theta):
+    p = VS_SYSTEMS[system]
+    base = vs_manipulator(system, base_only=True)
+    k_b = base.K[0, 0]
+    # eq. 3.25-type cantilever: 12 EI / L^3 transverse base stiffness, base mass m_b
+    assert_rel_close(k_b, 12 * p.E * p.I_area / p.L_e**3, 1e-12, "VS base stiffness")
+    opt = msd.optimal_gains_analytic(p.m_b, p.m_r, k_b)
+    c = np.cos(np.radians(theta))
+    a = gains.vs_gains("pped_a", system, theta)
+    b = gains.vs_gains("pped_b", system, theta)
+    assert_rel_close(a.P[0, 0] + 1.0, 0.25 * opt.k_r * p.L_r**2 * c**2 + 1.0, 1e-12, "p_A")
+    assert_rel_close(a.D[0, 0] + 1.0, 0.25 * opt.c_r * p.L_r**2 * c**2 + 1.0, 1e-12, "d_A")
+    assert_rel_close(b.P[0, 0], 0.25 * opt.k_r * p.L_r**2, 1e-12, "p_B")
+    assert_rel_close(b.D[0, 0], 0.25 * opt.c_r * p.L_r**2, 1e-12, "d_B")
+
+
+def test_vs_im_gains_eq_5_3():
+    p = VS_SYSTEMS["VS3"]
+    g = gains.vs_gains("im", "VS3", 45.0)
+    w = g.info["omega_tuned"][0]
+    from mmlib.modal import modes
+    assert_rel_close(w, 2 * np.pi * modes(vs_manipulator("VS3", 45.0, locked=True)).freq_hz[0],
+                     1e-12, "omega_e")
+    assert_rel_close([g.P[0, 0], g.D[0, 0]], [p.J_r * w**2, 2 * 0.5 * p.J_r * w], 1e-12, "eq. 5.3")
+
+
+@pytest.mark.parametrize("a", [-15, 60])
+def test_laura_sara_pped_uses_eq_6_3_6_4(a):
+    g = gains.laura_sara_gains("pped", a, 45.0, -90.0)
+    d = g.info["design"]
+    assert_rel_close(d.k_hat, thesis.EQ_6_3_6_4[a], 0.003, f"k_hat at {a} deg")
+    # each direction gets the Appendix B optimum for its own mass and stiffness
+    for i in range(2):
+        opt = msd.optimal_gains_analytic(d.m_hat[i], 4.581, d.k_hat[i])
+        assert_rel_close([d.k_r_hat[i], d.c_r_hat[i]], [opt.k_r, opt.c_r], 1e-12, "direction")
+    # eq. 3.24: the Cartesian gains are diagonal in the principal directions
+    assert np.allclose(d.Z.T @ d.K_r @ d.Z, np.diag(d.k_r_hat), rtol=1e-10, atol=1e-8)
+
+
+def test_pped_variant_a_drops_and_b_equalises_the_stiff_direction():
+    kr, cr = gains.pped_direction_gains([5.0, 5.0], [1e5, 500.0], 4.0, variant="A")
+    assert kr[0] == cr[0] == 0.0 and kr[1] > 0
+    kb, cb = gains.pped_direction_gains([5.0, 5.0], [1e5, 500.0], 4.0, variant="B")
+    assert_rel_close(kb[0], kb[1], 1e-12, "P-PED_B isotropic")
+    with pytest.raises(ValueError, match="variant"):
+        gains.pped_direction_gains([5.0, 5.0], [1e5, 500.0], 4.0, variant="C")
+    with pytest.raises(ValueError, match="m_hat"):
+        gains.pped_direction_gains([-5.0, 5.0], [1e5, 500.0], 4.0)
+
+
+def test_full_and_diagonal_gains_differ_and_are_stable_for_ols():
+    full = gains.ols_gains("im", 30.0, 60.0, diagonal=False)
+    diag = gains.ols_gains("im", 30.0, 60.0, diagonal=True)
+    assert full.P.shape == (3, 3) and diag.P.shape == (2, 2) and diag.locked == ["theta_S3"]
+    assert np.count_nonzero(np.abs(full.P - np.diag(np.diag(full.P))) > 1e-9) > 0
+    m = ols(30.0, 60.0)
+    for g in (full, diag):
+        assert g.closed_loop(m).stable
+
+
+def test_im_tuning_reduction():
+    from mmlib.models import laura_sara
+    locked = laura_sara(-15, 0, 0, sara="locked")
+    w0 = gains.im_tuning_frequencies(locked, 2)
+    w7 = gains.im_tuning_frequencies(locked, 2, reduction=0.07)
+    assert_rel_close(w7, 0.93 * w0, 1e-12, "7 % reduction")
+    with pytest.raises(ValueError, match="reduction"):
+        gains.im_tuning_frequencies(locked, 2, reduction=1.5)
+
+
+def test_pped_bad_base_stiffness_is_named():
+    J = gains.virtual_jacobian([0.1, 0.05], [0.0, 0.0])
+    with pytest.raises(ValueError, match="K_TT is not positive definite"):
+        gains.pped_design(np.eye(3), np.diag([-1.0, 2.0, 3.0]), 4.0, J)
+    with pytest.raises(ValueError, match="m_r"):
+        gains.pped_design(np.eye(3), np.eye(3), 0.0, J)
