@@ -273,6 +273,16 @@ class ClosedLoop:
     freq_hz: np.ndarray
     zeta: np.ndarray
 
+    def lowest(self, n: int = 2, *, fmin_hz: float = 0.05) -> np.ndarray:
+        """The ``n`` lowest-frequency oscillatory poles (``Im s > 0``, above ``fmin_hz``).
+
+        These are the slow closed-loop modes -- structural or micro-manipulator
+        joint modes alike; which one dominates the elastic response is the
+        business of :mod:`mmlib.kappa`.
+        """
+        sel = self.poles[(self.poles.imag > 0) & (self.freq_hz > fmin_hz)]
+        return sel[np.argsort(sel.imag)][:n]
+
     @property
     def stable(self) -> bool:
         """All poles strictly in the left half plane (zero poles excluded)."""

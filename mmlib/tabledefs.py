@@ -217,19 +217,35 @@ GAIN_EXAMPLE_CONFIGS = {"laura_sara": [(-15.0, 45.0, -90.0), (60.0, -45.0, -90.0
                         "ols": [(45.0, -90.0), (0.0, 90.0)]}
 
 
-def _gain_example_sets():
+def gain_example_sets() -> list[dict]:
+    """The gain sets behind ``gains_examples``, with their models.
+
+    Returns
+    -------
+    list of dict
+        Keys ``manipulator``, ``config`` (label), ``diagonal``, ``gains``
+        (:class:`mmlib.gains.GainSet`) and ``model`` (the full linear model
+        of that configuration, for closed loops).
+    """
+    from .models import ols
+
     out = []
     for cfg in GAIN_EXAMPLE_CONFIGS["laura_sara"]:
         label = f"theta_L2={cfg[0]:g} theta_S1={cfg[1]:g} theta_S2={cfg[2]:g}"
+        model = laura_sara(*cfg)
         for meth in ("pped", "im"):
             for diagonal in (True, False):
-                out.append(("laura_sara", label, diagonal,
-                            gains.laura_sara_gains(meth, *cfg, diagonal=diagonal)))
+                out.append(dict(manipulator="laura_sara", config=label, diagonal=diagonal,
+                                gains=gains.laura_sara_gains(meth, *cfg, diagonal=diagonal),
+                                model=model))
     for cfg in GAIN_EXAMPLE_CONFIGS["ols"]:
         label = f"theta_S1={cfg[0]:g} theta_S2={cfg[1]:g}"
+        model = ols(*cfg)
         for meth in ("pped_a", "pped_b", "im"):
             for diagonal in (True, False):
-                out.append(("ols", label, diagonal, gains.ols_gains(meth, *cfg, diagonal=diagonal)))
+                out.append(dict(manipulator="ols", config=label, diagonal=diagonal,
+                                gains=gains.ols_gains(meth, *cfg, diagonal=diagonal),
+                                model=model))
     return out
 
 
@@ -244,12 +260,13 @@ def gains_examples() -> pd.DataFrame:
     with the 7 % reduction), OLS gains as the simulations (no reduction).
     """
     rows = []
-    for manip, label, diagonal, g in _gain_example_sets():
+    for ex in gain_example_sets():
+        g = ex["gains"]
         for i, ri in enumerate(g.joints):
             for j, cj in enumerate(g.joints):
-                rows.append(dict(manipulator=manip, method=g.method,
-                                 matrices="diagonal" if diagonal else "full", config=label,
-                                 row=ri, col=cj, p=g.P[i, j], d=g.D[i, j]))
+                rows.append(dict(manipulator=ex["manipulator"], method=g.method,
+                                 matrices="diagonal" if ex["diagonal"] else "full",
+                                 config=ex["config"], row=ri, col=cj, p=g.P[i, j], d=g.D[i, j]))
     return pd.DataFrame(rows)
 
 

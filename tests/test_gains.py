@@ -192,3 +192,10 @@ def test_pped_bad_base_stiffness_is_named():
         gains.pped_design(np.eye(3), np.diag([-1.0, 2.0, 3.0]), 4.0, J)
     with pytest.raises(ValueError, match="m_r"):
         gains.pped_design(np.eye(3), np.eye(3), 0.0, J)
+
+
+def test_closed_loop_lowest_poles():
+    # two uncoupled oscillators at 1 Hz and 3 Hz
+    w = 2 * np.pi * np.array([1.0, 3.0])
+    cl = gains.closed_loop(np.eye(2), np.diag(w**2), np.zeros((1, 1)), np.zeros((1, 1)), [0])
+    assert_rel_close(cl.lowest(2).imag / (2 * np.pi), [1.0, 3.0], 1e-12, "lowest")
