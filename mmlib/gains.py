@@ -291,7 +291,8 @@ class ClosedLoop:
 
 
 def closed_loop(M: np.ndarray, K: np.ndarray, P: np.ndarray, D: np.ndarray,
-                idx: Sequence[int], C: np.ndarray | None = None) -> ClosedLoop:
+                idx: Sequence[int], C: np.ndarray | None = None, *,
+                require_stable: bool = False) -> ClosedLoop:
     """Closed loop of ``M q'' + C q' + K q = tau`` with ``tau_r = -P q_r - D q_r'``.
 
     Parameters
@@ -305,6 +306,9 @@ def closed_loop(M: np.ndarray, K: np.ndarray, P: np.ndarray, D: np.ndarray,
         Indices of the controlled coordinates.
     C : ndarray, optional
         Passive damping matrix (default none).
+    require_stable : bool
+        Raise ``ValueError`` (naming the worst pole) if the closed loop has a
+        pole in the right half plane.
 
     Returns
     -------
@@ -325,7 +329,12 @@ def closed_loop(M: np.ndarray, K: np.ndarray, P: np.ndarray, D: np.ndarray,
     zeta = np.where(mag > 0, -s.real / np.where(mag > 0, mag, 1.0), 1.0)
     order = np.argsort(zeta)
     s, zeta = s[order], zeta[order]
-    return ClosedLoop(A, s, np.abs(s.imag) / (2 * np.pi), zeta)
+    cl = ClosedLoop(A, s, np.abs(s.imag) / (2 * np.pi), zeta)
+    if require_stable and not cl.stable:
+        worst = s[np.argmax(s.real)]
+        raise ValueError(f"unstable gains: closed-loop pole {worst:.4g} has positive real part "
+                         f"({worst.imag / (2 * np.pi):.3g} Hz)")
+    return cl
 
 
 def pped_direction_gains(m_hat: Sequence[float], k_hat: Sequence[float], m_r: float, *,
@@ -564,10 +573,11 @@ class GainSet:
     locked: list
     info: dict
 
-    def closed_loop(self, model) -> ClosedLoop:
+    def closed_loop(self, model, *, require_stable: bool = False) -> ClosedLoop:
         """Closed loop of ``model`` (with its micro-manipulator free) under these gains."""
         m = model.drop(self.locked) if self.locked else model
-        return closed_loop(m.M, m.K, self.P, self.D, m.index(self.joints))
+        return closed_loop(m.M, m.K, self.P, self.D, m.index(self.joints),
+                           require_stable=require_stable)
 
 
 def _sara_virtual(bodies) -> tuple[np.ndarray, float]:

@@ -199,3 +199,9 @@ def test_closed_loop_lowest_poles():
     w = 2 * np.pi * np.array([1.0, 3.0])
     cl = gains.closed_loop(np.eye(2), np.diag(w**2), np.zeros((1, 1)), np.zeros((1, 1)), [0])
     assert_rel_close(cl.lowest(2).imag / (2 * np.pi), [1.0, 3.0], 1e-12, "lowest")
+
+
+def test_unstable_gains_are_a_clear_error():
+    with pytest.raises(ValueError, match="unstable gains"):
+        gains.closed_loop(np.eye(1), np.zeros((1, 1)), np.eye(1), -np.eye(1), [0],
+                          require_stable=True)
