@@ -434,7 +434,8 @@ VS_COORDINATES = ["y_b", "theta_b", "theta_r"]
 
 
 def vs_manipulator(system: str | VSParameters, theta_r: float = 0.0, *, locked: bool = False,
-                   base_only: bool = False, degrees: bool = True) -> LinearModel:
+                   base_only: bool = False, axially_rigid: bool = True,
+                   degrees: bool = True) -> LinearModel:
     """Linearised VS manipulator ``q = [y_b, theta_b, theta_r]`` (§5.1.1).
 
     A single rigid link on a round base at the tip of a massless, axially
@@ -450,6 +451,10 @@ def vs_manipulator(system: str | VSParameters, theta_r: float = 0.0, *, locked: 
         Drop ``theta_r`` (micro-manipulator locked).
     base_only : bool
         Omit the rigid link (the P-PED base model, §3.3.4).
+    axially_rigid : bool
+        Drop the axial base coordinate ``x_b`` (default, §5.1.1); with False
+        it stays, with the link's axial stiffness ``E A / L_e`` (used to move
+        the base frame off the link axis, §4.1.2 "Frame Dependence").
     degrees : bool
 
     References
@@ -458,6 +463,8 @@ def vs_manipulator(system: str | VSParameters, theta_r: float = 0.0, *, locked: 
     """
     p = VS_SYSTEMS[system] if isinstance(system, str) else system
     th = float(theta_r) * (np.pi / 180.0 if degrees else 1.0)
+    if not np.isfinite(th):
+        raise ValueError(f"theta_r must be finite, got {theta_r!r}")
     asm = Assembly(["x_b"] + VS_COORDINATES)
     g = asm.ground_frame("ground")
     base = asm.free_frame("S0", (p.L_e, 0.0), 0.0, "x_b", "y_b", "theta_b")
@@ -468,7 +475,9 @@ def vs_manipulator(system: str | VSParameters, theta_r: float = 0.0, *, locked: 
     link = asm.child_frame("S1", base, (offset, 0.0), rel_angle=th, theta_rel="theta_r")
     if not base_only:
         asm.add_body(link, p.m_r, p.L_r / 2.0, p.m_r * p.L_r**2 / 12.0)
-    model = asm.model(system=p.name, theta_r_deg=np.degrees(th)).drop(["x_b"])
+    model = asm.model(system=p.name, theta_r_deg=np.degrees(th))
+    if axially_rigid:
+        model = model.drop(["x_b"])
     if locked or base_only:
         model = model.drop(["theta_r"])
     return model

@@ -1,0 +1,218 @@
+"""Exact free response of the linear closed loop and its strain energy.
+
+The damping simulations of Chapter 5 release the manipulator from an initial
+elastic deflection of the micro-manipulator base and record the strain
+energy ``V = 1/2 q_e^T K_ee q_e`` (§4.4, §5.1.2).  For a linear model the
+response is ``x(t) = expm(A t) x0`` with ``x = [q, q']``; it is computed
+here exactly (matrix exponential, no step-size-dependent integrator).
+
+References
+----------
+Van Vliet (1997), §4.4 (eq. 4.17-4.18), §5.1.2, §5.2.2.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Sequence
+
+import numpy as np
+import scipy.linalg as sla
+
+from .gains import closed_loop
+from .modal import guyan
+from .structures import LinearModel
+
+__all__ = [
+    "free_response",
+    "strain_energy",
+    "base_deflection_state",
+    "Response",
+    "simulate_release",
+]
+
+
+def _times(t) -> np.ndarray:
+    t = np.asarray(t, float)
+    if t.ndim != 1 or t.size < 1:
+        raise ValueError("t must be a non-empty 1-D array of times")
+    if not np.all(np.isfinite(t)):
+        raise ValueError("t contains non-finite values")
+    if t[0] < 0 or np.any(np.diff(t) <= 0):
+        raise ValueError("t must be non-negative and strictly increasing")
+    return t
+
+
+def free_response(A: np.ndarray, x0: np.ndarray, t) -> np.ndarray:
+    """``x(t_k) = expm(A t_k) x0`` at the sample times ``t`` (exact).
+
+    For uniformly spaced ``t`` the transition matrix ``expm(A dt)`` is formed
+    once and applied repeatedly (exact up to round-off, and valid for
+    defective ``A``, e.g. a joint without gain); otherwise ``expm`` is
+    evaluated at every sample.
+
+    Parameters
+    ----------
+    A : ndarray, shape (m, m)
+        State matrix.
+    x0 : ndarray, shape (m,)
+        State at ``t = 0``.
+    t : array_like, shape (k,)
+        Non-negative, strictly increasing times (s).
+
+    Returns
+    -------
+    X : ndarray, shape (k, m)
+    """
+    A = np.asarray(A, float)
+    x0 = np.asarray(x0, float).ravel()
+    if A.ndim != 2 or A.shape[0] != A.shape[1] or A.shape[0] != x0.size:
+        raise ValueError(f"A must be square of size len(x0) = {x0.size}, got {A.shape}")
+    if not (np.all(np.isfinite(A)) and np.all(np.isfinite(x0))):
+        raise ValueError("A and x0 must be finite")
+    t = _times(t)
+    X = np.empty((t.size, x0.size))
+    X[0] = sla.expm(A * t[0]) @ x0
+    if t.size == 1:
+        return X
+    dt = np.diff(t)
+    if np.allclose(dt, dt[0], rtol=1e-9, atol=0):
+        Phi = sla.expm(A * dt[0])
+        for k in range(1, t.size):
+            X[k] = Phi @ X[k - 1]
+    else:
+        for k in range(1, t.size):
+            X[k] = sla.expm(A * t[k]) @ x0
+    return X
+
+
+def strain_energy(q: np.ndarray, K: np.ndarray) -> np.ndarray:
+    """``V = 1/2 q^T K q`` for each row of ``q`` (§4.4).
+
+    Parameters
+    ----------
+    q : ndarray, shape (k, n) or (n,)
+        Displacements; for a full model pass ``K`` with zero rows for the
+        micro-manipulator joints (eq. 3.2), so that ``V = 1/2 q_e^T K_ee q_e``.
+    K : ndarray, shape (n, n)
+        Structural stiffness (joint gains excluded).
+    """
+    q = np.atleast_2d(np.asarray(q, float))
+    K = np.asarray(K, float)
+    if q.shape[1] != K.shape[0]:
+        raise ValueError(f"q has {q.shape[1]} columns but K is {K.shape}")
+    return 0.5 * np.einsum("ki,ij,kj->k", q, K, q)
+
+
+def base_deflection_state(model: LinearModel, base: Sequence[str], q_b0: Sequence[float], *,
+                          rigid: Sequence[str] = (), shape: str = "static") -> np.ndarray:
+    """Initial state ``[q, q']`` for a release from a base deflection (§5.1.2).
+
+    The base coordinates are set to ``q_b0``, every velocity to zero and the
+    micro-manipulator joints to their nominal angles (``q_r = 0``).  The
+    thesis does not say how the other elastic coordinates of a structure
+    with mass are set; ``shape`` makes this a choice.
+
+    Parameters
+    ----------
+    model : LinearModel
+    base : sequence of str
+        Base coordinates deflected.
+    q_b0 : sequence of float
+        Their initial values (e.g. ``[0.01, 0]`` m, rad for the VS manipulators,
+        §5.1.2).
+    rigid : sequence of str
+        Joint coordinates held at zero (they carry no stiffness, so they do not
+        enter the static problem).
+    shape : {"static", "base_only"}
+        ``"static"`` (default): the deflected shape under a load applied at
+        the base alone that produces ``q_b0`` with the joints held -- the
+        Guyan shape ``q = T_G q_b0`` (Appendix C, eq. C.7), i.e. how a
+        structure is deflected by a force at its tip and released.
+        ``"base_only"``: all other elastic coordinates zero (a kinked
+        structure; puts much energy into higher modes).
+
+    Returns
+    -------
+    x0 : ndarray, shape (2n,)
+    """
+    b = list(base)
+    bi = model.index(b)
+    qb = np.asarray(q_b0, float).ravel()
+    if qb.size != len(b):
+        raise ValueError(f"q_b0 must have {len(b)} entries (one per base coordinate), got {qb.size}")
+    if not np.all(np.isfinite(qb)):
+        raise ValueError("q_b0 must be finite")
+    ri = model.index(list(rigid)) if len(rigid) else []
+    if set(ri) & set(bi):
+        raise ValueError("base and rigid coordinates overlap")
+    q = np.zeros(model.n)
+    if shape == "static":
+        keep = [i for i in range(model.n) if i not in ri]
+        Ks = model.K[np.ix_(keep, keep)]
+        masters = [keep.index(i) for i in bi]
+        _, _, T = guyan(np.eye(len(keep)), Ks, masters)
+        q[keep] = T @ qb
+    elif shape == "base_only":
+        q[bi] = qb
+    else:
+        raise ValueError(f"shape must be 'static' or 'base_only', got {shape!r}")
+    return np.concatenate([q, np.zeros(model.n)])
+
+
+@dataclass
+class Response:
+    """Free closed-loop response.
+
+    Attributes
+    ----------
+    t : ndarray, shape (k,)
+    q, qd : ndarray, shape (k, n)
+        Displacements and velocities, columns in model order.
+    V : ndarray, shape (k,)
+        Strain energy of the structure (J).
+    A : ndarray
+        Closed-loop state matrix used.
+    names : list of str
+    """
+
+    t: np.ndarray
+    q: np.ndarray
+    qd: np.ndarray
+    V: np.ndarray
+    A: np.ndarray
+    names: list
+
+
+def simulate_release(model: LinearModel, rigid: Sequence[str], P: np.ndarray, D: np.ndarray,
+                     t, *, base: Sequence[str], q_b0: Sequence[float], shape: str = "static",
+                     C: np.ndarray | None = None) -> Response:
+    """Release from a base deflection with joint PD gains; exact response and ``V(t)``.
+
+    Parameters
+    ----------
+    model : LinearModel
+        Structure plus micro-manipulator (joint coordinates without stiffness).
+    rigid : sequence of str
+        Joint coordinates controlled with ``tau_r = -P q_r - D q_r'``.
+    P, D : ndarray
+        Gain matrices.
+    t : array_like
+        Sample times (s).
+    base, q_b0, shape
+        Initial condition, see :func:`base_deflection_state`.
+    C : ndarray, optional
+        Passive (structural) damping matrix.
+
+    References
+    ----------
+    Van Vliet (1997), §4.4, §5.1.2.
+    """
+    ri = model.index(list(rigid))
+    cl = closed_loop(model.M, model.K, P, D, ri, C)
+    x0 = base_deflection_state(model, base, q_b0, rigid=rigid, shape=shape)
+    X = free_response(cl.A, x0, t)
+    n = model.n
+    q, qd = X[:, :n], X[:, n:]
+    return Response(np.asarray(t, float), q, qd, strain_energy(q, model.K), cl.A,
+                    list(model.names))
