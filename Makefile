@@ -20,6 +20,11 @@ PIP_FLAGS := --quiet --progress-bar off
 
 export MPLBACKEND := Agg
 export PYTHONHASHSEED := 0
+# The compendium's matrices are small (at most a few hundred rows): threaded BLAS only adds
+# overhead, and on a loaded 2-core machine it slows eigen-decompositions a hundredfold.
+export OPENBLAS_NUM_THREADS := 1
+export OMP_NUM_THREADS := 1
+export MKL_NUM_THREADS := 1
 
 .PHONY: reproduce test clean
 

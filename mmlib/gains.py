@@ -246,8 +246,14 @@ def pped_joint_gains(J_cm: np.ndarray, K_r: np.ndarray, C_r: np.ndarray, *,
         experiments).
     """
     J = np.asarray(J_cm, float)
-    P = J.T @ np.asarray(K_r, float) @ J
-    D = J.T @ np.asarray(C_r, float) @ J
+    K_r = np.asarray(K_r, float)
+    C_r = np.asarray(C_r, float)
+    P = J.T @ K_r @ J
+    D = J.T @ C_r @ J
+    # entries that are round-off of an exact zero (cos^2(90 deg) ~ 4e-33) become zero, so
+    # that a joint without gain is exactly free
+    for X, G in ((P, K_r), (D, C_r)):
+        X[np.abs(X) < 1e-13 * np.abs(G).max() * max(np.abs(J).max(), 1e-300) ** 2] = 0.0
     if diagonal:
         P, D = np.diag(np.diag(P)), np.diag(np.diag(D))
     return P, D

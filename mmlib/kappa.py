@@ -123,11 +123,15 @@ def _pencil(t, V, N):
     tu = np.linspace(t[0], t[-1], N)
     y = np.interp(tu, t, V)
     dt = tu[1] - tu[0]
-    L = max(N // 4, 4)
+    L = min(max(N // 4, 4), 160)  # pencil parameter; capped to keep the Gram matrix small
     Y = np.lib.stride_tricks.sliding_window_view(y, L + 1)
-    _, sv, Vh = np.linalg.svd(Y, full_matrices=False)
     M = 4  # decaying mean, the oscillating pair, one spare for a floor/other mode
-    V1, V2 = Vh[:M, :-1], Vh[:M, 1:]
+    # leading right singular vectors of Y from the (L+1)x(L+1) Gram matrix: same subspace as
+    # the SVD, at a fraction of its cost
+    Ys = Y / max(np.abs(Y).max(), 1e-300)
+    w, U = np.linalg.eigh(Ys.T @ Ys)
+    Vh = U[:, np.argsort(w)[::-1][:M]].T
+    V1, V2 = Vh[:, :-1], Vh[:, 1:]
     z = np.linalg.eigvals(np.linalg.pinv(V1.T) @ V2.T)
     z = z[np.abs(z) > 0]
     return np.log(z.astype(complex)) / dt, dt
@@ -136,7 +140,7 @@ def _pencil(t, V, N):
 def _frequency(t, V):
     """``(Omega, kappa0)``: see :func:`oscillation_frequency`."""
     n = t.size
-    N = min(n, 1200)
+    N = min(n, 400)
     for _ in range(2):
         s, dt = _pencil(t, V, N)
         osc = s[(s.imag > 1e-9 / dt) & (s.imag < 0.999 * np.pi / dt)]
@@ -155,7 +159,7 @@ def oscillation_frequency(t, V) -> float:
     """Dominant angular frequency ``Omega`` (rad/s) of the oscillation in ``V``.
 
     Matrix-pencil estimate (Hua & Sarkar 1990): ``V`` is resampled to at
-    most 1200 uniform points (more if that would give fewer than eight per
+    most 400 uniform points (more if that would give fewer than eight per
     oscillation), the Hankel matrix of pencil parameter ``N/4`` is reduced
     by singular value decomposition to rank four (the decaying mean, the
     oscillating pair of eq. 4.18 and one spare for a noise floor or another
@@ -369,6 +373,23 @@ class PoleKappa:
     first_mode_overlap: np.ndarray
 
 
+def _eig_checked(A: np.ndarray):
+    """Eigenvalues and eigenvectors of ``A``, each vector checked by its residual.
+
+    LAPACK can return wrong eigenvectors for a nearly defective matrix (a free
+    joint whose gain is round-off, e.g. ``cos^2(90 deg)`` in P-PED_A): any
+    vector whose residual ``|A w - s w|`` is not small is recomputed as the
+    null vector of ``A - s I`` (last right singular vector).
+    """
+    s, W = sla.eig(A)
+    scale = max(np.abs(A).max(), 1.0)
+    res = np.abs(A @ W - W * s).max(axis=0)
+    for k in np.flatnonzero(res > 1e-8 * scale):
+        _, _, Vh = np.linalg.svd(A - s[k] * np.eye(len(A)))
+        W[:, k] = Vh[-1].conj()
+    return s, W
+
+
 def kappa_from_poles(A, M, K, *, dominant: str = "first_mode", e_idx=None, mode: int = 0,
                      min_share: float = 0.05, zero_tol: float = 1e-8) -> PoleKappa:
     """``kappa = 2 sigma`` of the dominant closed-loop pole (eq. 4.17-4.18).
@@ -443,7 +464,7 @@ def kappa_from_poles(A, M, K, *, dominant: str = "first_mode", e_idx=None, mode:
     e_idx = list(e_idx)
     if not e_idx:
         raise ValueError("K has no elastic coordinates (all rows zero)")
-    s, W = sla.eig(A)
+    s, W = _eig_checked(A)
     smax = max(np.abs(s).max(), 1e-300)
     cand = np.flatnonzero((np.abs(s) > zero_tol * smax) & (s.imag > zero_tol * smax))
     if cand.size == 0:

@@ -14,8 +14,9 @@ NOTEBOOKS : pathlib.Path
 DATA : pathlib.Path
     ``ROOT/data``.
 DATA_RAW : pathlib.Path
-    ``ROOT/data/raw`` -- inputs typed or digitised from the thesis; never
-    written by code.
+    ``ROOT/data/raw`` -- immutable input records (impact tests, deployment
+    experiments) with their checksum manifest; written only by the test bed's
+    ``python -m mmlib testbed --write``.
 DATA_DERIVED : pathlib.Path
     ``ROOT/data/derived`` -- everything code writes (committed).
 TABLES : pathlib.Path

@@ -93,11 +93,26 @@ def plot_arm(ax, model: LinearModel, vector=None, *, scale: float = 0.15, label=
     return ax
 
 
-def grid_to_matrix(df, x: str, y: str, z: str):
-    """Pivot a tidy table into ``(X, Y, Z)`` mesh arrays for surface plots."""
+def grid_to_matrix(df, x: str, y: str, z: str, *, periodic: bool = False):
+    """Pivot a tidy table into ``(X, Y, Z)`` mesh arrays for surface plots.
+
+    With ``periodic`` the grid is closed over 360 deg: when the axes run
+    -180..165 deg the -180 deg edge is repeated at +180 deg, so the surface
+    spans the whole range like the thesis's figures.
+    """
     tab = df.pivot_table(index=y, columns=x, values=z)
-    X, Y = np.meshgrid(tab.columns.to_numpy(float), tab.index.to_numpy(float))
-    return X, Y, tab.to_numpy(float)
+    xs = tab.columns.to_numpy(float)
+    ys = tab.index.to_numpy(float)
+    Z = tab.to_numpy(float)
+    if periodic:
+        if xs[-1] - xs[0] < 360 - 1e-9:
+            xs = np.append(xs, xs[0] + 360.0)
+            Z = np.hstack([Z, Z[:, :1]])
+        if ys[-1] - ys[0] < 360 - 1e-9:
+            ys = np.append(ys, ys[0] + 360.0)
+            Z = np.vstack([Z, Z[:1]])
+    X, Y = np.meshgrid(xs, ys)
+    return X, Y, Z
 
 
 def plot_surface(ax, X, Y, Z, *, zlabel="", title="", cmap="viridis", ticks=(-180, -90, 0, 90, 180),

@@ -428,12 +428,13 @@ def scorecard() -> pd.DataFrame:
     tolerance stated for each group (:data:`TOLERANCES`; absolute where the
     note says so).
     """
+    from .tabledefs_ch5 import chapter5_claims
     from .tabledefs_maps import maps_claims
 
-    return pd.DataFrame(chapter2_claims() + chapter3_claims() + maps_claims(),
+    return pd.DataFrame(chapter2_claims() + chapter3_claims() + maps_claims() + chapter5_claims(),
                         columns=["claim", "source", "unit", "thesis", "reproduced", "rel_diff",
                                  "verdict", "note"])
 
 
 # tables of Chapter 4 (prediction maps, kappa) register themselves on import
-from . import tabledefs_maps  # noqa: E402,F401
+from . import tabledefs_ch5, tabledefs_maps  # noqa: E402,F401

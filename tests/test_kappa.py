@@ -129,3 +129,16 @@ def test_fit_refuses_bad_records():
         kappa.fit_decay(t, V, method="peaks")
     with pytest.raises(ValueError, match="dominant"):
         kappa.kappa_from_poles(np.eye(2), np.eye(1), np.eye(1), dominant="slowest")
+
+
+def test_kappa_from_poles_survives_a_nearly_free_joint():
+    # P-PED_A at theta_r = 90 deg gives a round-off gain; LAPACK's eigenvectors of the nearly
+    # defective closed loop are wrong there, and the checked eigen-decomposition repairs them
+    from mmlib.models import vs_manipulator
+
+    m = vs_manipulator("VS1", 90.0)
+    cl = gains.closed_loop(m.M, m.K, np.array([[1e-32]]), np.array([[1e-32]]), [2])
+    pk = kappa.kappa_from_poles(cl, m.M, m.K)
+    assert pk.kappa >= 0 and pk.strain_share.max() > 0.4
+    g = gains.vs_gains("pped_a", "VS1", 90.0)
+    assert g.P[0, 0] == 0.0 and g.D[0, 0] == 0.0

@@ -104,10 +104,26 @@ def test_scorecard_all_reproduced_or_explained():
     sc = tabledefs.scorecard()
     assert list(sc.columns) == ["claim", "source", "unit", "thesis", "reproduced", "rel_diff",
                                 "verdict", "note"]
-    bad = sc[~sc.verdict.isin(["reproduced", "thesis misprint", "thesis error"])]
-    # known finding, shown in notebook 04: the dominant frequency changes by far more than the
-    # "less than 5 %" of section 6.2.2 when diagonal IM gains replace the locked SARA
-    assert set(bad.source) <= {"§6.2.2, Figure 6.6"}, bad.to_string()
+    assert set(sc.verdict) <= {"reproduced", "thesis misprint", "thesis error", "differs",
+                               "finding"}
+    # Findings that differ from the thesis, each explained in a notebook; a change that makes
+    # another claim differ (or one of these agree) must be looked at, so the list is exact.
+    known = {
+        # notebook 04 / 05: the dominant frequency changes far more under IM than printed
+        "max |change of dominant frequency| with IM gains, theta_L2 = -15 deg (frac_change)",
+        "max |change of dominant frequency| with IM gains, theta_L2 = -15 deg (frac_change_pd)",
+        "max |change of dominant frequency| with IM gains, theta_L2 = 60 deg (frac_change)",
+        "max |change of dominant frequency| with IM gains, theta_L2 = 60 deg (frac_change_pd)",
+        "OLS: change of the dominant frequency under IM, as much as",
+        # notebook 05: full and diagonal IM are not 'very similar' on OLS
+        "OLS: full and diagonal IM results 'very similar' (mean kappa ratio)",
+        # notebook 05: VS mode-shape errors depend on the unstated Figure 5.1 geometry
+        "VS1: mode-shape error below 0.011",
+        "VS2: peak mode-shape error",
+        # notebook 05: P-PED_A peak on OLS 13 % above the printed 1.08 1/s
+        "OLS pped_a: peak kappa (full matrices)",
+    }
+    assert set(sc.loc[sc.verdict == "differs", "claim"]) == known
     # Table 2.6 II mode 2 rigid; x_S0 of Table 3.1 mode 2 at -15 deg (complete and reduced);
     # the signs of eq. B.2
     assert sorted(sc.loc[sc.verdict == "thesis misprint", "source"]) == [
