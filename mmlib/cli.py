@@ -7,6 +7,16 @@ tables [NAME ...] [--out DIR] [--list] [--quiet]
     ``data/derived/tables/``).
 notebooks [NAME ...] [--timeout S]
     Execute notebooks in place, in sorted order.
+testbed [--check | --write] [--only TEXT] [--jobs N]
+    Regenerate the virtual test bed's records (``data/raw/``) into a scratch
+    folder and compare them with ``data/raw/MANIFEST.sha256`` (default), or
+    replace ``data/raw/`` with them (``--write``).
+fit-impact RECORD... [--gauges S1,S3] [--modes N] [--json] [--plot] [--out PATH]
+    Fit eq. 2.5 (decaying sinusoids) to the strain gauges of impact records
+    and print frequencies, decay rates, damping ratios and r^2 per gauge.
+kappa RECORD... [--t-start S] [--json]
+    Experimental kappa of deployment records (link strain energy from the
+    gauges, fitted with the compendium's window ``KAPPA_WINDOW``).
 
 Adding a subcommand
 -------------------
@@ -134,10 +144,240 @@ def _run_notebooks(args: argparse.Namespace) -> int:
     return 0
 
 
+# -- testbed ------------------------------------------------------------------
+def _add_testbed(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser(
+        "testbed",
+        help="regenerate the virtual test bed records and check them against the manifest",
+        description=(
+            "Simulate every record of the virtual LAURA-SARA test bed (impact tests of "
+            "thesis 2.4.1, deployment experiments of 6.1) deterministically into a scratch "
+            "folder and compare with data/raw/MANIFEST.sha256 (--check, the default); "
+            "--write replaces data/raw/ with the regenerated records and a new manifest."
+        ),
+    )
+    mode = p.add_mutually_exclusive_group()
+    mode.add_argument("--check", action="store_true", help="compare with the manifest (default)")
+    mode.add_argument("--write", action="store_true", help="replace data/raw/ (atomically)")
+    p.add_argument("--only", metavar="TEXT", default=None,
+                   help="check only records whose id contains TEXT (e.g. impact_IV)")
+    p.add_argument("--jobs", type=int, default=2, metavar="N",
+                   help="worker processes (default: %(default)s)")
+    p.add_argument("--out", metavar="DIR", default=None,
+                   help="records root (default: data/raw in the repository)")
+    p.set_defaults(func=_run_testbed)
+
+
+def _run_testbed(args: argparse.Namespace) -> int:
+    import os
+
+    # one BLAS thread per worker process: the loop is many small products
+    for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+        os.environ.setdefault(var, "1")
+    from .paths import DATA_RAW
+    from .testbed.records import RecordError, regenerate
+
+    if args.jobs < 1:
+        raise CLIError("--jobs must be at least 1", exit_code=2)
+    target = args.out or DATA_RAW
+    try:
+        problems = regenerate(target, write=args.write, pattern=args.only, jobs=args.jobs)
+    except RecordError as exc:
+        raise CLIError(str(exc), exit_code=1) from exc
+    for p in problems:
+        print(f"MISMATCH {p}")
+    return 1 if problems else 0
+
+
+# -- fit-impact ---------------------------------------------------------------
+def _add_fit_impact(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser(
+        "fit-impact",
+        help="fit decaying sinusoids (eq. 2.5) to impact records",
+        description=(
+            "Re-fit impact records (thesis 2.4.2): for each strain gauge, a sum of decaying "
+            "sinusoids (eq. 2.5) started from the DFT peaks and refined by non-linear least "
+            "squares, over the free decay after the pulse. RECORD is dir/NAME, dir/NAME.json "
+            "or dir/NAME.csv.gz (e.g. data/raw/impact/impact_IV), or a bare NAME under "
+            "data/raw; records in the schema of data/raw/README.md are validated (and, "
+            "under data/raw or with --manifest, checked against the SHA-256 manifest)."
+        ),
+    )
+    p.add_argument("records", nargs="+", metavar="RECORD", help="impact record(s)")
+    p.add_argument("--gauges", default=None, metavar="LIST",
+                   help="comma-separated gauges (default: every S*_microstrain channel)")
+    p.add_argument("--modes", type=int, default=2, metavar="N",
+                   help="decaying sinusoids per gauge (default: %(default)s, as eq. 2.5)")
+    p.add_argument("--manifest", default=None, metavar="FILE",
+                   help="SHA-256 manifest to verify the records against")
+    p.add_argument("--json", action="store_true",
+                   help="print one JSON list of {record, gauge, mode1_hz, mode2_hz, zeta1, "
+                        "zeta2, r2} instead of the text table")
+    p.add_argument("--plot", action="store_true",
+                   help="save a Figure 2.9-style plot (data vs fit) per record")
+    p.add_argument("--out", default=None, metavar="PATH",
+                   help="with --plot: a directory, or a .png file for a single record "
+                        "(default: data/derived/figures/fit_NAME.png)")
+    p.set_defaults(func=_run_fit_impact)
+
+
+def _run_fit_impact(args: argparse.Namespace) -> int:
+    import json
+    from pathlib import Path
+
+    from .data import DataError
+    from .tabledefs_impact import figure_2_9, fit_impact_record
+
+    if args.modes < 1:
+        raise CLIError("--modes must be at least 1", exit_code=2)
+    gauges = None
+    if args.gauges:
+        gauges = [g.strip() for g in args.gauges.split(",") if g.strip()]
+    out_file = None
+    out_dir = None
+    if args.out is not None:
+        if Path(args.out).suffix.lower() == ".png":
+            if len(args.records) != 1:
+                raise CLIError("--out FILE.png needs exactly one RECORD (give a directory)",
+                               exit_code=2)
+            out_file = Path(args.out)
+        else:
+            out_dir = Path(args.out)
+    rows, failed = [], 0
+    for spec in args.records:
+        try:
+            fits = fit_impact_record(spec, gauges, n_modes=args.modes, manifest=args.manifest)
+        except DataError as exc:
+            print(f"error: {exc}", file=sys.stderr)
+            failed += 1
+            continue
+        except (ValueError, KeyError) as exc:
+            msg = exc.args[0] if isinstance(exc, KeyError) and exc.args else str(exc)
+            print(f"error: {spec}: {msg}", file=sys.stderr)
+            failed += 1
+            continue
+        for gf in fits:
+            f = gf.fit
+            row = dict(record=gf.record, gauge=gf.gauge)
+            for i in range(f.n_modes):
+                row[f"mode{i + 1}_hz"] = float(f.freq_hz[i])
+            for i in range(f.n_modes):
+                row[f"zeta{i + 1}"] = float(f.zeta[i])
+            row["r2"] = float(f.r2)
+            rows.append(row)
+            if not args.json:
+                modes = "  ".join(
+                    f"f{i + 1} = {f.freq_hz[i]:.4f} +- {f.freq_stderr_hz[i]:.4f} Hz, "
+                    f"k{i + 1} = {f.decay_per_s[i]:.4f} 1/s, zeta{i + 1} = {f.zeta[i]:.4f}"
+                    for i in range(f.n_modes))
+                print(f"{gf.record}  {gf.gauge}  {modes}  r2 = {f.r2:.4f}")
+        if args.plot:
+            import matplotlib
+
+            matplotlib.use("Agg")
+            import matplotlib.pyplot as plt
+
+            from .plotting import savefig
+
+            fig = figure_2_9(fits)
+            name = f"fit_{fits[0].record}"
+            if out_file is not None:
+                target = savefig(fig, out_file.stem, directory=out_file.parent)
+            else:
+                target = savefig(fig, name, directory=out_dir)
+            plt.close(fig)
+            print(f"wrote {target}", file=sys.stderr)
+    if args.json:
+        print(json.dumps(rows, indent=1))
+    return 1 if failed else 0
+
+
+# -- kappa ----------------------------------------------------------------------
+def _add_kappa(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser(
+        "kappa",
+        help="experimental kappa (strain-energy decay rate) of deployment records",
+        description=(
+            "Experimental kappa of deployment records (thesis 4.4, 6.2): the link strain "
+            "energy from the four gauges, fitted after the switch to the damping gains with "
+            "mmlib.experiment.experiment_kappa and the compendium's window "
+            "mmlib.tabledefs_ch6.KAPPA_WINDOW (override its start with --t-start). RECORD "
+            "is dir/NAME, dir/NAME.json or dir/NAME.csv.gz (e.g. "
+            "data/raw/deployment/deploy_L2+060_im_S1+000_S2+000), or a bare NAME under "
+            "data/raw; records are validated against the schema of data/raw/README.md (and, "
+            "under data/raw, against the SHA-256 manifest)."
+        ),
+    )
+    p.add_argument("records", nargs="+", metavar="RECORD", help="deployment record(s)")
+    p.add_argument("--t-start", type=float, default=None, metavar="S",
+                   help="start of the fit window in s after the switch (default: that of "
+                        "KAPPA_WINDOW)")
+    p.add_argument("--json", action="store_true",
+                   help="print one JSON list of {record, kappa_per_s, kappa_stderr} (NaN as "
+                        "null) instead of the text table")
+    p.set_defaults(func=_run_kappa)
+
+
+def _run_kappa(args: argparse.Namespace) -> int:
+    import dataclasses
+    import json
+    import math
+
+    from .data import DataError, read_record
+    from .experiment import experiment_kappa
+    from .tabledefs_ch6 import KAPPA_WINDOW
+
+    window = KAPPA_WINDOW
+    if args.t_start is not None:
+        if not math.isfinite(args.t_start):
+            raise CLIError(f"--t-start must be a finite number, got {args.t_start!r}",
+                           exit_code=2)
+        if window.t_end is not None and args.t_start >= window.t_end:
+            raise CLIError(f"--t-start {args.t_start:g} must be before the window end "
+                           f"{window.t_end:g} s", exit_code=2)
+        window = dataclasses.replace(window, t_start=args.t_start)
+
+    def _num(v: float) -> float | None:
+        v = float(v)
+        return v if math.isfinite(v) else None
+
+    rows, failed = [], 0
+    header_done = False
+    for spec in args.records:
+        try:
+            rec = read_record(spec)
+            if rec.kind != "deployment":
+                raise DataError(rec.json_path, "kind",
+                                f"is {rec.kind!r}; kappa needs a 'deployment' record")
+            r = experiment_kappa(rec, window)
+        except DataError as exc:
+            print(f"error: {exc}", file=sys.stderr)
+            failed += 1
+            continue
+        except (ValueError, KeyError) as exc:
+            msg = exc.args[0] if isinstance(exc, KeyError) and exc.args else str(exc)
+            print(f"error: {spec}: {msg}", file=sys.stderr)
+            failed += 1
+            continue
+        rows.append(dict(record=rec.name, kappa_per_s=_num(r.kappa),
+                         kappa_stderr=_num(r.stderr)))
+        if not args.json:
+            if not header_done:
+                print(f"{'record':<34} {'kappa_per_s':>11} {'stderr':>9} {'r2':>7}  flag")
+                header_done = True
+            print(f"{rec.name:<34} {r.kappa:>11.4f} {r.stderr:>9.4f} {r.r2:>7.4f}  {r.flag}")
+    if args.json:
+        print(json.dumps(rows, indent=1, allow_nan=False))
+    return 1 if failed else 0
+
+
 #: Functions that each add one subcommand, in the order shown by ``--help``.
 SUBCOMMANDS: list[Callable[[argparse._SubParsersAction], None]] = [
     _add_tables,
     _add_notebooks,
+    _add_testbed,
+    _add_fit_impact,
+    _add_kappa,
 ]
 
 

@@ -42,16 +42,23 @@ def _pct(new, ref):
 # --------------------------------------------------------------------------
 @lru_cache(maxsize=None)
 def _table_2_6() -> pd.DataFrame:
+    from .tabledefs_impact import measured_frequencies
+
+    measured = measured_frequencies()
     rows = []
     for cfg, (tL2, tS1) in thesis.IMPACT_CONFIGS.items():
         f = {j: modes(laura_sara(tL2, tS1, joints=j, sara="locked")).freq_hz[:2]
              for j in ("rigid", "compliant")}
         for k in (0, 1):
-            meas = thesis.TABLE_2_5_AVG_HZ[cfg][k]
+            meas = float(measured.loc[cfg, f"mode{k + 1}_hz"])
+            printed = thesis.TABLE_2_5_AVG_HZ[cfg][k]
             rows.append(dict(config=cfg, mode=k + 1, measured_hz=meas,
                              rigid_hz=f["rigid"][k], rigid_error_pct=_pct(f["rigid"][k], meas),
                              compliant_hz=f["compliant"][k],
-                             compliant_error_pct=_pct(f["compliant"][k], meas)))
+                             compliant_error_pct=_pct(f["compliant"][k], meas),
+                             thesis_measured_hz=printed,
+                             rigid_error_vs_thesis_pct=_pct(f["rigid"][k], printed),
+                             compliant_error_vs_thesis_pct=_pct(f["compliant"][k], printed)))
     return pd.DataFrame(rows)
 
 
@@ -60,8 +67,11 @@ def _table_2_6() -> pd.DataFrame:
 def table_2_6() -> pd.DataFrame:
     """Table 2.6 of the thesis, recomputed.
 
-    ``measured_hz`` holds the Table 2.5 averages (the impact records are fitted
-    by a later stage); errors are ``100 (predicted / measured - 1)``.
+    ``measured_hz`` is the average over the four gauges of the two-mode fits of
+    the impact records (``table_2_5``; the records come from the virtual test
+    bed); errors are ``100 (predicted / measured - 1)``.  The ``*_vs_thesis``
+    columns measure against the printed Table 2.5 averages instead, for
+    comparison with the thesis's error columns and §2.4.4.
     """
     return _table_2_6().copy()
 
@@ -419,22 +429,51 @@ def chapter2_claims() -> list[dict]:
     return out
 
 
+#: Column order of the scorecard.
+SCORECARD_COLUMNS = ["claim", "source", "unit", "thesis", "reproduced", "rel_diff", "verdict",
+                     "note"]
+
+
+def claims(*parts: str) -> pd.DataFrame:
+    """Scorecard rows of the named parts (all when none is named).
+
+    Parameters
+    ----------
+    *parts : str
+        ``"ch2"`` (Chapter 2, §3.3.4, §6.2.1, Appendix C), ``"impact"`` (the
+        impact-record fits, §2.4.2), ``"ch3"`` (Appendix B, eq. 5.2), ``"maps"``
+        (Chapter 4 tables), ``"ch5"``, ``"ch6"``.  Building only the parts a
+        notebook shows avoids running every study.
+    """
+    from .tabledefs_ch5 import chapter5_claims
+    from .tabledefs_ch6 import chapter6_claims
+    from .tabledefs_impact import impact_claims
+    from .tabledefs_maps import maps_claims
+
+    funcs = {"ch2": chapter2_claims, "impact": impact_claims, "ch3": chapter3_claims,
+             "maps": maps_claims, "ch5": chapter5_claims, "ch6": chapter6_claims}
+    unknown = [p for p in parts if p not in funcs]
+    if unknown:
+        raise ValueError(f"unknown claim parts {unknown}; available: {list(funcs)}")
+    rows = []
+    for name in (parts or funcs):
+        rows += funcs[name]()
+    return pd.DataFrame(rows, columns=SCORECARD_COLUMNS)
+
+
 @register("scorecard", description="every reproduced number beside the thesis's printed value",
           default_dir=paths.DATA_DERIVED)
 def scorecard() -> pd.DataFrame:
     """All claims: ``claim, source, unit, thesis, reproduced, rel_diff, verdict, note``.
 
     ``rel_diff`` is ``(reproduced - thesis) / |thesis|``; the verdict uses the
-    tolerance stated for each group (:data:`TOLERANCES`; absolute where the
-    note says so).
+    tolerance stated for each group (:data:`TOLERANCES` and the notes;
+    absolute where the note says so): ``reproduced``, ``differs``,
+    ``thesis misprint`` / ``thesis error`` (with the evidence in a notebook),
+    or ``finding`` (a number the thesis does not state).
     """
-    from .tabledefs_ch5 import chapter5_claims
-    from .tabledefs_maps import maps_claims
-
-    return pd.DataFrame(chapter2_claims() + chapter3_claims() + maps_claims() + chapter5_claims(),
-                        columns=["claim", "source", "unit", "thesis", "reproduced", "rel_diff",
-                                 "verdict", "note"])
+    return claims()
 
 
 # tables of Chapter 4 (prediction maps, kappa) register themselves on import
-from . import tabledefs_ch5, tabledefs_maps  # noqa: E402,F401
+from . import tabledefs_ch5, tabledefs_ch6, tabledefs_ch7, tabledefs_impact, tabledefs_maps  # noqa: E402,F401,E501

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 __all__ = [
     "TABLE_2_5_AVG_HZ",
+    "TABLE_2_5_GAUGES_HZ",
     "TABLE_2_6",
     "TABLE_2_6_TEXT",
     "TABLE_3_1",
@@ -29,6 +30,14 @@ __all__ = [
 
 #: Impact-test configurations of §2.4.1: name -> (theta_L2, theta_S1) in degrees.
 IMPACT_CONFIGS = {"I": (0.0, 0.0), "II": (0.0, 180.0), "III": (45.0, 0.0), "IV": (45.0, 180.0)}
+
+#: Table 2.5, per gauge: config -> ((mode 1 at S1..S4), (mode 2 at S1..S4)) in Hz.
+TABLE_2_5_GAUGES_HZ = {
+    "I": ((0.43, 0.43, 0.43, 0.43), (3.12, 3.12, 3.12, 3.12)),
+    "II": ((0.50, 0.50, 0.50, 0.50), (3.50, 3.51, 3.50, 3.50)),
+    "III": ((0.45, 0.45, 0.45, 0.45), (2.55, 2.55, 2.55, 2.55)),
+    "IV": ((0.53, 0.53, 0.52, 0.52), (2.82, 2.81, 2.82, 2.82)),
+}
 
 #: Table 2.5, "avg" rows: config -> (mode 1, mode 2) in Hz.
 TABLE_2_5_AVG_HZ = {"I": (0.43, 3.12), "II": (0.50, 3.50), "III": (0.45, 2.55), "IV": (0.52, 2.82)}

@@ -35,7 +35,7 @@ def test_table_2_6(t26, key):
 
 def test_table_2_6_error_statements(t26):
     # section 2.4.4: compliant model over-estimates everywhere
-    assert (t26.compliant_error_pct > 0).all() and (t26.rigid_error_pct > 0).all()
+    assert (t26.compliant_error_vs_thesis_pct > 0).all() and (t26.rigid_error_vs_thesis_pct > 0).all()
 
 
 @pytest.mark.parametrize("key", list(thesis.TABLE_3_1))
@@ -122,6 +122,19 @@ def test_scorecard_all_reproduced_or_explained():
         "VS2: peak mode-shape error",
         # notebook 05: P-PED_A peak on OLS 13 % above the printed 1.08 1/s
         "OLS pped_a: peak kappa (full matrices)",
+        # notebook 02: the synthetic gauges are cleaner than the laboratory's (r2 ~0.997)
+        "r2 of the eq. 2.5 fit, Figure 2.9 (IV, S3)",
+        "median r2 of the eq. 2.5 fits, all configurations and gauges",
+        # notebook 06: the test bed's IM peaks are lower, its surfaces differ more between the
+        # LAURA angles, and the maps explain less of them than the thesis's experiments
+        "kappa range: highest measured",
+        "IM peak kappa, theta_L2 = -15 deg",
+        "IM peak kappa, theta_L2 = 60 deg",
+        "IM mean kappa, theta_L2 = 60 deg",
+        "IM surfaces for the two LAURA angles nearly identical (r2 between them)",
+        "r2 of ADM and MIM against IM: lowest",
+        "r2 of ADM and MIM against IM: highest",
+        "r2 of any map against P-PED at most 0.07",
     }
     assert set(sc.loc[sc.verdict == "differs", "claim"]) == known
     # Table 2.6 II mode 2 rigid; x_S0 of Table 3.1 mode 2 at -15 deg (complete and reduced);

@@ -1,0 +1,498 @@
+"""Read and validate test-bed records (``data/raw/``) in the documented schema.
+
+A record is a pair ``NAME.csv.gz`` + ``NAME.json`` described in
+``data/raw/README.md``: a gzip-compressed CSV whose first column is
+``time_s`` and whose other columns are channels named ``QUANTITY_UNIT``, and a
+JSON sidecar with the metadata.  :func:`read_record` reads the pair, checks it
+against the schema and, for a record under ``data/raw/`` (or when a manifest
+is given), against the SHA-256 checksums of ``MANIFEST.sha256``; every
+problem is a :class:`DataError` whose message names the file and the field.
+
+This module is written from the documented schema alone: it does not import
+:mod:`mmlib.testbed`, so the analysis reads the synthetic records exactly as
+it would read laboratory records (``"provenance": "laboratory"``) dropped
+into the same folder.
+
+Checks
+------
+* the sidecar is a JSON object with the required fields of
+  :data:`REQUIRED_FIELDS` (``testbed_version`` and ``seed`` only for
+  ``"provenance": "synthetic"``: a laboratory record has neither);
+* ``record_id`` is ``NAME``, ``data_file`` is ``NAME.csv.gz``, ``kind`` and
+  ``provenance`` take documented values;
+* the CSV header equals the names of ``channels``, in order; the first
+  column is ``time_s``; every name ends with ``_UNIT`` where ``UNIT`` is the
+  channel's ``unit``;
+* every sample is a finite number;
+* ``time_s`` is strictly increasing with steps of ``1 / sampling_rate_hz``
+  (each step within :data:`STEP_RTOL`, the mean rate within
+  :data:`RATE_RTOL`);
+* the SHA-256 of both files equals the manifest entry.
+"""
+
+from __future__ import annotations
+
+import gzip
+import hashlib
+import io
+import json
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from . import paths
+
+__all__ = [
+    "DataError",
+    "Record",
+    "REQUIRED_FIELDS",
+    "SYNTHETIC_FIELDS",
+    "KINDS",
+    "PROVENANCES",
+    "MANIFEST_NAME",
+    "read_record",
+    "resolve_record",
+    "list_records",
+    "read_manifest",
+    "sha256_file",
+]
+
+#: Sidecar fields every record must have (data/raw/README.md, "Schema").
+REQUIRED_FIELDS = ("record_id", "kind", "provenance", "configuration", "sampling_rate_hz",
+                   "channels", "gauge_positions", "controller", "data_file")
+#: Further required fields of a synthetic (test-bed) record.
+SYNTHETIC_FIELDS = ("testbed_version", "seed")
+#: Allowed values of ``kind`` and ``provenance``.
+KINDS = ("impact", "deployment")
+PROVENANCES = ("synthetic", "laboratory")
+#: File name of the checksum manifest at the records root.
+MANIFEST_NAME = "MANIFEST.sha256"
+#: Tolerance of each time step relative to ``1 / sampling_rate_hz``.
+STEP_RTOL = 0.05
+#: Tolerance of the mean sampling rate ``(n - 1) / (t[-1] - t[0])``.
+RATE_RTOL = 1e-3
+
+_CSV_SUFFIX = ".csv.gz"
+
+
+class DataError(ValueError):
+    """A record that does not follow the schema.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The offending file.
+    field : str
+        The sidecar field, CSV column or check (``"sha256"``) concerned.
+    problem : str
+        What is wrong.
+
+    Attributes
+    ----------
+    path : pathlib.Path
+    field : str
+    problem : str
+    """
+
+    def __init__(self, path, field: str, problem: str) -> None:
+        self.path = Path(path)
+        self.field = field
+        self.problem = problem
+        super().__init__(f"{self.path}: field {field!r}: {problem}")
+
+
+@dataclass
+class Record:
+    """One validated record.
+
+    Attributes
+    ----------
+    name : str
+        ``NAME`` (the ``record_id``).
+    csv_path, json_path : pathlib.Path
+    meta : dict
+        The sidecar.
+    frame : pandas.DataFrame
+        The CSV, one column per channel (``time_s`` first), float64.
+    verified : bool
+        Whether the files were checked against a manifest.
+    """
+
+    name: str
+    csv_path: Path
+    json_path: Path
+    meta: dict
+    frame: pd.DataFrame = field(repr=False)
+    verified: bool = False
+
+    @property
+    def t(self) -> np.ndarray:
+        """Sample times ``time_s`` (s)."""
+        return self.frame["time_s"].to_numpy()
+
+    @property
+    def kind(self) -> str:
+        return self.meta["kind"]
+
+    @property
+    def sampling_rate_hz(self) -> float:
+        return float(self.meta["sampling_rate_hz"])
+
+    @property
+    def channels(self) -> list[str]:
+        """Column names after ``time_s``."""
+        return [c for c in self.frame.columns if c != "time_s"]
+
+    @property
+    def gauges(self) -> list[str]:
+        """Strain-gauge names (``S1`` ...) whose channel is recorded, in column order."""
+        return [c[:-len("_microstrain")] for c in self.channels if c.endswith("_microstrain")]
+
+    def unit(self, name: str) -> str:
+        """Unit of a channel, from the sidecar."""
+        col = self._column(name)
+        for ch in self.meta["channels"]:
+            if ch["name"] == col:
+                return ch["unit"]
+        raise KeyError(name)  # unreachable after _column
+
+    def channel(self, name: str) -> np.ndarray:
+        """Samples of a channel, by full column name or by prefix.
+
+        Parameters
+        ----------
+        name : str
+            ``"S3_microstrain"`` or just ``"S3"`` (the unique column
+            ``S3_<unit>``).
+
+        Returns
+        -------
+        ndarray
+
+        Raises
+        ------
+        KeyError
+            If no (or more than one) column matches; the message lists them.
+        """
+        return self.frame[self._column(name)].to_numpy()
+
+    def _column(self, name: str) -> str:
+        cols = list(self.frame.columns)
+        if name in cols:
+            return name
+        hits = [c for c in cols if c.startswith(name + "_") and "_" not in c[len(name) + 1:]]
+        if len(hits) == 1:
+            return hits[0]
+        raise KeyError(f"record {self.name}: no unique channel {name!r}; channels: "
+                       f"{', '.join(cols)}")
+
+
+# --------------------------------------------------------------------------
+# manifest
+# --------------------------------------------------------------------------
+def sha256_file(path: str | os.PathLike) -> str:
+    """SHA-256 hex digest of a file."""
+    h = hashlib.sha256()
+    with open(path, "rb") as fh:
+        for chunk in iter(lambda: fh.read(1 << 20), b""):
+            h.update(chunk)
+    return h.hexdigest()
+
+
+def read_manifest(path: str | os.PathLike) -> dict[str, str]:
+    """Parse a ``sha256sum`` manifest: relative path -> hex digest.
+
+    Raises
+    ------
+    DataError
+        For a line that is not ``HEX  PATH``.
+    """
+    path = Path(path)
+    out = {}
+    for i, line in enumerate(path.read_text(encoding="utf-8").splitlines(), start=1):
+        if not line.strip():
+            continue
+        parts = line.split(None, 1)
+        if len(parts) != 2 or len(parts[0]) != 64:
+            raise DataError(path, f"line {i}", f"not 'SHA256  PATH': {line!r}")
+        out[parts[1].strip().lstrip("*")] = parts[0].lower()
+    return out
+
+
+_MANIFEST_CACHE: dict[tuple, dict[str, str]] = {}
+
+
+def _manifest_entries(manifest: Path) -> dict[str, str]:
+    """:func:`read_manifest`, cached on the file's path, size and mtime."""
+    st = manifest.stat()
+    key = (str(manifest.resolve()), st.st_size, st.st_mtime_ns)
+    if key not in _MANIFEST_CACHE:
+        _MANIFEST_CACHE.clear()
+        _MANIFEST_CACHE[key] = read_manifest(manifest)
+    return _MANIFEST_CACHE[key]
+
+
+def _verify(files: list[Path], manifest: Path) -> None:
+    entries = _manifest_entries(manifest)
+    root = manifest.resolve().parent
+    for f in files:
+        try:
+            rel = f.resolve().relative_to(root).as_posix()
+        except ValueError:
+            raise DataError(f, "sha256", f"not under the manifest's folder {root}") from None
+        if rel not in entries:
+            raise DataError(f, "sha256", f"not listed in {manifest}")
+        digest = sha256_file(f)
+        if digest != entries[rel]:
+            raise DataError(f, "sha256", f"checksum mismatch with {manifest} (file "
+                            f"{digest[:12]}..., manifest {entries[rel][:12]}...)")
+
+
+def _default_manifest(json_path: Path) -> Path | None:
+    """``data/raw/MANIFEST.sha256`` when the record lies under ``data/raw``."""
+    try:
+        json_path.resolve().relative_to(paths.DATA_RAW.resolve())
+    except ValueError:
+        return None
+    return paths.DATA_RAW / MANIFEST_NAME
+
+
+# --------------------------------------------------------------------------
+# reading
+# --------------------------------------------------------------------------
+def resolve_record(spec: str | os.PathLike) -> tuple[Path, Path]:
+    """Paths ``(csv, json)`` of a record given in any of the accepted forms.
+
+    Parameters
+    ----------
+    spec : str or os.PathLike
+        ``path/NAME``, ``path/NAME.json`` or ``path/NAME.csv.gz``; or a bare
+        ``NAME`` that is found under ``data/raw``.
+
+    Returns
+    -------
+    (pathlib.Path, pathlib.Path)
+        The CSV and the sidecar (the sidecar exists; the CSV named by its
+        ``data_file`` is checked by :func:`read_record`).
+
+    Raises
+    ------
+    DataError
+        If no sidecar can be found.
+    """
+    p = Path(spec)
+    name = p.name
+    if name.endswith(_CSV_SUFFIX):
+        stem = name[:-len(_CSV_SUFFIX)]
+    elif name.endswith(".json") or name.endswith(".csv"):
+        stem = p.stem
+    else:
+        stem = name
+    json_path = p.with_name(stem + ".json")
+    if not json_path.exists() and p.parent == Path(".") and not p.exists():
+        hits = sorted(paths.DATA_RAW.rglob(stem + ".json"))
+        if len(hits) == 1:
+            json_path = hits[0]
+    if not json_path.exists():
+        raise DataError(json_path, "sidecar", "file not found (a record is NAME.csv.gz + "
+                        "NAME.json; give the path with or without extension)")
+    return json_path.with_name(stem + _CSV_SUFFIX), json_path
+
+
+def _load_sidecar(json_path: Path) -> dict:
+    try:
+        meta = json.loads(json_path.read_text(encoding="utf-8"))
+    except (UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise DataError(json_path, "sidecar", f"not valid UTF-8 JSON ({exc})") from exc
+    if not isinstance(meta, dict):
+        raise DataError(json_path, "sidecar", "must be a JSON object")
+    return meta
+
+
+def _check_sidecar(meta: dict, json_path: Path, stem: str) -> None:
+    for f in REQUIRED_FIELDS:
+        if f not in meta:
+            raise DataError(json_path, f, "required field missing")
+    if meta["provenance"] not in PROVENANCES:
+        raise DataError(json_path, "provenance",
+                        f"must be one of {PROVENANCES}, got {meta['provenance']!r}")
+    if meta["provenance"] == "synthetic":
+        for f in SYNTHETIC_FIELDS:
+            if f not in meta:
+                raise DataError(json_path, f, "required field of a synthetic record missing")
+    if meta["kind"] not in KINDS:
+        raise DataError(json_path, "kind", f"must be one of {KINDS}, got {meta['kind']!r}")
+    if meta["record_id"] != stem:
+        raise DataError(json_path, "record_id",
+                        f"is {meta['record_id']!r}, but the file is named {stem!r}")
+    if meta["data_file"] != stem + _CSV_SUFFIX:
+        raise DataError(json_path, "data_file",
+                        f"is {meta['data_file']!r}, expected {stem + _CSV_SUFFIX!r}")
+    fs = meta["sampling_rate_hz"]
+    if isinstance(fs, bool) or not isinstance(fs, (int, float)) or not np.isfinite(fs) or fs <= 0:
+        raise DataError(json_path, "sampling_rate_hz", f"must be a positive number, got {fs!r}")
+    ch = meta["channels"]
+    if not isinstance(ch, list) or not ch:
+        raise DataError(json_path, "channels", "must be a non-empty list")
+    for i, c in enumerate(ch):
+        if not isinstance(c, dict) or not {"name", "unit"} <= set(c):
+            raise DataError(json_path, f"channels[{i}]", "must be an object with 'name' and "
+                            "'unit' (and 'description')")
+        if not str(c["name"]).endswith("_" + str(c["unit"])):
+            raise DataError(json_path, f"channels[{i}]",
+                            f"name {c['name']!r} does not end with its unit '_{c['unit']}'")
+    if ch[0]["name"] != "time_s":
+        raise DataError(json_path, "channels[0]",
+                        f"the first channel must be 'time_s', got {ch[0]['name']!r}")
+    names = [c["name"] for c in ch]
+    if len(set(names)) != len(names):
+        raise DataError(json_path, "channels", "channel names are not unique")
+
+
+def _load_csv(csv_path: Path, names: list[str], json_path: Path) -> pd.DataFrame:
+    if not csv_path.exists():
+        raise DataError(json_path, "data_file", f"names {csv_path.name}, which does not exist")
+    try:
+        with gzip.open(csv_path, "rb") as fh:
+            raw = fh.read()
+        frame = pd.read_csv(io.BytesIO(raw), sep=",", decimal=".")
+    except (OSError, EOFError, pd.errors.ParserError, pd.errors.EmptyDataError,
+            UnicodeDecodeError) as exc:
+        raise DataError(csv_path, "data_file", f"cannot be read as gzip-compressed CSV "
+                        f"({exc})") from exc
+    cols = list(frame.columns)
+    if cols != names:
+        missing = [n for n in names if n not in cols]
+        extra = [c for c in cols if c not in names]
+        what = []
+        if missing:
+            what.append(f"missing {missing}")
+        if extra:
+            what.append(f"not in the sidecar {extra}")
+        if not what:
+            what.append(f"order {cols} differs from {names}")
+        raise DataError(csv_path, "channels", "CSV columns disagree with the sidecar field "
+                        "'channels': " + "; ".join(what))
+    for c in cols:
+        try:
+            frame[c] = pd.to_numeric(frame[c], errors="raise").astype(float)
+        except (ValueError, TypeError) as exc:
+            raise DataError(csv_path, c, f"non-numeric samples ({exc})") from exc
+        v = frame[c].to_numpy()
+        bad = ~np.isfinite(v)
+        if bad.any():
+            i = int(np.flatnonzero(bad)[0])
+            raise DataError(csv_path, c, f"{int(bad.sum())} non-finite samples (NaN, inf or "
+                            f"empty), first in data row {i + 1}")
+    if len(frame) < 2:
+        raise DataError(csv_path, "time_s", f"{len(frame)} samples; need at least 2")
+    return frame
+
+
+def _check_time(frame: pd.DataFrame, fs: float, csv_path: Path) -> None:
+    t = frame["time_s"].to_numpy()
+    dt = np.diff(t)
+    if np.any(dt <= 0):
+        i = int(np.flatnonzero(dt <= 0)[0])
+        raise DataError(csv_path, "time_s", f"not strictly increasing at data row {i + 2}")
+    step = 1.0 / fs
+    rate = (t.size - 1) / (t[-1] - t[0])
+    if abs(rate / fs - 1.0) > RATE_RTOL:
+        raise DataError(csv_path, "sampling_rate_hz", f"the sidecar says {fs:g} Hz but "
+                        f"time_s is sampled at {rate:.6g} Hz")
+    off = np.abs(dt / step - 1.0)
+    if off.max() > STEP_RTOL:
+        i = int(np.argmax(off))
+        raise DataError(csv_path, "sampling_rate_hz", f"time_s step {dt[i]:.6g} s at data row "
+                        f"{i + 2} differs from 1/{fs:g} Hz (a gap or a jitter beyond "
+                        f"{STEP_RTOL:.0%})")
+
+
+def read_record(path: str | os.PathLike, *, manifest: str | os.PathLike | None = None,
+                verify: bool | None = None) -> Record:
+    """Read and validate a record.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The record as ``dir/NAME``, ``dir/NAME.json`` or ``dir/NAME.csv.gz``
+        (or a bare ``NAME`` found under ``data/raw``).
+    manifest : str or os.PathLike, optional
+        A ``sha256sum`` manifest whose paths are relative to its folder.
+        Default: ``data/raw/MANIFEST.sha256`` for a record under
+        ``data/raw``, none otherwise.
+    verify : bool, optional
+        Check the checksums.  Default: whenever a manifest applies.
+        ``verify=True`` without an applicable manifest is an error.
+
+    Returns
+    -------
+    Record
+
+    Raises
+    ------
+    DataError
+        Naming the file and the field: missing sidecar fields, columns that
+        disagree with ``channels`` or lack their unit, non-finite samples, a
+        time column inconsistent with ``sampling_rate_hz``, a checksum that
+        disagrees with the manifest.
+    """
+    csv_path, json_path = resolve_record(path)
+    stem = json_path.name[:-len(".json")]
+    meta = _load_sidecar(json_path)
+    _check_sidecar(meta, json_path, stem)
+    man = Path(manifest) if manifest is not None else _default_manifest(json_path)
+    if verify is None:
+        verify = man is not None
+    if verify:
+        if man is None:
+            raise DataError(json_path, "sha256", "verify=True but no manifest applies "
+                            "(the record is not under data/raw; pass manifest=...)")
+        if not man.exists():
+            raise DataError(man, "sha256", "manifest not found")
+        _verify([csv_path, json_path] if csv_path.exists() else [json_path], man)
+    names = [c["name"] for c in meta["channels"]]
+    frame = _load_csv(csv_path, names, json_path)
+    _check_time(frame, float(meta["sampling_rate_hz"]), csv_path)
+    return Record(name=stem, csv_path=csv_path, json_path=json_path, meta=meta, frame=frame,
+                  verified=bool(verify))
+
+
+def list_records(kind: str | None = None, *, root: str | os.PathLike | None = None) -> list[Path]:
+    """Sidecars (``NAME.json``) of the records under ``data/raw`` (or `root`), sorted.
+
+    Parameters
+    ----------
+    kind : {"impact", "deployment"}, optional
+        Only records whose sidecar field ``kind`` is this.
+    root : str or os.PathLike, optional
+        Records root (default :data:`mmlib.paths.DATA_RAW`).
+
+    Returns
+    -------
+    list of pathlib.Path
+        Pass any of them to :func:`read_record`.
+
+    Raises
+    ------
+    ValueError
+        For an unknown `kind`.
+    DataError
+        For a sidecar that is not valid JSON or has no ``kind``.
+    """
+    if kind is not None and kind not in KINDS:
+        raise ValueError(f"kind must be one of {KINDS} or None, got {kind!r}")
+    base = Path(root) if root is not None else paths.DATA_RAW
+    out = []
+    for p in sorted(base.rglob("*.json")):
+        if kind is not None:
+            meta = _load_sidecar(p)
+            if "kind" not in meta:
+                raise DataError(p, "kind", "required field missing")
+            if meta["kind"] != kind:
+                continue
+        out.append(p)
+    return out

@@ -1,0 +1,128 @@
+"""The conclusions of Chapter 7, each checked against the compendium's numbers.
+
+Every row states one conclusion of the thesis, the evidence computed here
+(quoted from the other derived tables, never retyped) and whether it supports
+the conclusion: ``"yes"``, ``"partly"`` or ``"no"``.
+
+References
+----------
+Van Vliet (1997), Chapter 7.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+from . import tabledefs_ch5 as ch5
+from . import tabledefs_ch6 as ch6
+from .stats import r2
+from .tables import register
+
+__all__ = ["conclusions", "TRUNCATION"]
+
+#: "Truncated" central performance (§5.2.2): the ADM and MIM predict their peak at the
+#: straight-out configuration (0, 0); IM performance there below this share of its maximum
+#: counts as truncated.
+TRUNCATION = 0.95
+
+
+def _row(conclusion, evidence, supported):
+    return dict(conclusion=conclusion, evidence=evidence, supported=supported)
+
+
+@register("conclusions", description="Chapter 7: each conclusion of the thesis and whether this "
+          "compendium's numbers support it")
+def conclusions() -> pd.DataFrame:
+    """``conclusion, evidence, supported`` (see module notes)."""
+    from .tabledefs import _appendix_b, _table_2_6
+
+    out = []
+    t26 = _table_2_6()
+    avg = t26.groupby("mode").compliant_error_vs_thesis_pct.mean()
+    out.append(_row("The model's average frequency errors for the first two modes were under 8 %.",
+                    f"compliant model vs the printed Table 2.5 averages: {avg[1]:.1f} % (mode 1), "
+                    f"{avg[2]:.1f} % (mode 2)",
+                    "yes" if avg.max() < 8 else ("partly" if avg.min() < 8 else "no")))
+    ab = _appendix_b()
+    under = ab[ab.m_r < 4 * ab.m_b]
+    rel = float(np.maximum(np.abs(under.k_r_numeric / under.k_r_analytic - 1),
+                           np.abs(under.c_r_numeric / under.c_r_analytic - 1)).max())
+    over = ab[ab.m_r > 4 * ab.m_b]
+    gain = float((over.slowest_decay_numeric_per_s / over.slowest_decay_analytic_per_s).min())
+    out.append(_row("Torres' iterative P-PED gains are replaced by a direct analytical solution "
+                    "(Appendix B).",
+                    f"analytic = numerical optimum to {rel:.0e} for m_r < 4 m_b; for m_r > 4 m_b a "
+                    f"triple pole decays at least {gain:.2f}x faster than the analytic design",
+                    "partly"))
+    vs = ch5.vs_results()
+    m = vs.groupby(["system", "method"]).kappa_per_s.mean().unstack()
+    ratio = float((m.im / m[["pped_a", "pped_b"]].max(axis=1)).min())
+    out.append(_row("On the VS manipulators IM damped much better than P-PED.",
+                    f"mean IM kappa at least {ratio:.2f}x the better P-PED's on every VS system",
+                    "yes" if ratio > 1.3 else "partly"))
+    o = ch5.ols_results()
+    om = o.groupby("method").kappa_per_s.mean()
+    out.append(_row("On the OLS manipulator the two methods were comparable.",
+                    "mean kappa " + ", ".join(f"{k} {v:.3f} 1/s" for k, v in om.items()),
+                    "yes" if om.max() / om.min() < 1.3 else "no"))
+    im = o[o.method == "im"]
+    centre = float(im[(im.theta_s1_deg == 0) & (im.theta_s2_deg == 0)].kappa_per_s.iloc[0])
+    out.append(_row("IM on OLS (and VS2) shows truncated performance near the straight-out "
+                    "configuration.",
+                    f"OLS IM kappa at (0, 0): {centre:.3f} 1/s, peak {im.kappa_per_s.max():.3f} 1/s "
+                    f"(truncated: below {TRUNCATION:.0%} of the peak where the ADM/MIM peak); "
+                    f"largest frequency drop {100 * im.freq_change.abs().max():.0f} %",
+                    "yes" if centre < TRUNCATION * im.kappa_per_s.max() else "no"))
+    r5 = ch5.fig_5_5()
+    r12 = ch5.fig_5_12()
+    cm = max(r5[r5["map"] == "cm"].r2.max(), r12[r12["map"] == "cm"].r2.max())
+    out.append(_row("The Coupling Map was a very poor predictor throughout the simulations.",
+                    f"largest CM r2: VS {r5[r5['map'] == 'cm'].r2.max():.2f}, "
+                    f"OLS {r12[r12['map'] == 'cm'].r2.max():.3f}",
+                    "partly" if cm > 0.3 else "yes"))
+    vim = r5[(r5.method == "im") & r5["map"].isin(["adm", "mim"])].r2
+    oim = r12[(r12.method == "im") & r12["map"].isin(["adm", "mim"])].r2
+    out.append(_row("ADM and MIM gave similar predictions that correlate well with IM.",
+                    f"r2 against IM: VS {vim.min():.2f}-{vim.max():.2f}, OLS "
+                    f"{oim.min():.2f}-{oim.max():.2f}",
+                    "yes" if vim.min() > 0.6 and oim.min() > 0.4 else "partly"))
+    mse = max(vs[vs.method == "im"].mode_shape_error.max(), im.mode_shape_error.max())
+    out.append(_row("The dominant mode shape changes little when joint compliance is introduced, "
+                    "so the MIM holds whatever the gains.",
+                    f"largest mode-shape error (sine of the angle): {mse:.3f}",
+                    "yes" if mse < 0.1 else "no"))
+    k = ch6.measured_kappa()
+    k = k[k.flag == "ok"]
+    km = k.groupby(["laura2_deg", "method"]).kappa_per_s.mean().unstack()
+    out.append(_row("On LAURA-SARA, P-PED performed very poorly and IM significantly better.",
+                    "mean measured kappa (test-bed records) P-PED / IM: "
+                    + ", ".join(f"{a:g} deg {r.pped:.3f} / {r.im:.3f} 1/s" for a, r in km.iterrows()),
+                    "yes" if (km.pped < 0.5 * km.im).all() else "no"))
+    kim = k[k.method == "im"]
+    c0 = kim[(kim.theta_s1_deg == 0) & (kim.theta_s2_deg == 0)].set_index("laura2_deg").kappa_per_s
+    pk = kim.groupby("laura2_deg").kappa_per_s.max()
+    share = (c0 / pk).min()
+    out.append(_row("The truncated region of the OLS simulations is absent from the LAURA-SARA "
+                    "experiments.",
+                    "measured IM kappa at (0, 0) relative to the peak: "
+                    + ", ".join(f"{a:g} deg {c0[a] / pk[a]:.2f}" for a in c0.index)
+                    + f" (truncated below {TRUNCATION:.0%})",
+                    "yes" if share >= TRUNCATION else "no"))
+    f = ch6.fig_6_10()
+    fi = f[(f.method == "im") & f["map"].isin(["adm", "mim"])].r2
+    fp = f[f.method == "pped"].r2
+    out.append(_row("On LAURA-SARA, MIM and ADM resemble the IM results; no map predicts P-PED.",
+                    f"r2 against measured IM {fi.min():.2f}-{fi.max():.2f}; against P-PED at most "
+                    f"{fp.max():.2f}",
+                    "yes" if fi.min() > 0.7 and fp.max() < 0.1 else "partly"))
+    g = ch6.map_grid()
+    adm = g[g["map"] == "adm"].set_index(["laura2_deg", "theta_s1_deg", "theta_s2_deg"]).value
+    mim = g[g["map"] == "mim"].set_index(["laura2_deg", "theta_s1_deg", "theta_s2_deg"]).value
+    sim = r2(adm.sort_index(), mim.sort_index())
+    out.append(_row("Either the ADM or the MIM can pick the configurations at which IM should be "
+                    "used.",
+                    f"ADM and MIM maps agree with each other (r2 {sim:.2f} on LAURA-SARA); they "
+                    f"explain {fi.min():.0%}-{fi.max():.0%} of the measured IM surfaces",
+                    "partly"))
+    return pd.DataFrame(out)

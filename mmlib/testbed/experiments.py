@@ -1,0 +1,447 @@
+"""The experiments the test bed records: impact tests (§2.4.1) and deployments (§6.1).
+
+Impact tests
+    Configurations I-IV of Figure 2.7 (:data:`mmlib.thesis.IMPACT_CONFIGS`),
+    SARA mechanically locked (the truth model's compliant locks), LAURA held
+    by proportional gains 8000 / 4000 Nm/rad through the quantised encoders
+    (no derivative gain), a half-sine force pulse on the LAURA elbow joint
+    (:class:`ImpactPulse`), the four gauges recorded at 100 Hz for 10 s after
+    the impact.
+Deployment experiments
+    For ``theta_L2 = -15`` and 60 degrees, LAURA follows the Table 6.1
+    constant-rate trajectories from ``t = -5`` to ``-2`` s with SARA under
+    stiff PD (:class:`StiffPD`), two more seconds of stiff PD, then at
+    ``t = 0`` a switch to the P-PED or IM gains that :func:`mmlib.gains.laura_sara_gains`
+    computes from the *design* model (diagonal, ``zeta = 0.5``, IM with the
+    wrist locked by the stiff gains and the 7 % reduction, §3.4.2, §6.2), over
+    the 45 degree grid of ``(theta_S1, theta_S2)`` with ``theta_S3 = 0``.
+    Recorded from ``t = -5`` s to :data:`DEPLOYMENT_END_S`.
+
+**Limitation.**  The truth plant is linearised about the *final*
+configuration (the issue allows it): the 20-30 degree LAURA motion of the
+deployment is applied as a deviation of a linear model, so the changing
+inertia of the arm during deployment and the velocity-dependent (Coriolis,
+centrifugal) forces are absent; the elastic response after deployment, the
+part that is analysed, is that of the final configuration.
+
+Every record is simulated with the same discrete loop (:func:`simulate`),
+batched over records: the per-record arithmetic does not depend on the batch
+(checked by the tests), and the noise of each record comes from its own
+generator ``numpy.random.default_rng([SEED, index])``.
+
+References
+----------
+Van Vliet (1997), §2.4.1, §2.5, §3.4.2, §6.1, Table 6.1, Figure 6.2.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, asdict, field
+
+import numpy as np
+import pandas as pd
+
+from ..thesis import IMPACT_CONFIGS
+from .instruments import Instruments, discretise, quantise, rate_filter_taps
+from .truth import GAUGES, TruthParameters, truth_model
+
+__all__ = [
+    "SEED", "DEPLOYMENT_END_S", "IMPACT_DURATION_S", "TABLE_6_1", "GRID_DEG",
+    "ImpactPulse", "StiffPD", "Spec", "impact_specs", "deployment_specs", "all_specs",
+    "gains_exist",
+    "simulate", "Record",
+]
+
+#: Base seed of every record's noise generator.
+SEED = 1997
+#: End of the deployment records (s); the records start at -5 s.
+DEPLOYMENT_END_S = 20.0
+#: Length of the impact records after the impact (s), §2.4.1.
+IMPACT_DURATION_S = 10.0
+#: Table 6.1: theta_L2 -> (L1 start, L1 finish, L2 start, L2 finish) in degrees; 3 s.
+TABLE_6_1 = {-15: (-30.0, 0.0, -45.0, -15.0), 60: (-20.0, 0.0, 40.0, 60.0)}
+#: Deployment trajectory timing: start, end of LAURA motion, switch to damping gains (s).
+DEPLOY_TIMES = (-5.0, -2.0, 0.0)
+#: The 45 degree grid of theta_S1 and theta_S2 (§6.1).
+GRID_DEG = tuple(float(a) for a in range(-180, 180, 45))
+#: LAURA proportional gains (Nm/rad), §2.4.1 and §6.1.
+LAURA_GAINS = (8000.0, 4000.0)
+#: LAURA harmonic-drive peak torques (Nm), §2.1 (saturation with ``torque_limits``).
+LAURA_TORQUE_LIMITS = (215.0, 100.0)
+
+
+@dataclass(frozen=True)
+class ImpactPulse:
+    """The "sharp impact" of §2.4.1 (not described further in the thesis).
+
+    Attributes
+    ----------
+    peak_N : float
+        Peak force (N); 150 N gives link strains of some tens of microstrain.
+    duration_s : float
+        Half-sine duration (s); 5 ms, a soft-tipped hammer.
+    direction_deg : float
+        Direction of the force in the global frame (degrees from global X,
+        which lies along link 2); 90: perpendicular to link 2, in the plane.
+    """
+
+    peak_N: float = 150.0
+    duration_s: float = 0.005
+    direction_deg: float = 90.0
+
+    def force(self, t: np.ndarray) -> np.ndarray:
+        """Force magnitude (N) at times ``t`` (s; the pulse starts at 0)."""
+        t = np.asarray(t, float)
+        on = (t >= 0) & (t < self.duration_s)
+        return np.where(on, self.peak_N * np.sin(np.pi * t / self.duration_s), 0.0)
+
+
+@dataclass(frozen=True)
+class StiffPD:
+    """The "stiff PD gains" of SARA during deployment (§6.1; values not printed).
+
+    Each joint ``i`` gets ``P_i = J_i w^2`` and ``D_i = 2 zeta J_i w`` with
+    ``J_i`` the diagonal of the design model's SARA mass matrix at the
+    configuration and ``w = 2 pi freq_hz``.  The same gains lock the wrist in
+    the IM experiments (§3.4.2, "locked with a stiff proportional gain").
+
+    Attributes
+    ----------
+    freq_hz : float
+        5 Hz: well above the 0.4-4 Hz structural modes.
+    zeta : float
+        0.7.
+    """
+
+    freq_hz: float = 5.0
+    zeta: float = 0.7
+
+    def gains(self, J: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Diagonal ``P`` (Nm/rad) and ``D`` (Nm s/rad) for joint inertias ``J``."""
+        w = 2 * np.pi * self.freq_hz
+        J = np.asarray(J, float)
+        return np.diag(J * w * w), np.diag(2 * self.zeta * J * w)
+
+
+@dataclass
+class Spec:
+    """One experiment to simulate.
+
+    Attributes
+    ----------
+    record_id : str
+    kind : {"impact", "deployment"}
+    index : int
+        Position in :func:`all_specs` (the record's seed component).
+    theta_L2, theta_S1, theta_S2, theta_S3 : float
+        Nominal (final) configuration, degrees.
+    config : str
+        "I"-"IV" for the impact tests; "" otherwise.
+    method : str
+        "pped" or "im" (deployments); "" for impact tests.
+    """
+
+    record_id: str
+    kind: str
+    index: int
+    theta_L2: float
+    theta_S1: float
+    theta_S2: float = 0.0
+    theta_S3: float = 0.0
+    config: str = ""
+    method: str = ""
+
+
+def _fmt(a: float) -> str:
+    return f"{int(round(a)):+04d}"
+
+
+def impact_specs() -> list[Spec]:
+    """The four impact tests of §2.4.1 (configurations I-IV)."""
+    return [Spec(f"impact_{c}", "impact", 0, tL2, tS1, config=c)
+            for c, (tL2, tS1) in IMPACT_CONFIGS.items()]
+
+
+def gains_exist(method: str, theta_L2: float, theta_S1: float, theta_S2: float) -> bool:
+    """Whether :func:`mmlib.gains.laura_sara_gains` has gains at this configuration.
+
+    Diagonal IM (eq. 3.37) has no real solution when its discriminant is
+    negative; at those configurations no experiment is recorded (the thesis
+    does not say what the experimenters did there).
+    """
+    from ..gains import laura_sara_gains
+
+    try:
+        laura_sara_gains(method, theta_L2, theta_S1, theta_S2, 0.0, diagonal=True, zeta=0.5,
+                         reduction=0.07 if method == "im" else 0.0)
+    except ValueError:
+        return False
+    return True
+
+
+def deployment_specs(*, skip_missing_gains: bool = True) -> list[Spec]:
+    """The deployment experiments of §6.1 (2 LAURA angles x 2 methods x 64 grid points).
+
+    Parameters
+    ----------
+    skip_missing_gains : bool
+        Leave out the configurations where the gains do not exist
+        (:func:`gains_exist`; two IM configurations at ``theta_L2 = 60``).
+    """
+    out = []
+    for tL2 in TABLE_6_1:
+        for method in ("pped", "im"):
+            for s1 in GRID_DEG:
+                for s2 in GRID_DEG:
+                    rid = f"deploy_L2{_fmt(tL2)}_{method}_S1{_fmt(s1)}_S2{_fmt(s2)}"
+                    if skip_missing_gains and not gains_exist(method, tL2, s1, s2):
+                        continue
+                    out.append(Spec(rid, "deployment", 0, float(tL2), s1, s2, 0.0,
+                                    method=method))
+    return out
+
+
+def all_specs() -> list[Spec]:
+    """Every record, impact tests first, with their seed indices set."""
+    specs = impact_specs() + deployment_specs()
+    for i, s in enumerate(specs):
+        s.index = i
+    return specs
+
+
+@dataclass
+class Record:
+    """One simulated record: its table and its sidecar metadata."""
+
+    spec: Spec
+    data: pd.DataFrame
+    meta: dict = field(default_factory=dict)
+
+
+# --------------------------------------------------------------------------
+# controller gains of one deployment record
+# --------------------------------------------------------------------------
+def _deployment_gains(spec: Spec, stiff: StiffPD) -> dict:
+    from ..gains import laura_sara_gains
+    from ..models import SARA_JOINTS, laura_sara
+
+    design = laura_sara(spec.theta_L2, spec.theta_S1, spec.theta_S2, spec.theta_S3)
+    idx = design.index(SARA_JOINTS)
+    J = np.diag(design.M[np.ix_(idx, idx)])
+    P0, D0 = stiff.gains(J)
+    g = laura_sara_gains(spec.method, spec.theta_L2, spec.theta_S1, spec.theta_S2,
+                         spec.theta_S3, diagonal=True, zeta=0.5,
+                         reduction=0.07 if spec.method == "im" else 0.0)
+    P1, D1 = P0.copy(), D0.copy()
+    for i, nm in enumerate(SARA_JOINTS):
+        if nm in g.joints:
+            P1[i, :] = 0.0
+            D1[i, :] = 0.0
+    act = [SARA_JOINTS.index(nm) for nm in g.joints]
+    P1[np.ix_(act, act)] = g.P
+    D1[np.ix_(act, act)] = g.D
+    info = {k: (np.asarray(v).tolist() if isinstance(v, np.ndarray) else v)
+            for k, v in g.info.items() if k == "omega_tuned"}
+    return dict(stiff_P=P0, stiff_D=D0, P=P1, D=D1, joints=list(g.joints),
+                locked=list(g.locked), info=info)
+
+
+# --------------------------------------------------------------------------
+# the discrete closed loop, batched over records
+# --------------------------------------------------------------------------
+def simulate(specs: list[Spec], *, params: TruthParameters | None = None,
+             inst: Instruments | None = None, pulse: ImpactPulse | None = None,
+             stiff: StiffPD | None = None, progress=None) -> list[Record]:
+    """Simulate records of one kind together (one batched loop).
+
+    Parameters
+    ----------
+    specs : list of Spec
+        All of the same kind.
+    params : TruthParameters, optional
+        Default :meth:`TruthParameters.calibrated`.
+    inst : Instruments, optional
+    pulse : ImpactPulse, optional
+    stiff : StiffPD, optional
+    progress : callable, optional
+        Called with a message string every few simulated seconds.
+
+    Returns
+    -------
+    list of Record
+        Tables with ``time_s`` and the channels; ``meta`` holds the
+        configuration, gains and settings (completed by
+        :mod:`mmlib.testbed.records`).
+    """
+    if not specs:
+        return []
+    tp = params if params is not None else TruthParameters.calibrated()
+    inst = inst or Instruments()
+    pulse = pulse or ImpactPulse()
+    stiff = stiff or StiffPD()
+    kinds = {s.kind for s in specs}
+    if len(kinds) != 1:
+        raise ValueError(f"simulate needs records of one kind, got {sorted(kinds)}")
+    kind = kinds.pop()
+    impact = kind == "impact"
+    nb = len(specs)
+    dt = inst.dt
+    dec = inst.decimation
+    sara = "locked" if impact else "full"
+
+    # plants, discretisation, gains
+    Phis, outs, nominal, meta_gains = [], [], [], []
+    for s in specs:
+        plant = truth_model(s.theta_L2, s.theta_S1, s.theta_S2, s.theta_S3, sara=sara,
+                            params=tp)
+        Bin = np.hstack([plant.B, plant.F_elbow @ np.array(
+            [np.cos(np.radians(pulse.direction_deg)), np.sin(np.radians(pulse.direction_deg))]
+        )[:, None]])
+        Phi, Gam = discretise(plant.M, plant.C, plant.K, Bin, dt)
+        n = plant.n
+        Cout = np.zeros((len(plant.encoders) + 4, 2 * n))
+        Cout[:len(plant.encoders), :n] = plant.E
+        Cout[len(plant.encoders):, :n] = plant.G
+        top = np.hstack([Phi, Gam])
+        bottom = Cout @ top
+        Phis.append(np.vstack([top, bottom]))
+        outs.append((plant, Cout))
+        if impact:
+            nominal.append([0.0, np.radians(s.theta_L2)])
+            meta_gains.append(dict(laura_P=list(LAURA_GAINS)))
+        else:
+            L1s, L1f, L2s, L2f = TABLE_6_1[int(s.theta_L2)]
+            nominal.append(np.radians([L1f, L2f, s.theta_S1, s.theta_S2, s.theta_S3]))
+            meta_gains.append(_deployment_gains(s, stiff))
+    plant0 = outs[0][0]
+    n = plant0.n
+    n_enc = len(plant0.encoders)
+    n_act = plant0.B.shape[1]
+    Phi_big = np.stack(Phis)  # (nb, 2n + n_out, 2n + n_act + 1)
+    nominal = np.array(nominal)
+    quantum = np.array([inst.resolution(e) for e in plant0.encoders])
+
+    # timeline
+    if impact:
+        t_first, t_last = 0.0, IMPACT_DURATION_S - 1.0 / inst.record_rate_hz
+    else:
+        t_first, t_last = DEPLOY_TIMES[0], DEPLOYMENT_END_S
+    k_first = int(round(t_first / dt))
+    k_last = int(round(t_last / dt))
+    k0 = k_first - dec + 1  # the first sample averages a full window (at rest)
+    n_steps = k_last - k0 + 1
+    n_rec = (k_last - k_first) // dec + 1
+
+    # initial state (at rest)
+    x = np.zeros((nb, 2 * n))
+    if not impact:
+        dev0 = []
+        for s in specs:
+            L1s, L1f, L2s, L2f = TABLE_6_1[int(s.theta_L2)]
+            dev0.append(np.radians([L1s - L1f, L2s - L2f]))
+        dev0 = np.array(dev0)
+        P_all = []
+        for b, s in enumerate(specs):
+            plant = outs[b][0]
+            g = meta_gains[b]
+            gains = {"L1": LAURA_GAINS[0], "L2": LAURA_GAINS[1]}
+            Kc = plant.stiffness_with_gains(gains)
+            for i, nm in enumerate(("S1", "S2", "S3")):
+                e = plant.E[2 + i]
+                Kc = Kc + g["stiff_P"][i, i] * np.outer(plant.B[:, 2 + i], e)
+            rhs = plant.B[:, :2] @ (np.array(LAURA_GAINS) * dev0[b])
+            x[b, :n] = np.linalg.solve(Kc, rhs)
+            P_all.append(g)
+        stiffP = np.stack([g["stiff_P"] for g in P_all])
+        stiffD = np.stack([g["stiff_D"] for g in P_all])
+        dampP = np.stack([g["P"] for g in P_all])
+        dampD = np.stack([g["D"] for g in P_all])
+        taps = rate_filter_taps(inst)
+        ntap = taps.size
+        fd_buf = np.zeros((nb, 3, ntap))
+        # prev encoder reading: that of the initial state
+        y0 = np.einsum("bij,bj->bi", np.stack([o[1] for o in outs]), x)
+        prev_S = quantise(nominal[:, 2:] + y0[:, 2:5], quantum[2:])
+    y = np.einsum("bij,bj->bi", np.stack([o[1] for o in outs]), x)
+    PL = np.array(LAURA_GAINS)
+    limL = np.array(LAURA_TORQUE_LIMITS)
+    limS = np.array(tp.sara_torque_limits)
+    w = np.zeros((nb, n_act + 1))
+
+    # storage
+    gauge_sum = np.zeros((nb, 4))
+    rec_gauge = np.zeros((nb, n_rec, 4))
+    rec_enc = np.zeros((nb, n_rec, n_enc))
+    rec_tau = np.zeros((nb, n_rec, n_act))
+    next_report = 5.0
+    xw = np.zeros((nb, 2 * n + n_act + 1))
+    for step in range(n_steps):
+        k = k0 + step
+        t = k * dt
+        enc = quantise(nominal + y[:, :n_enc], quantum)
+        # LAURA: proportional control of the rotor angle relative to the input
+        if impact:
+            refL = nominal[:, :2]
+        else:
+            frac = min(max((t - DEPLOY_TIMES[0]) / (DEPLOY_TIMES[1] - DEPLOY_TIMES[0]), 0.0),
+                       1.0)
+            refL = nominal[:, :2] + dev0 * (1.0 - frac)
+        tauL = PL * (refL - enc[:, :2])
+        if tp.torque_limits:
+            tauL = np.clip(tauL, -limL, limL)
+        w[:, :2] = tauL
+        if not impact:
+            thS = enc[:, 2:5]
+            fd_buf[:, :, 1:] = fd_buf[:, :, :-1]
+            fd_buf[:, :, 0] = (thS - prev_S) / dt
+            prev_S = thS
+            rate = fd_buf @ taps
+            Pm, Dm = (stiffP, stiffD) if t < DEPLOY_TIMES[2] else (dampP, dampD)
+            err = nominal[:, 2:] - thS
+            tauS = (np.einsum("bij,bj->bi", Pm, err) - np.einsum("bij,bj->bi", Dm, rate))
+            if tp.torque_limits:
+                tauS = np.clip(tauS, -limS, limS)
+            w[:, 2:5] = tauS
+        else:
+            w[:, n_act] = pulse.force(np.array([t]))[0]
+        # record: the 100 Hz sample at t_j averages the 40 gauge samples ending at t_j
+        gauge_sum += y[:, n_enc:]
+        if k >= k_first and (k - k_first) % dec == 0:
+            j = (k - k_first) // dec
+            rec_gauge[:, j] = gauge_sum / dec
+            rec_enc[:, j] = enc
+            rec_tau[:, j] = w[:, :n_act]
+            gauge_sum[:] = 0.0
+        # advance the plant one control period
+        xw[:, :2 * n] = x
+        xw[:, 2 * n:] = w
+        z = np.matmul(Phi_big, xw[:, :, None])[:, :, 0]
+        x = z[:, :2 * n]
+        y = z[:, 2 * n:]
+        if progress is not None and t >= next_report:
+            progress(f"  {kind}: t = {t:5.1f} s of {t_last:.1f} s ({nb} records)")
+            next_report += 5.0
+
+    # assemble records
+    times = (k_first + dec * np.arange(n_rec)) * dt
+    records = []
+    for b, s in enumerate(specs):
+        rng = np.random.default_rng([SEED, s.index])
+        sig = inst.gauge_noise_microstrain / np.sqrt(dec)
+        strain = rec_gauge[b] + rng.normal(0.0, sig, size=rec_gauge[b].shape)
+        cols = {"time_s": times}
+        for i, g in enumerate(GAUGES):
+            cols[f"{g}_microstrain"] = strain[:, i]
+        if impact:
+            names = ["L1", "L2"]
+        else:
+            names = ["S1", "S2", "S3", "L1", "L2"]
+        enc_names = plant0.encoders
+        for nm in names:
+            cols[f"theta_{nm}_deg"] = np.degrees(rec_enc[b][:, enc_names.index(nm)])
+        for nm in names:
+            cols[f"tau_{nm}_Nm"] = rec_tau[b][:, plant0.actuators.index(nm)]
+        meta = dict(gains=meta_gains[b], seed=dict(base=SEED, record=s.index,
+                    generator="numpy.random.default_rng([base, record])"))
+        records.append(Record(s, pd.DataFrame(cols), meta))
+    return records

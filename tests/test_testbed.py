@@ -1,0 +1,226 @@
+"""Tests of the virtual test bed (mmlib.testbed) and of the committed records."""
+
+from __future__ import annotations
+
+import gzip
+import json
+import re
+import shutil
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from mmlib.models import laura_sara
+from mmlib.paths import DATA_RAW, ROOT
+from mmlib.thesis import IMPACT_CONFIGS, TABLE_2_5_AVG_HZ
+from mmlib.testbed import calibrate, experiments, records
+from mmlib.testbed.truth import CALIBRATED, TruthParameters, truth_model
+
+
+# -- truth model ----------------------------------------------------------------
+@pytest.mark.parametrize("sara", ["full", "locked"])
+@pytest.mark.parametrize("angles", [(0, 0, 0, 0), (45, 180, -30, 20), (-15, -45, -90, 0)])
+def test_additions_off_equal_design_model(sara, angles):
+    design = laura_sara(*angles, sara=sara)
+    plant = truth_model(*angles, sara=sara, params=TruthParameters.design_equivalent())
+    assert plant.names == design.names
+    K = plant.stiffness_with_gains({"L1": 8000.0, "L2": 4000.0})
+    np.testing.assert_allclose(K, design.K, rtol=0, atol=1e-9 * np.abs(design.K).max())
+    np.testing.assert_allclose(plant.M, design.M, rtol=0, atol=1e-12 * np.abs(design.M).max())
+    assert np.all(plant.C == 0)
+
+
+def test_truth_model_is_richer():
+    plant = truth_model(-15, 45, -90)
+    # 8 elements per link: 7 interior nodes x 3 coordinates each, plus 2 couplers
+    assert plant.n == 13 + 2 * 21 + 2
+    assert np.all(np.linalg.eigvalsh(plant.C) > -1e-9)
+
+
+def test_calibrated_frequencies_close_to_table_2_5():
+    f = calibrate.frequency_table()
+    meas = calibrate.MEASURED_HZ
+    design = calibrate.frequency_table(TruthParameters.design_equivalent())
+    r = f / meas - 1
+    # the issue asks for 1 %; the best least-squares fit of the coupler
+    # compliance leaves 1.9 % (configuration IV mode 1), and neither a SARA
+    # mass-model correction (test below) nor the Table 2.5 rounding accounts
+    # for the rest -- see the notebook
+    assert np.abs(r).max() < 0.02
+    assert np.sqrt(np.mean(r**2)) < 0.012
+    # and the truth model is closer than the design model everywhere
+    assert np.all(np.abs(r) < np.abs(design / meas - 1))
+
+
+def test_rounding_intervals_contain_the_printed_averages():
+    lo, hi = calibrate.rounding_intervals()
+    meas = calibrate.MEASURED_HZ
+    assert np.all((lo <= meas) & (meas <= hi))
+    assert np.all(hi - lo <= 0.01 + 1e-12)
+    # IV mode 1: gauges 0.53, 0.53, 0.52, 0.52 and avg 0.52 -> 0.520-0.525 Hz
+    assert (lo[3, 0], hi[3, 0]) == pytest.approx((0.520, 0.525))
+
+
+def test_sara_mass_model_does_not_reach_one_percent():
+    # §2.4.4's second suspect: the arm centre of mass (the only SARA mass
+    # property that differs between I/III and II/IV with SARA locked), with
+    # and without an inertia scale, fitted jointly with the two couplers
+    for extra in (("arm_cg_shift",), ("arm_cg_shift", "inertia_scale")):
+        fit = calibrate.fit_sara_mass(TruthParameters(), extra=extra)
+        assert 0.01 < fit.max_abs < 0.0194
+        for k in extra:
+            lo, hi = calibrate.SARA_MASS_BOUNDS[k]
+            assert lo <= fit.values[k] <= hi
+    # even with the arm shift unbounded (+-3 cm) the largest residual stays > 1.5 %
+    fit = calibrate.fit_sara_mass(TruthParameters(), bounds={"arm_cg_shift": (-0.03, 0.03)})
+    assert fit.values["arm_cg_shift"] == pytest.approx(-0.0118, abs=5e-4)
+    assert fit.max_abs > 0.015
+    # the variant with no correction is the calibrated truth model
+    tp = calibrate.sara_mass_variant()
+    np.testing.assert_array_equal(calibrate.frequency_table(tp), calibrate.frequency_table())
+
+
+def test_calibration_reproduces_stored_values():
+    fit = calibrate.fit_couplers(TruthParameters())
+    for k, v in fit.values.items():
+        assert v == pytest.approx(CALIBRATED[k], rel=1e-4), k
+    c = calibrate.fit_air_bearing_drag(TruthParameters.calibrated())
+    assert c == pytest.approx(CALIBRATED["c_air_bearing"], rel=1e-4)
+
+
+def test_structural_damping_consistent_with_thesis():
+    k1 = []
+    for a in IMPACT_CONFIGS.values():
+        kappa, z1, z2 = calibrate.kappa_locked(a)
+        assert z1 < 0.06 and z2 < 0.01  # §2.4.2
+        k1.append(kappa)
+    assert np.mean(k1) == pytest.approx(calibrate.KAPPA_STRUCTURAL, rel=1e-3)  # §6.2
+
+
+def test_bad_parameters_name_the_field():
+    with pytest.raises(ValueError, match="n_elements"):
+        TruthParameters(n_elements=0)
+    with pytest.raises(ValueError, match="gauge_positions"):
+        TruthParameters(gauge_positions=(0.1, 0.4, 0.1, 0.7))
+
+
+# -- simulation ---------------------------------------------------------------
+def test_batch_does_not_change_a_record(monkeypatch):
+    monkeypatch.setattr(experiments, "DEPLOYMENT_END_S", -4.0)
+    specs = [s for s in experiments.all_specs() if s.kind == "deployment"][:3]
+    together = experiments.simulate(specs)
+    alone = experiments.simulate([specs[1]])
+    np.testing.assert_array_equal(together[1].data.to_numpy(), alone[0].data.to_numpy())
+
+
+def test_impact_record_shows_the_two_modes():
+    rec = experiments.simulate([s for s in experiments.impact_specs() if s.config == "IV"])[0]
+    x = rec.data["S3_microstrain"].to_numpy()
+    f = np.fft.rfftfreq(x.size, 0.01)
+    X = np.abs(np.fft.rfft(x * np.hanning(x.size)))
+    lo = f[(f > 0.2) & (f < 1.5)][np.argmax(X[(f > 0.2) & (f < 1.5)])]
+    hi = f[(f > 1.5) & (f < 5)][np.argmax(X[(f > 1.5) & (f < 5)])]
+    assert lo == pytest.approx(TABLE_2_5_AVG_HZ["IV"][0], abs=0.1)
+    assert hi == pytest.approx(TABLE_2_5_AVG_HZ["IV"][1], abs=0.1)
+
+
+# -- committed records ----------------------------------------------------------
+needs_records = pytest.mark.skipif(not (DATA_RAW / records.MANIFEST).exists(),
+                                   reason="no committed records")
+
+
+@needs_records
+def test_manifest_matches_committed_records():
+    assert records.check_manifest(DATA_RAW) == []
+
+
+@needs_records
+@pytest.mark.skipif(shutil.which("sha256sum") is None, reason="sha256sum not installed")
+def test_manifest_is_sha256sum_format():
+    out = subprocess.run(["sha256sum", "--quiet", "-c", records.MANIFEST], cwd=DATA_RAW,
+                         capture_output=True, text=True)
+    assert out.returncode == 0, out.stdout + out.stderr
+
+
+@needs_records
+def test_records_small_enough():
+    total = sum(p.stat().st_size for p in DATA_RAW.rglob("*") if p.is_file())
+    assert total < 30e6
+
+
+@needs_records
+@pytest.mark.parametrize("rid", ["impact_IV", "deploy_L2+060_im_S1-045_S2-090"])
+def test_regenerating_one_record_is_bit_for_bit(rid):
+    # through the command line, which runs BLAS single-threaded: multi-threaded
+    # BLAS may change the last bits of the arithmetic and so of the gzip bytes
+    import sys
+
+    out = subprocess.run([sys.executable, "-m", "mmlib", "testbed", "--only", rid, "--jobs", "1"],
+                         capture_output=True, text=True, cwd=ROOT)
+    assert out.returncode == 0, out.stdout[-2000:] + out.stderr[-2000:]
+    assert "match the manifest" in out.stdout
+
+
+@needs_records
+def test_read_record_and_schema():
+    data, meta = records.read_record(DATA_RAW / "impact" / "impact_IV.csv.gz")
+    assert meta["provenance"] == "synthetic"
+    assert meta["sampling_rate_hz"] == 100.0
+    assert len(data) == 1000 and data["time_s"].iloc[-1] == pytest.approx(9.99)
+    assert list(data.columns)[:5] == ["time_s"] + [f"S{i}_microstrain" for i in range(1, 5)]
+    assert all(re.fullmatch(r"[A-Za-z0-9]+(_[A-Za-z0-9]+)*_(s|microstrain|deg|Nm)", c)
+               for c in data.columns)
+    data, meta = records.read_record(DATA_RAW / "deployment"
+                                     / "deploy_L2-015_pped_S1+045_S2-090.json")
+    assert data["time_s"].iloc[0] == pytest.approx(-5.0)
+    assert meta["configuration"]["method"] == "pped"
+    assert np.asarray(meta["controller"]["damping"]["P_Nm_per_rad"]).shape == (3, 3)
+
+
+@needs_records
+def test_corrupted_or_truncated_record_detected(tmp_path):
+    rel = "impact/impact_II.csv.gz"
+    (tmp_path / "impact").mkdir()
+    shutil.copy(DATA_RAW / rel, tmp_path / rel)
+    shutil.copy(DATA_RAW / "impact" / "impact_II.json", tmp_path / "impact" / "impact_II.json")
+    man = DATA_RAW / records.MANIFEST
+    only = {rel, "impact/impact_II.json"}
+    assert records.check_manifest(tmp_path, man, only=only) == []
+    raw = bytearray((tmp_path / rel).read_bytes())
+    raw[len(raw) // 2] ^= 0x01
+    (tmp_path / rel).write_bytes(bytes(raw))
+    assert any("checksum" in p for p in records.check_manifest(tmp_path, man, only=only))
+    (tmp_path / rel).write_bytes((DATA_RAW / rel).read_bytes()[:-100])
+    assert any("checksum" in p for p in records.check_manifest(tmp_path, man, only=only))
+    with pytest.raises(records.RecordError, match="impact_II.csv.gz"):
+        records.read_record(tmp_path / rel)
+
+
+@needs_records
+def test_bad_sidecar_names_file_and_field(tmp_path):
+    (tmp_path / "impact").mkdir()
+    shutil.copy(DATA_RAW / "impact" / "impact_I.csv.gz", tmp_path / "impact")
+    meta = json.loads((DATA_RAW / "impact" / "impact_I.json").read_text())
+    del meta["gauge_positions"]
+    (tmp_path / "impact" / "impact_I.json").write_text(json.dumps(meta))
+    with pytest.raises(records.RecordError, match=r"impact_I\.json.*gauge_positions"):
+        records.read_record(tmp_path / "impact" / "impact_I.csv.gz")
+
+
+def test_gzip_output_is_deterministic():
+    import pandas as pd
+
+    df = pd.DataFrame({"time_s": [0.0, 0.01], "S1_microstrain": [1.234, -0.001]})
+    a = records._csv_bytes(df)
+    assert a == records._csv_bytes(df)
+    assert gzip.decompress(a).decode() == "time_s,S1_microstrain\n0.00,1.23\n0.01,0.00\n"
+
+
+def test_analysis_code_does_not_import_the_testbed():
+    for p in (ROOT / "mmlib").glob("*.py"):
+        if p.name == "cli.py":
+            continue
+        text = p.read_text(encoding="utf-8")
+        assert not re.search(r"^\s*(from|import)\s+\S*testbed", text, re.M), p.name
