@@ -189,6 +189,28 @@ def _run_testbed(args: argparse.Namespace) -> int:
     return 1 if problems else 0
 
 
+def _per_record(specs, work):
+    """Run ``work(spec)`` for each record; print data and fit errors, keep going.
+
+    Returns ``(results, failed)``: ``[(spec, result), ...]`` of the records
+    that worked and the number that did not.
+    """
+    from .data import DataError
+
+    results, failed = [], 0
+    for spec in specs:
+        try:
+            results.append((spec, work(spec)))
+        except DataError as exc:
+            print(f"error: {exc}", file=sys.stderr)
+            failed += 1
+        except (ValueError, KeyError) as exc:
+            msg = exc.args[0] if isinstance(exc, KeyError) and exc.args else str(exc)
+            print(f"error: {spec}: {msg}", file=sys.stderr)
+            failed += 1
+    return results, failed
+
+
 # -- fit-impact ---------------------------------------------------------------
 def _add_fit_impact(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
@@ -225,7 +247,6 @@ def _run_fit_impact(args: argparse.Namespace) -> int:
     import json
     from pathlib import Path
 
-    from .data import DataError
     from .tabledefs_impact import figure_2_9, fit_impact_record
 
     if args.modes < 1:
@@ -243,19 +264,10 @@ def _run_fit_impact(args: argparse.Namespace) -> int:
             out_file = Path(args.out)
         else:
             out_dir = Path(args.out)
-    rows, failed = [], 0
-    for spec in args.records:
-        try:
-            fits = fit_impact_record(spec, gauges, n_modes=args.modes, manifest=args.manifest)
-        except DataError as exc:
-            print(f"error: {exc}", file=sys.stderr)
-            failed += 1
-            continue
-        except (ValueError, KeyError) as exc:
-            msg = exc.args[0] if isinstance(exc, KeyError) and exc.args else str(exc)
-            print(f"error: {spec}: {msg}", file=sys.stderr)
-            failed += 1
-            continue
+    rows = []
+    done, failed = _per_record(args.records, lambda spec: fit_impact_record(
+        spec, gauges, n_modes=args.modes, manifest=args.manifest))
+    for spec, fits in done:
         for gf in fits:
             f = gf.fit
             row = dict(record=gf.record, gauge=gf.gauge)
@@ -341,24 +353,17 @@ def _run_kappa(args: argparse.Namespace) -> int:
         v = float(v)
         return v if math.isfinite(v) else None
 
-    rows, failed = [], 0
+    def work(spec):
+        rec = read_record(spec)
+        if rec.kind != "deployment":
+            raise DataError(rec.json_path, "kind",
+                            f"is {rec.kind!r}; kappa needs a 'deployment' record")
+        return rec, experiment_kappa(rec, window)
+
+    rows = []
     header_done = False
-    for spec in args.records:
-        try:
-            rec = read_record(spec)
-            if rec.kind != "deployment":
-                raise DataError(rec.json_path, "kind",
-                                f"is {rec.kind!r}; kappa needs a 'deployment' record")
-            r = experiment_kappa(rec, window)
-        except DataError as exc:
-            print(f"error: {exc}", file=sys.stderr)
-            failed += 1
-            continue
-        except (ValueError, KeyError) as exc:
-            msg = exc.args[0] if isinstance(exc, KeyError) and exc.args else str(exc)
-            print(f"error: {spec}: {msg}", file=sys.stderr)
-            failed += 1
-            continue
+    done, failed = _per_record(args.records, work)
+    for spec, (rec, r) in done:
         rows.append(dict(record=rec.name, kappa_per_s=_num(r.kappa),
                          kappa_stderr=_num(r.stderr)))
         if not args.json:

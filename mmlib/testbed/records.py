@@ -23,7 +23,6 @@ Van Vliet (1997), §2.4.1, §2.5.2, §6.1.
 from __future__ import annotations
 
 import gzip
-import hashlib
 import io
 import json
 import os
@@ -36,6 +35,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from ..data import sha256_file  # the test bed may use the analysis side, never the reverse
 from ..io import write_bytes_atomic, write_json_atomic, write_text_atomic
 from .experiments import (DEPLOY_TIMES, DEPLOYMENT_END_S, IMPACT_DURATION_S, LAURA_GAINS,
                           LAURA_TORQUE_LIMITS, TABLE_6_1, ImpactPulse, Record, StiffPD, Spec,
@@ -238,13 +238,6 @@ def read_record(path: str | os.PathLike) -> tuple[pd.DataFrame, dict]:
     return data, meta
 
 
-def sha256_file(path: str | os.PathLike) -> str:
-    """SHA-256 hex digest of a file."""
-    h = hashlib.sha256()
-    with open(path, "rb") as fh:
-        for chunk in iter(lambda: fh.read(1 << 20), b""):
-            h.update(chunk)
-    return h.hexdigest()
 
 
 def _record_files(root: Path) -> list[Path]:
