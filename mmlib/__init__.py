@@ -6,15 +6,29 @@ Manipulators*, M.A.Sc. thesis, University of Victoria, 1997.
 
 Modules (by topic, in the style of python-control):
 
-- :mod:`mmlib.paths` -- repository paths (never working-directory relative).
-- :mod:`mmlib.style` -- one-call notebook set-up.
+- :mod:`mmlib.paths`, :mod:`mmlib.style`, :mod:`mmlib.io` -- repository paths,
+  one-call notebook set-up, atomic writes.
 - :mod:`mmlib.structures` -- generic planar linearised model builder: beam
   elements, rigid bodies, harmonic-drive joints, assembly into M and K.
-- :mod:`mmlib.models` -- manipulator instances (LAURA-SARA, thesis Ch. 2).
+- :mod:`mmlib.models` -- manipulator instances: LAURA-SARA (Ch. 2), VS1-VS4
+  and OLS (Ch. 5).
 - :mod:`mmlib.modal` -- modal analysis, Guyan reduction, translational
-  decoupling (thesis App. C, eq. 3.21-3.23).
-- :mod:`mmlib.tables` -- the registry behind ``python -m mmlib tables``.
+  decoupling (App. C, eq. 3.21-3.23).
+- :mod:`mmlib.msd`, :mod:`mmlib.gains` -- Appendix B optimum, P-PED,
+  Impedance Matching, closed loop (Ch. 3).
+- :mod:`mmlib.maps`, :mod:`mmlib.kappa`, :mod:`mmlib.simulate`,
+  :mod:`mmlib.stats` -- prediction maps, the damping measure, exact linear
+  responses, r2 (Ch. 4).
+- :mod:`mmlib.performance` -- the Chapter 5 studies.
+- :mod:`mmlib.data`, :mod:`mmlib.fitting`, :mod:`mmlib.strain`,
+  :mod:`mmlib.experiment` -- records, eq. 2.5 fits, strain energy from
+  gauges, experimental kappa (Ch. 2, 6).
+- :mod:`mmlib.testbed` -- the virtual test bed that writes ``data/raw``
+  (never imported by the analysis modules).
+- :mod:`mmlib.tables` (+ ``tabledefs*``) -- the registry behind
+  ``python -m mmlib tables`` and the scorecard.
 - :mod:`mmlib.thesis` -- the thesis's printed values, typed once, with sources.
+- :mod:`mmlib.plotting`, :mod:`mmlib.testing` -- figures, tolerance helpers.
 """
 
 __version__ = "0.1.0"
