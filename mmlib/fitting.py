@@ -216,21 +216,11 @@ class DecayingSinusoids:
 # input checks
 # --------------------------------------------------------------------------
 def _check_series(t, y, *, what="y"):
-    t = np.asarray(t, dtype=float)
-    y = np.asarray(y, dtype=float)
-    if t.ndim != 1 or y.ndim != 1:
-        raise ValueError(f"t and {what} must be 1-D arrays, got shapes {t.shape} and {y.shape}")
-    if t.size != y.size:
-        raise ValueError(f"t and {what} must have the same length, got {t.size} and {y.size}")
-    if not np.all(np.isfinite(t)):
-        raise ValueError("t contains non-finite values (NaN or inf)")
-    if not np.all(np.isfinite(y)):
-        n_bad = int(np.sum(~np.isfinite(y)))
-        raise ValueError(f"{what} contains {n_bad} non-finite values (NaN or inf)")
+    from .kappa import check_series
+
+    t, y = check_series(t, y, what=what)
     if t.size >= 2:
         dt = np.diff(t)
-        if np.any(dt <= 0):
-            raise ValueError("t must be strictly increasing")
         step = (t[-1] - t[0]) / (t.size - 1)
         if np.max(np.abs(dt / step - 1.0)) > 0.01:
             raise ValueError("t must be uniformly sampled (steps within 1 %) for the DFT "

@@ -102,20 +102,30 @@ class DecayFit:
         return np.exp(p["intercept"]) * e
 
 
-def _check_record(t, V):
+def check_series(t, y, *, what: str = "V"):
+    """Validate a sampled record: 1-D, equal length, finite, strictly increasing ``t``.
+
+    Returns ``(t, y)`` as float arrays; raises ``ValueError`` naming the problem
+    (shared by :func:`fit_decay` and :mod:`mmlib.fitting`).
+    """
     t = np.asarray(t, dtype=float)
-    V = np.asarray(V, dtype=float)
-    if t.ndim != 1 or V.ndim != 1:
-        raise ValueError(f"t and V must be 1-D arrays, got shapes {t.shape} and {V.shape}")
-    if t.size != V.size:
-        raise ValueError(f"t and V must have the same length, got {t.size} and {V.size}")
+    y = np.asarray(y, dtype=float)
+    if t.ndim != 1 or y.ndim != 1:
+        raise ValueError(f"t and {what} must be 1-D arrays, got shapes {t.shape} and {y.shape}")
+    if t.size != y.size:
+        raise ValueError(f"t and {what} must have the same length, got {t.size} and {y.size}")
     if not np.all(np.isfinite(t)):
-        raise ValueError("t contains non-finite values")
-    if not np.all(np.isfinite(V)):
-        raise ValueError("V contains non-finite values (NaN or inf)")
+        raise ValueError("t contains non-finite values (NaN or inf)")
+    if not np.all(np.isfinite(y)):
+        n_bad = int(np.sum(~np.isfinite(y)))
+        raise ValueError(f"{what} contains {n_bad} non-finite values (NaN or inf)")
     if t.size > 1 and np.any(np.diff(t) <= 0):
         raise ValueError("t must be strictly increasing")
-    return t, V
+    return t, y
+
+
+def _check_record(t, V):
+    return check_series(t, V, what="V")
 
 
 def _pencil(t, V, N):
