@@ -124,10 +124,6 @@ def check_series(t, y, *, what: str = "V"):
     return t, y
 
 
-def _check_record(t, V):
-    return check_series(t, V, what="V")
-
-
 def _pencil(t, V, N):
     """Matrix-pencil poles (continuous time) of V resampled to N uniform points."""
     tu = np.linspace(t[0], t[-1], N)
@@ -177,7 +173,7 @@ def oscillation_frequency(t, V) -> float:
     ``kappa``).  The rank truncation makes it robust to noise.
     Used to start the fit, which refines it.
     """
-    t, V = _check_record(t, V)
+    t, V = check_series(t, V, what="V")
     return _frequency(t, V)[0]
 
 
@@ -258,7 +254,7 @@ def fit_decay(t, V, *, t_start: float | None = None, t_end: float | None = None,
     Van Vliet (1997), §4.4, eq. 4.17-4.18; §5.1.2 ("an exponential curve fit
     to the strain energy response").
     """
-    t, V = _check_record(t, V)
+    t, V = check_series(t, V, what="V")
     if method not in ("sine2", "envelope"):
         raise ValueError(f"method must be 'sine2' or 'envelope', got {method!r}")
     lo = t[0] if t_start is None else float(t_start)

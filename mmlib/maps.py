@@ -157,6 +157,16 @@ def _eig_norm(S: np.ndarray) -> float:
 # --------------------------------------------------------------------------
 # Coupling Map
 # --------------------------------------------------------------------------
+def _coupling_block(name: str, X, rows: int) -> np.ndarray:
+    """A finite 2-D mass-coupling block with ``rows`` rows, or ``ValueError`` naming it."""
+    X = np.asarray(X, float)
+    if X.ndim != 2 or X.shape[0] != rows:
+        raise ValueError(f"{name} must have {rows} rows, got shape {X.shape}")
+    if not np.all(np.isfinite(X)):
+        raise ValueError(f"{name} contains non-finite entries")
+    return X
+
+
 def coupling_matrix(M_b: np.ndarray, M_br: np.ndarray, K_b: np.ndarray) -> np.ndarray:
     """Coupling matrix ``Q = G^T K_b^-1 G``, ``G = -M_b^-1 M_br`` (eq. 4.5, 4.10).
 
@@ -180,11 +190,7 @@ def coupling_matrix(M_b: np.ndarray, M_br: np.ndarray, K_b: np.ndarray) -> np.nd
     """
     check_symmetric_pd("M_b", M_b)
     check_symmetric_pd("K_b", K_b)
-    M_br = np.asarray(M_br, float)
-    if M_br.ndim != 2 or M_br.shape[0] != np.shape(M_b)[0]:
-        raise ValueError(f"M_br must have {np.shape(M_b)[0]} rows, got shape {M_br.shape}")
-    if not np.all(np.isfinite(M_br)):
-        raise ValueError("M_br contains non-finite entries")
+    M_br = _coupling_block("M_br", M_br, np.shape(M_b)[0])
     G = -sla.solve(M_b, M_br, assume_a="pos")
     Q = G.T @ sla.solve(K_b, G, assume_a="pos")
     return 0.5 * (Q + Q.T)
@@ -250,11 +256,7 @@ def accelerative_damping_matrix(M_er: np.ndarray, K_ee: np.ndarray) -> np.ndarra
     Van Vliet (1997), eq. 4.11-4.13.
     """
     check_symmetric_pd("K_ee", K_ee)
-    M_er = np.asarray(M_er, float)
-    if M_er.ndim != 2 or M_er.shape[0] != np.shape(K_ee)[0]:
-        raise ValueError(f"M_er must have {np.shape(K_ee)[0]} rows, got shape {M_er.shape}")
-    if not np.all(np.isfinite(M_er)):
-        raise ValueError("M_er contains non-finite entries")
+    M_er = _coupling_block("M_er", M_er, np.shape(K_ee)[0])
     R = M_er.T @ sla.solve(K_ee, M_er, assume_a="pos")
     return 0.5 * (R + R.T)
 
