@@ -480,7 +480,8 @@ class Assembly:
         """Add potential energy ``1/2 (T q)^T A (T q)``."""
         self.K += T.T @ A @ T
 
-    def add_body(self, frame: Frame, mass: float, r_cg: float, I_cg: float) -> None:
+    def add_body(self, frame: Frame, mass: float, r_cg: float, I_cg: float,
+                 r_cg_lateral: float = 0.0) -> None:
         """Rigid body fixed in ``frame`` with its centre of mass at ``r_cg`` on the x axis.
 
         Parameters
@@ -494,10 +495,17 @@ class Assembly:
             line between joint axes, §3.3.2).
         I_cg : float
             Moment of inertia about the centre of mass (kg m^2).
+        r_cg_lateral : float, optional
+            Offset of the centre of mass along the frame's y axis (m); zero in
+            every thesis model (Table 2.4 gives one distance per body), used by
+            the truth model of the virtual test bed.
         """
         check_positive("mass", mass, allow_zero=True)
         check_positive("I_cg", I_cg, allow_zero=True)
-        r = r_cg * frame.direction()
+        if not np.isfinite(r_cg_lateral):
+            raise ValueError(f"r_cg_lateral must be finite, got {r_cg_lateral!r}")
+        d = frame.direction()
+        r = r_cg * d + r_cg_lateral * np.array([-d[1], d[0]])
         self.add_mass(frame.T, rigid_body_mass(mass, r, I_cg))
 
     def add_rotary_inertia(self, frame: Frame, J: float) -> None:

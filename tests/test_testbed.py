@@ -9,6 +9,8 @@ import shutil
 import subprocess
 from pathlib import Path
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
@@ -16,7 +18,7 @@ from mmlib.models import laura_sara
 from mmlib.paths import DATA_RAW, ROOT
 from mmlib.thesis import IMPACT_CONFIGS, TABLE_2_5_AVG_HZ
 from mmlib.testbed import calibrate, experiments, records
-from mmlib.testbed.truth import CALIBRATED, TruthParameters, truth_model
+from mmlib.testbed.truth import CALIBRATED, TruthParameters, truth_frequencies, truth_model
 
 
 # -- truth model ----------------------------------------------------------------
@@ -44,12 +46,7 @@ def test_calibrated_frequencies_close_to_table_2_5():
     meas = calibrate.MEASURED_HZ
     design = calibrate.frequency_table(TruthParameters.design_equivalent())
     r = f / meas - 1
-    # the issue asks for 1 %; the best least-squares fit of the coupler
-    # compliance leaves 1.9 % (configuration IV mode 1), and neither a SARA
-    # mass-model correction (test below) nor the Table 2.5 rounding accounts
-    # for the rest -- see the notebook
-    assert np.abs(r).max() < 0.02
-    assert np.sqrt(np.mean(r**2)) < 0.012
+    assert np.abs(r).max() < 0.01  # the issue's criterion
     # and the truth model is closer than the design model everywhere
     assert np.all(np.abs(r) < np.abs(design / meas - 1))
 
@@ -63,31 +60,50 @@ def test_rounding_intervals_contain_the_printed_averages():
     assert (lo[3, 0], hi[3, 0]) == pytest.approx((0.520, 0.525))
 
 
-def test_sara_mass_model_does_not_reach_one_percent():
-    # §2.4.4's second suspect: the arm centre of mass (the only SARA mass
-    # property that differs between I/III and II/IV with SARA locked), with
-    # and without an inertia scale, fitted jointly with the two couplers
-    for extra in (("arm_cg_shift",), ("arm_cg_shift", "inertia_scale")):
-        fit = calibrate.fit_sara_mass(TruthParameters(), extra=extra)
-        assert 0.01 < fit.max_abs < 0.0194
-        for k in extra:
-            lo, hi = calibrate.SARA_MASS_BOUNDS[k]
-            assert lo <= fit.values[k] <= hi
-    # even with the arm shift unbounded (+-3 cm) the largest residual stays > 1.5 %
-    fit = calibrate.fit_sara_mass(TruthParameters(), bounds={"arm_cg_shift": (-0.03, 0.03)})
-    assert fit.values["arm_cg_shift"] == pytest.approx(-0.0118, abs=5e-4)
-    assert fit.max_abs > 0.015
-    # the variant with no correction is the calibrated truth model
-    tp = calibrate.sara_mass_variant()
-    np.testing.assert_array_equal(calibrate.frequency_table(tp), calibrate.frequency_table())
+def test_lateral_offset_acts_at_second_order_when_the_elbow_is_straight():
+    # mirror symmetry of configurations I and II: +d and -d give the same
+    # frequencies; with the elbow bent (III, IV) they differ at first order
+    tp = TruthParameters.calibrated()
+    f = {d: calibrate.frequency_table(replace(tp, sara0_cg_lateral=d)) for d in (-0.03, 0.03)}
+    np.testing.assert_allclose(f[-0.03][:2], f[0.03][:2], rtol=1e-6)  # sin(180 deg) round-off
+    assert np.all(np.abs(f[-0.03][2:] / f[0.03][2:] - 1) > 2e-3)
+    # and the mirrored bend with the mirrored offset is the same system
+    for c in ("III", "IV"):
+        tL2, tS1 = IMPACT_CONFIGS[c]
+        a = truth_frequencies((tL2, tS1), params=replace(tp, sara0_cg_lateral=0.03))
+        b = truth_frequencies((-tL2, tS1), params=replace(tp, sara0_cg_lateral=-0.03))
+        np.testing.assert_allclose(a, b, rtol=1e-6)
+
+
+def test_offsets_are_needed_and_couplers_alone_fall_short():
+    # the first calibration (two couplers) could not reach 1 %; neither can
+    # one SARA correction alone; both together can, within their bounds
+    fits = {label: calibrate.fit_table_2_5(TruthParameters(), which=w)
+            for label, w in calibrate.ALTERNATIVES.items()}
+    assert fits["distal couplers"].max_abs > 0.015
+    assert fits["all four couplers"].max_abs > 0.015
+    assert fits["distal couplers + SARA arm shift"].max_abs > 0.012
+    assert fits["distal couplers + SARA base lateral"].max_abs > 0.012
+    best = fits["distal couplers + both SARA offsets"]
+    assert best.max_abs < 0.01
+    for k, (lo, hi) in calibrate.OFFSET_BOUNDS.items():
+        assert lo < best.values[k] < hi, k  # not at a bound
 
 
 def test_calibration_reproduces_stored_values():
-    fit = calibrate.fit_couplers(TruthParameters())
+    fit = calibrate.fit_table_2_5(TruthParameters())
     for k, v in fit.values.items():
-        assert v == pytest.approx(CALIBRATED[k], rel=1e-4), k
+        if k in calibrate.OFFSET_BOUNDS:
+            assert v == pytest.approx(CALIBRATED[k], abs=1e-5), k
+        else:
+            assert v == pytest.approx(CALIBRATED[k], rel=1e-4), k
     c = calibrate.fit_air_bearing_drag(TruthParameters.calibrated())
     assert c == pytest.approx(CALIBRATED["c_air_bearing"], rel=1e-4)
+
+
+def test_fit_rejects_unknown_fields():
+    with pytest.raises(ValueError, match="k_lock_sara"):
+        calibrate.fit_table_2_5(which=("k_lock_sara",))
 
 
 def test_structural_damping_consistent_with_thesis():

@@ -55,6 +55,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, replace
 
+import itertools
+
 import numpy as np
 import scipy.linalg as sla
 from scipy.optimize import brentq, least_squares
@@ -62,10 +64,10 @@ from scipy.optimize import brentq, least_squares
 from ..thesis import IMPACT_CONFIGS, TABLE_2_5_AVG_HZ, TABLE_2_5_GAUGES_HZ
 from .truth import COUPLERS, TruthParameters, truth_frequencies, truth_model
 
-__all__ = ["FrequencyFit", "fit_couplers", "kappa_locked", "fit_air_bearing_drag",
-           "frequency_table", "main", "FITTED_COUPLERS", "KAPPA_STRUCTURAL", "MEASURED_HZ",
-           "TABLE_2_5_GAUGES_HZ", "rounding_intervals", "SARA_MASS_BOUNDS", "sara_mass_variant",
-           "fit_sara_mass"]
+__all__ = ["FrequencyFit", "fit_table_2_5", "kappa_locked", "fit_air_bearing_drag",
+           "frequency_table", "main", "FITTED", "FITTED_COUPLERS", "OFFSET_BOUNDS",
+           "KAPPA_STRUCTURAL", "MEASURED_HZ", "TABLE_2_5_GAUGES_HZ", "rounding_intervals",
+           "ALTERNATIVES"]
 
 #: §6.2: "kappa = 0.04 1/s is near the small observed structural damping".
 KAPPA_STRUCTURAL = 0.04
@@ -76,12 +78,12 @@ MEASURED_HZ = np.array([TABLE_2_5_AVG_HZ[c] for c in IMPACT_CONFIGS])
 
 @dataclass
 class FrequencyFit:
-    """Result of :func:`fit_couplers`.
+    """Result of :func:`fit_table_2_5`.
 
     Attributes
     ----------
     values : dict
-        Fitted coupler stiffnesses (Nm/rad).
+        Fitted fields: coupler stiffnesses (Nm/rad), offsets (m).
     truth_hz, design_hz, measured_hz : ndarray, shape (4, 2)
         Configurations I-IV by modes 1-2.
     residuals : ndarray, shape (4, 2)
@@ -108,41 +110,86 @@ def frequency_table(params: TruthParameters | None = None) -> np.ndarray:
     return _freqs(params if params is not None else TruthParameters.calibrated())
 
 
-#: Couplers fitted by default: the distal couplers of both links.  A fit of
-#: all four (``which=COUPLERS``) drives the two proximal ones to rigid
-#: (> 5e5 Nm/rad) without improving the residuals; see notebook T-Virtual-Test-Bed.
-FITTED_COUPLERS = ("k_coupler_elbow_in", "k_coupler_sara")
+#: Parameters fitted by default (step 1): the distal coupler of each link
+#: (§2.4.4 "the cantilevered link assumption is suspect") and the two SARA
+#: mass-model corrections (§2.4.4 "a problem with the SARA mass model").  A fit
+#: of all four couplers drives the two proximal ones to rigid (> 5e5 Nm/rad)
+#: without improving the residuals; see notebook T-Virtual-Test-Bed.
+FITTED = ("k_coupler_elbow_in", "k_coupler_sara", "sara0_cg_lateral", "sara_arm_cg_shift")
+#: The two couplers alone (the first calibration of the test bed, max residual 1.9 %).
+FITTED_COUPLERS = FITTED[:2]
+#: Bounds of the fitted centre-of-mass offsets (m).  ``sara0_cg_lateral``:
+#: +-8 cm, inside the footprint of the SARA base and its flotation arm (§2.2.3);
+#: ``sara_arm_cg_shift``: +-3 cm, about 20 % of the 0.157 m centre-of-mass
+#: radius of the 4.58 kg arm SARA1-SARA3 (Table 2.4).
+OFFSET_BOUNDS = {"sara0_cg_lateral": (-0.08, 0.08), "sara_arm_cg_shift": (-0.03, 0.03)}
 
 
-def fit_couplers(base: TruthParameters | None = None, *, which=FITTED_COUPLERS,
-                 starts=(1e3, 3e3, 1e4)) -> FrequencyFit:
-    """Least-squares fit of the coupler stiffnesses to Table 2.5 (step 1).
+def fit_table_2_5(base: TruthParameters | None = None, *, which=FITTED,
+                  starts=(1e3, 3e3, 1e4)) -> FrequencyFit:
+    """Least-squares fit of truth-model parameters to Table 2.5 (step 1).
+
+    The residuals are the 8 relative errors ``f_truth / f_meas - 1`` of the
+    first two undamped frequencies in configurations I-IV against the "avg"
+    rows of Table 2.5, SARA locked and the LAURA gains 8000 / 4000 Nm/rad as
+    springs (§2.4.1, §2.4.3).
 
     Parameters
     ----------
     base : TruthParameters, optional
-        Other truth-model settings (default: the calibrated defaults); its
-        coupler values are replaced.
+        Other truth-model settings (default :meth:`TruthParameters.calibrated`);
+        the fields of ``which`` are replaced.
     which : sequence of str
-        Coupler fields to fit (others keep their ``base`` values; ``inf`` is rigid).
+        Fields to fit: coupler stiffnesses of
+        :data:`mmlib.testbed.truth.COUPLERS` (fitted in ``log k`` between 10
+        and 1e9 Nm/rad; ``inf`` elsewhere is rigid) and centre-of-mass offsets
+        of :data:`OFFSET_BOUNDS` (fitted linearly within those bounds).
     starts : sequence of float
-        Common starting stiffness of each multi-start run (Nm/rad).
+        Common starting stiffness of each multi-start run (Nm/rad); each
+        offset is started on both sides of zero, at a quarter of its bounds.
+
+    Returns
+    -------
+    FrequencyFit
+        ``values`` holds the fitted fields.
+
+    References
+    ----------
+    Van Vliet (1997), §2.4.1-2.4.4, Table 2.5.
     """
     base = base if base is not None else TruthParameters.calibrated()
+    which = tuple(which)
+    for f in which:
+        if f not in COUPLERS and f not in OFFSET_BOUNDS:
+            raise ValueError(f"fit_table_2_5: cannot fit {f!r}; fields are "
+                             f"{COUPLERS + tuple(OFFSET_BOUNDS)}")
+    is_k = np.array([f in COUPLERS for f in which])
+    base = replace(base, coupler_compliance=True,
+                   sara_mass_correction=base.sara_mass_correction or not all(is_k))
     meas = MEASURED_HZ.ravel()
 
-    def res(x):
-        tp = replace(base, **dict(zip(which, np.exp(x))))
-        return _freqs(tp).ravel() / meas - 1.0
+    def params(x):
+        vals = np.where(is_k, np.exp(np.where(is_k, x, 0.0)), x)
+        return replace(base, **{f: float(v) for f, v in zip(which, vals)})
 
+    def res(x):
+        return _freqs(params(x)).ravel() / meas - 1.0
+
+    lo = np.array([np.log(10.0) if k else OFFSET_BOUNDS[f][0] for f, k in zip(which, is_k)])
+    hi = np.array([np.log(1e9) if k else OFFSET_BOUNDS[f][1] for f, k in zip(which, is_k)])
+    offset_starts = [(0.25 * OFFSET_BOUNDS[f][0], 0.25 * OFFSET_BOUNDS[f][1])
+                     for f, k in zip(which, is_k) if not k]
     best = None
     for s in starts:
-        sol = least_squares(res, np.full(len(which), np.log(s)), diff_step=1e-4,
-                            bounds=(np.log(10.0), np.log(1e9)))
-        if best is None or sol.cost < best.cost:
-            best = sol
-    values = dict(zip(which, np.exp(best.x)))
-    tp = replace(base, **values)
+        for offs in itertools.product(*offset_starts):
+            x0 = np.zeros(len(which))
+            x0[is_k] = np.log(s)
+            x0[~is_k] = offs
+            sol = least_squares(res, x0, diff_step=1e-4, bounds=(lo, hi))
+            if best is None or sol.cost < best.cost:
+                best = sol
+    tp = params(best.x)
+    values = {f: float(getattr(tp, f)) for f in which}
     th = _freqs(tp)
     design = _freqs(TruthParameters.design_equivalent())
     r = th / MEASURED_HZ - 1.0
@@ -165,86 +212,6 @@ def rounding_intervals() -> tuple[np.ndarray, np.ndarray]:
     """
     g = np.array([TABLE_2_5_GAUGES_HZ[c] for c in IMPACT_CONFIGS]).mean(axis=2)
     return np.maximum(MEASURED_HZ, g) - 0.005, np.minimum(MEASURED_HZ, g) + 0.005
-
-
-#: Plausible bounds of the SARA mass-model corrections of :func:`sara_mass_variant`.
-#: ``arm_cg_shift``: +-0.01 m, about 7 % of the 0.157 m centre-of-mass radius of
-#: the 4.58 kg arm SARA1-SARA3 (Table 2.4), the scale of unmodelled cables,
-#: connectors and fasteners.  ``inertia_scale``: 0.8-1.25 on the Table 2.4 I_cg.
-SARA_MASS_BOUNDS = {"arm_cg_shift": (-0.01, 0.01), "inertia_scale": (0.8, 1.25)}
-
-
-def sara_mass_variant(base: TruthParameters | None = None, *, arm_cg_shift: float = 0.0,
-                      inertia_scale: float = 1.0) -> TruthParameters:
-    """Truth parameters with a corrected SARA mass model (§2.4.4, second suspect).
-
-    Exploratory: the test bed's truth model keeps the Table 2.4 values (see
-    the module notes for why these corrections are not adopted).
-
-    Parameters
-    ----------
-    base : TruthParameters, optional
-        Default :meth:`TruthParameters.calibrated`.
-    arm_cg_shift : float
-        Added to ``r_cg`` of SARA1, SARA2 and SARA3 (m; positive outwards
-        along the arm).  With SARA locked this moves the arm's centre of mass
-        to the other side of the shoulder axis between I/III and II/IV.
-    inertia_scale : float
-        Factor on ``I_cg`` of SARA0-SARA3.
-    """
-    base = base if base is not None else TruthParameters.calibrated()
-    d = base.design
-    bodies = dict(d.bodies)
-    for key in ("SARA0", "SARA1", "SARA2", "SARA3"):
-        b = bodies[key]
-        bodies[key] = replace(b, r_cg=b.r_cg + (arm_cg_shift if key != "SARA0" else 0.0),
-                              I_cg=b.I_cg * inertia_scale)
-    return replace(base, design=replace(d, bodies=bodies))
-
-
-def fit_sara_mass(base: TruthParameters | None = None, *, extra=("arm_cg_shift",),
-                  couplers=FITTED_COUPLERS, bounds=None, starts=(1e3, 3e3)) -> FrequencyFit:
-    """Joint least-squares fit of couplers and SARA mass corrections (exploratory).
-
-    Same residuals as :func:`fit_couplers` (8 relative frequency errors
-    against the Table 2.5 averages); the coupler stiffnesses are fitted in
-    ``log k`` and the fields of ``extra`` (keywords of
-    :func:`sara_mass_variant`) linearly within ``bounds`` (default
-    :data:`SARA_MASS_BOUNDS`).
-
-    Returns
-    -------
-    FrequencyFit
-        ``values`` holds the couplers and the ``extra`` fields.
-    """
-    base = base if base is not None else TruthParameters()
-    bounds = dict(SARA_MASS_BOUNDS, **(bounds or {}))
-    extra = tuple(extra)
-    meas = MEASURED_HZ.ravel()
-    x_nominal = {"arm_cg_shift": 0.0, "inertia_scale": 1.0}
-
-    def params(x):
-        tp = replace(base, **dict(zip(couplers, np.exp(x[:len(couplers)]))))
-        return sara_mass_variant(tp, **dict(zip(extra, x[len(couplers):])))
-
-    def res(x):
-        return _freqs(params(x)).ravel() / meas - 1.0
-
-    lo = np.r_[np.full(len(couplers), np.log(10.0)), [bounds[e][0] for e in extra]]
-    hi = np.r_[np.full(len(couplers), np.log(1e9)), [bounds[e][1] for e in extra]]
-    best = None
-    for s in starts:
-        x0 = np.r_[np.full(len(couplers), np.log(s)), [x_nominal[e] for e in extra]]
-        sol = least_squares(res, np.clip(x0, lo, hi), diff_step=1e-4, bounds=(lo, hi))
-        if best is None or sol.cost < best.cost:
-            best = sol
-    values = dict(zip(couplers, np.exp(best.x[:len(couplers)])))
-    values.update(zip(extra, best.x[len(couplers):]))
-    th = _freqs(params(best.x))
-    design = _freqs(TruthParameters.design_equivalent())
-    r = th / MEASURED_HZ - 1.0
-    return FrequencyFit(values, th, design, MEASURED_HZ.copy(), r,
-                        float(np.sqrt(np.mean(r**2))), float(np.abs(r).max()))
 
 
 def kappa_locked(angles, params: TruthParameters | None = None) -> tuple[float, float, float]:
@@ -284,11 +251,26 @@ def fit_air_bearing_drag(base: TruthParameters | None = None, *,
     return float(brentq(g, 1e-4, 1e2, xtol=1e-9, rtol=1e-12))
 
 
+#: Parameter sets compared in notebook T-Virtual-Test-Bed and by :func:`main`
+#: (label -> fields), the adopted one (:data:`FITTED`) last.
+ALTERNATIVES = {
+    "distal couplers": FITTED_COUPLERS,
+    "all four couplers": COUPLERS,
+    "distal couplers + SARA arm shift": FITTED_COUPLERS + ("sara_arm_cg_shift",),
+    "distal couplers + SARA base lateral": FITTED_COUPLERS + ("sara0_cg_lateral",),
+    "distal couplers + both SARA offsets": FITTED,
+}
+
+
 def main() -> int:
     """Run both steps and print the values for :data:`CALIBRATED`."""
     start = TruthParameters()
-    fit = fit_couplers(start)
-    print("step 1: coupler stiffness (Nm/rad), least squares against Table 2.5")
+    print("step 1: least squares against Table 2.5 (8 relative residuals)")
+    print("  alternatives: fields -> rms / max residual (%)")
+    for label, which in ALTERNATIVES.items():
+        alt = fit_table_2_5(start, which=which)
+        print(f"    {label}: rms {100 * alt.rms:.2f}, max {100 * alt.max_abs:.2f}")
+    fit = alt
     for k, v in fit.values.items():
         print(f"  {k} = {v:.6g}")
     print("  config mode measured truth design residual_pct")
@@ -297,19 +279,6 @@ def main() -> int:
             print(f"  {c:>4} {m + 1} {fit.measured_hz[i, m]:.2f} {fit.truth_hz[i, m]:.4f} "
                   f"{fit.design_hz[i, m]:.4f} {100 * fit.residuals[i, m]:+.2f}")
     print(f"  rms {100 * fit.rms:.2f} %, max {100 * fit.max_abs:.2f} %")
-    lo, hi = rounding_intervals()
-    out = np.maximum(0.0, np.maximum(fit.truth_hz - hi, lo - fit.truth_hz)) / MEASURED_HZ
-    print("  Table 2.5 rounding interval (% of avg) and residual outside it (%):")
-    for i, c in enumerate(IMPACT_CONFIGS):
-        print("  " + "  ".join(
-            f"{c:>4}{m + 1} [{100 * (lo[i, m] / MEASURED_HZ[i, m] - 1):+.2f}, "
-            f"{100 * (hi[i, m] / MEASURED_HZ[i, m] - 1):+.2f}] {100 * out[i, m]:.2f}"
-            for m in range(2)))
-    print("  exploratory, not adopted -- SARA mass model (§2.4.4) fitted with the couplers:")
-    for extra in (("arm_cg_shift",), ("arm_cg_shift", "inertia_scale")):
-        sf = fit_sara_mass(start, extra=extra)
-        vals = ", ".join(f"{k} = {v:.4g}" for k, v in sf.values.items())
-        print(f"    {vals}: rms {100 * sf.rms:.2f} %, max {100 * sf.max_abs:.2f} %")
     tp = replace(start, **fit.values)
     c = fit_air_bearing_drag(tp)
     print(f"step 2: c_air_bearing = {c:.6g} N s/m (mean kappa_1 = {KAPPA_STRUCTURAL} 1/s)")

@@ -16,10 +16,23 @@ switchable field of :class:`TruthParameters`:
     input and output couplers" of §2.3.1).  §2.4.4 attributes the 6-9 %
     over-estimate of the measured frequencies to "unmodelled compliance in many
     bodies of the physical system.  In particular, the cantilevered link
-    assumption is suspect."  Two stiffnesses -- the three LAURA couplers
-    (``k_coupler_laura``) and the coupler between link 2 and the SARA base
-    (``k_coupler_sara``) -- are calibrated once, by the least-squares fit of
-    :mod:`mmlib.testbed.calibrate`, against the Table 2.5 averages.
+    assumption is suspect."  Four stiffnesses (:data:`COUPLERS`); the distal
+    ones of each link (``k_coupler_elbow_in``, ``k_coupler_sara``) are
+    calibrated once, with the two SARA mass corrections below, by the
+    least-squares fit of :mod:`mmlib.testbed.calibrate` against the Table 2.5
+    averages; the proximal ones are rigid (a fit drives them there).
+``sara_mass_correction`` (default True)
+    Two corrections of the SARA mass model, the second suspect of §2.4.4 ("a
+    problem with the SARA mass model"), calibrated with the couplers:
+    ``sara0_cg_lateral``, a sideways offset of the SARA base's centre of mass
+    from the link-2 axis (the base carries the *flotation arm* whose two air
+    pads form a tripod with the LAURA elbow bearing, §2.2.3, while Table 2.4
+    gives a single distance ``r_cg``, which the design model puts on the axis),
+    and ``sara_arm_cg_shift``, a common shift of the SARA1-SARA3 centres of
+    mass along the arm (cables through the joints, §2.2.2, fasteners).  A
+    lateral offset breaks the mirror symmetry of the straight-elbow
+    configurations, so it moves the frequencies of III and IV at first order
+    and those of I and II only at second order.
 ``structural_damping`` (default True)
     Stiffness-proportional (Kelvin-Voigt) damping ``C = beta K`` of the link
     elements and couplers; ``link_beta`` is a nominal value for an aluminium
@@ -89,11 +102,13 @@ COUPLERS = ("k_coupler_shoulder", "k_coupler_elbow_in", "k_coupler_elbow_out", "
 #: Calibrated values written by :mod:`mmlib.testbed.calibrate` (run
 #: ``python -m mmlib.testbed.calibrate`` to recompute; the notebook
 #: T-Virtual-Test-Bed shows the fit and its residuals).  Coupler stiffnesses
-#: in Nm/rad, air-bearing drag in N s/m.
+#: in Nm/rad, centre-of-mass offsets in m, air-bearing drag in N s/m.
 CALIBRATED = dict(
-    k_coupler_elbow_in=486.797,
-    k_coupler_sara=1230.14,
-    c_air_bearing=0.167952,
+    k_coupler_elbow_in=495.919,
+    k_coupler_sara=549.037,
+    sara0_cg_lateral=-0.0379659,
+    sara_arm_cg_shift=-0.0149266,
+    c_air_bearing=0.168937,
 )
 
 
@@ -110,12 +125,24 @@ class TruthParameters:
         Beam elements per flexible link (design model: 1, §2.3.1).
     coupler_compliance : bool
         Rotational springs at the link couplers (§2.4.4).
-    k_coupler_laura : float
-        Stiffness of each LAURA coupler: link 1 at the LAURA1 output and at
-        the LAURA2 input, link 2 at the LAURA2 output (Nm/rad; calibrated).
+    k_coupler_shoulder, k_coupler_elbow_in, k_coupler_elbow_out : float
+        Couplers of link 1 at the LAURA1 output and at the LAURA2 input, and
+        of link 2 at the LAURA2 output (Nm/rad; ``inf`` is rigid;
+        ``k_coupler_elbow_in`` calibrated, the others rigid).
     k_coupler_sara : float
         Stiffness of the coupler between link 2 and the SARA base (Nm/rad;
         calibrated).
+    sara_mass_correction : bool
+        Apply :attr:`sara0_cg_lateral` and :attr:`sara_arm_cg_shift` (§2.4.4).
+    sara0_cg_lateral : float
+        Offset of the SARA base centre of mass along the base frame's y axis
+        (m; calibrated).  With the elbow bent by +45 deg (configurations III,
+        IV) a negative value lies on the outer side of the bend; the thesis
+        does not say which way the elbow was bent, and a bend of -45 deg with
+        the opposite offset is the same system mirrored.
+    sara_arm_cg_shift : float
+        Added to ``r_cg`` of SARA1, SARA2 and SARA3 (m, positive outwards
+        along the arm; calibrated).
     structural_damping : bool
         Stiffness-proportional damping of links and couplers.
     link_beta : float
@@ -158,6 +185,9 @@ class TruthParameters:
     k_coupler_sara: float = 1.0e4
     sara_lock_compliance: bool = True
     k_lock_sara: float = 1.0e3
+    sara_mass_correction: bool = True
+    sara0_cg_lateral: float = 0.0
+    sara_arm_cg_shift: float = 0.0
     structural_damping: bool = True
     link_beta: float = 1.0e-4
     joint_friction: bool = True
@@ -179,6 +209,9 @@ class TruthParameters:
             if not (v > 0):
                 raise ValueError(f"TruthParameters.{f} must be positive (inf: rigid), got {v!r}")
         check_positive("TruthParameters.k_lock_sara", self.k_lock_sara)
+        for f in ("sara0_cg_lateral", "sara_arm_cg_shift"):
+            if not np.isfinite(getattr(self, f)):
+                raise ValueError(f"TruthParameters.{f} must be finite, got {getattr(self, f)!r}")
         for f in ("link_beta", "c_joint_laura", "c_joint_sara", "c_air_bearing"):
             check_positive(f"TruthParameters.{f}", getattr(self, f), allow_zero=True)
         if len(self.sara_torque_limits) != 3:
@@ -216,6 +249,7 @@ class TruthParameters:
         no torque limits.  With the LAURA gains as springs this is the design
         model."""
         vals = dict(n_elements=1, coupler_compliance=False, sara_lock_compliance=False,
+                    sara_mass_correction=False,
                     structural_damping=False, air_bearing_drag=False,
                     joint_friction=False, torque_limits=False)
         vals.update(changes)
@@ -424,12 +458,15 @@ def truth_model(theta_L2: float = 0.0, theta_S1: float = 0.0, theta_S2: float = 
     o6 = o3 + np.array([1.0, 0.0]) * b["LAURA2_output"].L
     S0 = asm.free_frame("S0", o6, 0.0, "x_S0", "y_S0", "theta_S0")
     link(2, p.link2, L2o, S0, [("S3", gp[2]), ("S4", gp[3])])
-    asm.add_body(S0, b["SARA0"].mass, b["SARA0"].r_cg, b["SARA0"].I_cg)
+    smc = tp.sara_mass_correction
+    asm.add_body(S0, b["SARA0"].mass, b["SARA0"].r_cg, b["SARA0"].I_cg,
+                 r_cg_lateral=tp.sara0_cg_lateral if smc else 0.0)
     S1 = asm.child_frame("S1", S0, (b["SARA0"].L, 0.0), rel_angle=t1, theta_rel="theta_S1")
     S2 = asm.child_frame("S2", S1, (b["SARA1"].L, 0.0), rel_angle=t2, theta_rel="theta_S2")
     S3 = asm.child_frame("S3", S2, (b["SARA2"].L, 0.0), rel_angle=t3, theta_rel="theta_S3")
     for key, fr in (("SARA1", S1), ("SARA2", S2), ("SARA3", S3)):
-        asm.add_body(fr, b[key].mass, b[key].r_cg, b[key].I_cg)
+        asm.add_body(fr, b[key].mass, b[key].r_cg + (tp.sara_arm_cg_shift if smc else 0.0),
+                     b[key].I_cg)
 
     # actuators and encoders
     enc_L1 = L1r.T[2] - 0.0
