@@ -65,9 +65,10 @@ FIGURE_2_9 = dict(config="IV", gauge="S3", r2=0.985, mode1_hz=0.52, mode2_hz=2.8
 R2_FIGURE_2_9 = FIGURE_2_9["r2"]
 #: §2.4.2: "damping ratios ... less than 0.06 for the first mode and 0.01 for the second".
 ZETA_BOUNDS = (0.06, 0.01)
-#: Tolerance of the frequency claims: the truth model's couplers were fitted to
-#: the Table 2.5 averages with residuals up to about 2 % (mmlib.testbed.calibrate).
-FREQ_RTOL = 0.02
+#: Tolerance of the frequency claims: the truth model was calibrated to the
+#: Table 2.5 averages with residuals below 1 % (mmlib.testbed.calibrate); the
+#: impact fits recover the truth-model frequencies within 0.001 Hz.
+FREQ_RTOL = 0.01
 #: Tolerance of the r^2 claim (absolute).
 R2_ATOL = 0.01
 GAUGES = ("S1", "S2", "S3", "S4")
@@ -235,8 +236,9 @@ def impact_claims() -> list[dict]:
     """Scorecard rows of §2.4.2 (Table 2.5, Figure 2.9, the damping bounds)."""
     t = _table_2_5()
     avg = t[t.gauge == "avg"].set_index("config")
-    synth = ("records from the virtual test bed, whose truth-model couplers were calibrated to "
-             "these Table 2.5 averages (residuals up to ~2 %): agreement is expected by "
+    synth = ("records from the virtual test bed, whose truth model (couplers, SARA mass model) "
+             "was calibrated to these Table 2.5 averages (residuals below 1 %): agreement is "
+             "expected by "
              "construction and checks the fit, not the thesis; printed to 0.01 Hz; "
              f"tolerance {FREQ_RTOL:.0%}")
     out = []

@@ -130,11 +130,10 @@ def test_scorecard_all_reproduced_or_explained():
         "kappa range: highest measured",
         "IM peak kappa, theta_L2 = -15 deg",
         "IM peak kappa, theta_L2 = 60 deg",
-        "IM mean kappa, theta_L2 = 60 deg",
+        "IM mean kappa, theta_L2 = -15 deg",
         "IM surfaces for the two LAURA angles nearly identical (r2 between them)",
         "r2 of ADM and MIM against IM: lowest",
         "r2 of ADM and MIM against IM: highest",
-        "r2 of any map against P-PED at most 0.07",
     }
     assert set(sc.loc[sc.verdict == "differs", "claim"]) == known
     # Table 2.6 II mode 2 rigid; x_S0 of Table 3.1 mode 2 at -15 deg (complete and reduced);

@@ -2,15 +2,22 @@
 
 Two steps, each an explicit fit of named physical parameters:
 
-1. **Coupler compliance against Table 2.5.**  The four coupler stiffnesses of
-   :data:`mmlib.testbed.truth.COUPLERS` (link 1 at the LAURA1 output and the
-   LAURA2 input, link 2 at the LAURA2 output and the SARA base) are found by
-   non-linear least squares (:func:`scipy.optimize.least_squares`, parameters
-   in ``log k``) minimising the relative residuals ``f_truth / f_meas - 1`` of
-   the first two undamped frequencies in configurations I-IV (8 residuals)
-   against the "avg" rows of Table 2.5.  The truth model is evaluated as in
-   §2.4.3: SARA locked, LAURA gains 8000 / 4000 Nm/rad as springs (eq. 2.3).
-   The fit is started from several points and the best is kept.
+1. **Coupler compliance and SARA mass model against Table 2.5**
+   (:func:`fit_table_2_5`).  Four parameters, two for each suspect of §2.4.4:
+   the rotational stiffness of the distal coupler of each link (link 1 at
+   the LAURA2 input, link 2 at the SARA base; "the cantilevered link
+   assumption is suspect"), fitted in ``log k``, and two centre-of-mass
+   offsets of the SARA mass model ("a problem with the SARA mass model"),
+   fitted linearly within :data:`OFFSET_BOUNDS`: ``sara0_cg_lateral``, the
+   sideways offset of the SARA base's centre of mass from the link-2 axis,
+   and ``sara_arm_cg_shift``, a common shift of the SARA1-SARA3 centres of
+   mass along the arm.  Non-linear least squares
+   (:func:`scipy.optimize.least_squares`) minimises the relative residuals
+   ``f_truth / f_meas - 1`` of the first two undamped frequencies in
+   configurations I-IV (8 residuals) against the "avg" rows of Table 2.5.
+   The truth model is evaluated as in §2.4.3: SARA locked, LAURA gains
+   8000 / 4000 Nm/rad as springs (eq. 2.3).  The fit is started from several
+   points (both signs of each offset) and the best is kept.
 2. **Air-bearing drag against the structural damping of §6.2.**  The
    viscous drag ``c_air_bearing`` of each air bearing (one under the LAURA
    elbow, two SARA pads, §2.2.3) is the root of
@@ -25,23 +32,22 @@ Two steps, each an explicit fit of named physical parameters:
    against §2.4.2; the ground-referenced drag of the air films damps the
    low, large-motion first mode most, as observed.
 
-A third, *exploratory* step tests the second suspect of §2.4.4, "a problem
-with the SARA mass model" (:func:`sara_mass_variant`, :func:`fit_sara_mass`).
-With SARA locked the arm SARA1-SARA3 is one rigid body on the base; turning
-the shoulder by 180 deg (I/III -> II/IV) leaves its mass and its inertia about
-the shoulder axis unchanged and only reverses its first moment about that axis.
-So the one mass-model error that discriminates I/III from II/IV is the arm's
-centre of mass, ``arm_cg_shift`` (m, added to ``r_cg`` of SARA1-SARA3; bounds
-+-0.01 m, about +-7 % of the arm's 0.157 m centre-of-mass radius, the size of
-unmodelled cabling and fasteners), optionally with a common inertia scale
-``inertia_scale`` of SARA0-SARA3 (bounds 0.8-1.25).  Fitted jointly with the
-two couplers, neither brings the largest residual below 1.4 %: the binding
-residuals are the second modes of I (+) and III (-), a theta_L2 = 0 vs 45 deg
-difference (the first suspect, the LAURA model).  The Table 2.5 rounding
-intervals (:func:`rounding_intervals`) are +-1.0-1.2 % for the first modes but
-only +-0.1-0.2 % for the second, so rounding does not explain them either.
-The SARA mass parameters are therefore *not* adopted: the truth model keeps
-the design's Table 2.4 masses and the records are unchanged.
+Why these parameters (:data:`ALTERNATIVES` compares the sets; notebook
+T-Virtual-Test-Bed shows the table).  The couplers alone (the first
+calibration of the test bed) leave 1.9 % (IV mode 1) and 1.7 % (III mode 2);
+the proximal couplers fit to rigid.  With SARA locked, turning the shoulder
+by 180 deg (I/III -> II/IV) only reverses the arm's first moment about the
+shoulder axis, so the arm shift is the mass-model error that separates I/III
+from II/IV; alone with the couplers it leaves 1.55 %.  The residual pattern
+that remains separates theta_L2 = 0 from 45 deg, which §2.4.4 reads as "problems
+with the LAURA model"; but with the elbow straight the locked manipulator is
+mirror-symmetric about link 2, so any sideways offset acts there only at
+second order and at first order once the elbow is bent.  The SARA base
+carries the flotation arm whose two air pads form a tripod with the LAURA
+elbow bearing (§2.2.3), while Table 2.4 gives one distance ``r_cg`` per body.
+With both offsets the largest residual is 0.79 % (rms 0.45 %).  The Table 2.5
+rounding intervals (:func:`rounding_intervals`) are +-1.0-1.2 % for the first
+modes and only +-0.1-0.2 % for the second.
 
 The printed values are copied into :data:`mmlib.testbed.truth.CALIBRATED`;
 ``tests/test_testbed.py`` re-runs the fit and checks they agree.
@@ -53,9 +59,8 @@ Van Vliet (1997), §2.4.1-2.4.4, Table 2.5, §4.4, §6.2.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
-
 import itertools
+from dataclasses import dataclass, replace
 
 import numpy as np
 import scipy.linalg as sla

@@ -48,7 +48,7 @@ __all__ = ["TESTBED_VERSION", "MANIFEST", "REQUIRED_META", "record_path", "write
            "generate", "regenerate", "RecordError", "FLOAT_FORMATS"]
 
 #: Version of the test bed; changes whenever the records would change.
-TESTBED_VERSION = "1.0.0"
+TESTBED_VERSION = "1.1.0"
 #: Manifest file name.
 MANIFEST = "MANIFEST.sha256"
 #: Sidecar fields every record must have.
