@@ -109,3 +109,20 @@ def test_harmonic_drive_gain_location_alternative():
     assert_rel_close(Kc[0, 0], 4000.0, 1e-12, "parallel reading")
     with pytest.raises(ValueError, match="gain_location"):
         st.harmonic_drive_stiffness(1.0, 1.0, gain_location="input")
+
+
+@pytest.mark.parametrize("angle", [0.0, 0.7, -2.0])
+def test_lateral_centre_of_mass_is_the_frame_y_axis(angle):
+    # a body at (a, b) in a frame at `angle` has its centre of mass at R(angle) (a, b):
+    # the same mass matrix as a body on the x axis of a frame turned by atan2(b, a)
+    a, b, m, J = 0.12, -0.05, 3.0, 0.02
+    asm1 = st.Assembly(["x", "y", "t"])
+    asm1.add_body(asm1.free_frame("f", (0.0, 0.0), angle, "x", "y", "t"), m, a, J, r_cg_lateral=b)
+    asm2 = st.Assembly(["x", "y", "t"])
+    asm2.add_body(asm2.free_frame("f", (0.0, 0.0), angle + np.arctan2(b, a), "x", "y", "t"),
+                  m, np.hypot(a, b), J)
+    np.testing.assert_allclose(asm1.M, asm2.M, rtol=0, atol=1e-15)
+    r = np.array([[np.cos(angle), -np.sin(angle)], [np.sin(angle), np.cos(angle)]]) @ [a, b]
+    assert asm1.M[1, 2] == pytest.approx(m * r[0]) and asm1.M[0, 2] == pytest.approx(-m * r[1])
+    with pytest.raises(ValueError, match="r_cg_lateral"):
+        asm1.add_body(asm1.frames["f"], m, a, J, r_cg_lateral=np.nan)
