@@ -75,23 +75,27 @@ def test_lateral_offset_acts_at_second_order_when_the_elbow_is_straight():
         np.testing.assert_allclose(a, b, rtol=1e-6)
 
 
-def test_offsets_are_needed_and_couplers_alone_fall_short():
+@pytest.fixture(scope="module")
+def fits():
+    return calibrate.fit_alternatives(TruthParameters())
+
+
+def test_offsets_are_needed_and_couplers_alone_fall_short(fits):
     # the first calibration (two couplers) could not reach 1 %; neither can
     # one SARA correction alone; both together can, within their bounds
-    fits = {label: calibrate.fit_table_2_5(TruthParameters(), which=w)
-            for label, w in calibrate.ALTERNATIVES.items()}
     assert fits["distal couplers"].max_abs > 0.015
     assert fits["all four couplers"].max_abs > 0.015
     assert fits["distal couplers + SARA arm shift"].max_abs > 0.012
     assert fits["distal couplers + SARA base lateral"].max_abs > 0.012
-    best = fits["distal couplers + both SARA offsets"]
+    best = fits[calibrate.ADOPTED]
+    assert calibrate.ALTERNATIVES[calibrate.ADOPTED] == calibrate.FITTED
     assert best.max_abs < 0.01
     for k, (lo, hi) in calibrate.OFFSET_BOUNDS.items():
         assert lo < best.values[k] < hi, k  # not at a bound
 
 
-def test_calibration_reproduces_stored_values():
-    fit = calibrate.fit_table_2_5(TruthParameters())
+def test_calibration_reproduces_stored_values(fits):
+    fit = fits[calibrate.ADOPTED]
     for k, v in fit.values.items():
         if k in calibrate.OFFSET_BOUNDS:
             assert v == pytest.approx(CALIBRATED[k], abs=1e-5), k

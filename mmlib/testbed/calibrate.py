@@ -72,7 +72,7 @@ from .truth import COUPLERS, TruthParameters, truth_frequencies, truth_model
 __all__ = ["FrequencyFit", "fit_table_2_5", "kappa_locked", "fit_air_bearing_drag",
            "frequency_table", "main", "FITTED", "FITTED_COUPLERS", "OFFSET_BOUNDS",
            "KAPPA_STRUCTURAL", "MEASURED_HZ", "TABLE_2_5_GAUGES_HZ", "rounding_intervals",
-           "ALTERNATIVES"]
+           "ALTERNATIVES", "ADOPTED", "fit_alternatives"]
 
 #: §6.2: "kappa = 0.04 1/s is near the small observed structural damping".
 KAPPA_STRUCTURAL = 0.04
@@ -256,15 +256,35 @@ def fit_air_bearing_drag(base: TruthParameters | None = None, *,
     return float(brentq(g, 1e-4, 1e2, xtol=1e-9, rtol=1e-12))
 
 
+#: Label of the adopted parameter set in :data:`ALTERNATIVES` (its fields are :data:`FITTED`).
+ADOPTED = "distal couplers + both SARA offsets"
 #: Parameter sets compared in notebook T-Virtual-Test-Bed and by :func:`main`
-#: (label -> fields), the adopted one (:data:`FITTED`) last.
+#: (label -> fields).
 ALTERNATIVES = {
     "distal couplers": FITTED_COUPLERS,
     "all four couplers": COUPLERS,
     "distal couplers + SARA arm shift": FITTED_COUPLERS + ("sara_arm_cg_shift",),
     "distal couplers + SARA base lateral": FITTED_COUPLERS + ("sara0_cg_lateral",),
-    "distal couplers + both SARA offsets": FITTED,
+    ADOPTED: FITTED,
 }
+
+
+def fit_alternatives(base: TruthParameters | None = None) -> dict:
+    """:func:`fit_table_2_5` for every parameter set of :data:`ALTERNATIVES`.
+
+    Parameters
+    ----------
+    base : TruthParameters, optional
+        Starting truth model (default ``TruthParameters()``: no offsets, the
+        couplers at their starting values).
+
+    Returns
+    -------
+    dict
+        Label -> :class:`FrequencyFit`; ``[ADOPTED]`` is the calibration.
+    """
+    base = base if base is not None else TruthParameters()
+    return {label: fit_table_2_5(base, which=which) for label, which in ALTERNATIVES.items()}
 
 
 def main() -> int:
@@ -272,10 +292,10 @@ def main() -> int:
     start = TruthParameters()
     print("step 1: least squares against Table 2.5 (8 relative residuals)")
     print("  alternatives: fields -> rms / max residual (%)")
-    for label, which in ALTERNATIVES.items():
-        alt = fit_table_2_5(start, which=which)
+    fits = fit_alternatives(start)
+    for label, alt in fits.items():
         print(f"    {label}: rms {100 * alt.rms:.2f}, max {100 * alt.max_abs:.2f}")
-    fit = alt
+    fit = fits[ADOPTED]
     for k, v in fit.values.items():
         print(f"  {k} = {v:.6g}")
     print("  config mode measured truth design residual_pct")
