@@ -1,6 +1,6 @@
 # mmlib research compendium.
 #
-#   make reproduce   execute every notebook in place, then write all derived tables
+#   make reproduce   write all derived tables, then execute every notebook in place
 #   make test        unit tests, then the notebooks under nbval
 #   make clean       remove the virtual environment
 #
@@ -39,8 +39,8 @@ $(VENV)/.stamp: environment.txt pyproject.toml
 	touch $@
 
 reproduce: $(VENV)/.stamp
-	$(PY) -m mmlib notebooks
 	$(PY) -m mmlib tables
+	$(PY) -m mmlib notebooks
 
 test: $(VENV)/.stamp
 	$(PY) -m pytest tests

@@ -31,23 +31,21 @@ import time  # noqa: E402
 import numpy as np  # noqa: E402
 from scipy.integrate import solve_ivp  # noqa: E402
 
-from mmlib import gains, kappa, performance as pf, simulate  # noqa: E402
-from mmlib.models import ols  # noqa: E402
+from mmlib import kappa, performance as pf, recipes, simulate  # noqa: E402
 
-METHODS = ("pped_a", "pped_b", "im")
+METHODS = recipes.METHODS["ols"]
 SAMPLE = 24  # configurations timed with solve_ivp (every 24th of the grid)
 
 
 def baseline(a, b, meth):
     """solve_ivp (RK45, rtol 1e-8) of the closed loop, then the same window and fit."""
     diag = pf.OLS_MATRICES[meth] == "diagonal"
-    gs = gains.ols_gains(meth, a, b, 0.0, diagonal=diag)
-    m = ols(a, b, 0.0)
-    m = m.drop(gs.locked) if gs.locked else m
-    cl = gains.closed_loop(m.M, m.K, gs.P, gs.D, m.index(gs.joints))
+    gs = recipes.ols_gains(meth, a, b, 0.0, diagonal=diag)
+    m = gs.plant()
+    cl = gs.closed_loop()
     pk = kappa.kappa_from_poles(cl, m.M, m.K)
     x0 = simulate.base_deflection_state(m, ["y_b", "theta_b"], pf.Q_B0, rigid=gs.joints)
-    comps = pf._modal_strain(cl.A, x0, m.K, m.n)
+    comps = pf.modal_strain(cl.A, x0, m.K, m.n)
     k = int(np.argmin([abs(s - pk.pole) for s, _ in comps]))
     t, t_start = pf.DEFAULT_WINDOW.times(pk.pole, [c for i, c in enumerate(comps) if i != k],
                                          comps[k][1])

@@ -12,10 +12,14 @@ Modules (by topic, in the style of python-control):
   elements, rigid bodies, harmonic-drive joints, assembly into M and K.
 - :mod:`mmlib.models` -- manipulator instances: LAURA-SARA (Ch. 2), VS1-VS4
   and OLS (Ch. 5).
+- :mod:`mmlib.checks` -- input checks shared by the analysis modules
+  (sampled records, coordinate names).
 - :mod:`mmlib.modal` -- modal analysis, Guyan reduction, translational
-  decoupling (App. C, eq. 3.21-3.23).
+  decoupling, the eq. 3.2 partition and dominant mode (App. C, eq. 3.21-3.23).
 - :mod:`mmlib.msd`, :mod:`mmlib.gains` -- Appendix B optimum, P-PED,
   Impedance Matching, closed loop (Ch. 3).
+- :mod:`mmlib.recipes` -- the gains of LAURA-SARA, OLS and VS (``METHODS``,
+  ``gains_for``, the 7 % ``IM_REDUCTION``; §3.4.2, Ch. 5-6).
 - :mod:`mmlib.maps`, :mod:`mmlib.kappa`, :mod:`mmlib.simulate`,
   :mod:`mmlib.stats` -- prediction maps, the damping measure, exact linear
   responses, r2 (Ch. 4).

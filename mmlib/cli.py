@@ -1,5 +1,9 @@
 """Command line: ``python -m mmlib SUBCOMMAND ...``.
 
+Each subcommand imports the modules it needs when it runs (function-level
+imports, so that ``--help`` and the light commands start without loading
+pandas, scipy, matplotlib or the test bed).
+
 Subcommands
 -----------
 tables [NAME ...] [--out DIR] [--list] [--quiet]
@@ -89,15 +93,15 @@ def _add_tables(sub: argparse._SubParsersAction) -> None:
 
 
 def _run_tables(args: argparse.Namespace) -> int:
-    from . import tables
+    from . import results
 
     if args.list:
-        for name in tables.available():
-            print(f"{name}\t{tables.describe(name)}")
+        for name in results.available():
+            print(f"{name}\t{results.describe(name)}")
         return 0
     try:
-        written = tables.write(args.names or None, args.out, echo=not args.quiet)
-    except tables.UnknownTableError as exc:
+        written = results.write(args.names or None, args.out, echo=not args.quiet)
+    except results.UnknownTableError as exc:
         raise CLIError(exc.message, exit_code=2) from exc
     if args.quiet:
         for path in written:
@@ -247,7 +251,8 @@ def _run_fit_impact(args: argparse.Namespace) -> int:
     import json
     from pathlib import Path
 
-    from .tabledefs_impact import figure_2_9, fit_impact_record
+    from .impact import fit_impact_record
+    from .plotting import figure_2_9
 
     if args.modes < 1:
         raise CLIError("--modes must be at least 1", exit_code=2)
@@ -313,7 +318,7 @@ def _add_kappa(sub: argparse._SubParsersAction) -> None:
             "Experimental kappa of deployment records (thesis 4.4, 6.2): the link strain "
             "energy from the four gauges, fitted after the switch to the damping gains with "
             "mmlib.experiment.experiment_kappa and the compendium's window "
-            "mmlib.tabledefs_ch6.KAPPA_WINDOW (override its start with --t-start). RECORD "
+            "mmlib.experiment.KAPPA_WINDOW (override its start with --t-start). RECORD "
             "is dir/NAME, dir/NAME.json or dir/NAME.csv.gz (e.g. "
             "data/raw/deployment/deploy_L2+060_im_S1+000_S2+000), or a bare NAME under "
             "data/raw; records are validated against the schema of data/raw/README.md (and, "
@@ -336,8 +341,7 @@ def _run_kappa(args: argparse.Namespace) -> int:
     import math
 
     from .data import DataError, read_record
-    from .experiment import experiment_kappa
-    from .tabledefs_ch6 import KAPPA_WINDOW
+    from .experiment import KAPPA_WINDOW, experiment_kappa
 
     window = KAPPA_WINDOW
     if args.t_start is not None:

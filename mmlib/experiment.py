@@ -17,8 +17,6 @@ Van Vliet (1997), §6.1-6.2 (procedure, Figure 6.3), §4.4 (κ).
 
 from __future__ import annotations
 
-import sys
-import time
 from dataclasses import dataclass
 from typing import Sequence
 
@@ -27,11 +25,12 @@ import pandas as pd
 
 from . import kappa
 from .data import Record, list_records, read_record
+from .progress import Progress
 from .models import FlexibleLink
 from .strain import gauge_strain_energy
 
-__all__ = ["KappaWindow", "record_strain_energy", "ExperimentKappa", "experiment_kappa",
-           "kappa_table"]
+__all__ = ["KappaWindow", "KAPPA_WINDOW", "record_strain_energy", "ExperimentKappa",
+           "experiment_kappa", "kappa_table"]
 
 #: Gauge channels of a record.
 GAUGES = ("S1", "S2", "S3", "S4")
@@ -84,6 +83,13 @@ class KappaWindow:
     peak_search: float = 3.0
 
 
+#: The compendium's fit window of the experimental κ (Chapter 6 tables, ``python -m mmlib
+#: kappa``): from the largest strain energy within 3 s of t = 1 s after the switch, so that
+#: the transient the gain switch excites in the faster modes (a few Hz and up) has decayed
+#: and the fit sees a decay; notebook 06 shows other start times.
+KAPPA_WINDOW = KappaWindow(t_start=1.0)
+
+
 @dataclass
 class ExperimentKappa:
     """κ of one record with its quality.
@@ -132,8 +138,16 @@ def experiment_kappa(rec: Record, window: KappaWindow = KappaWindow()) -> Experi
 
 
 def kappa_table(records: Sequence | None = None, window: KappaWindow = KappaWindow(), *,
-                progress=sys.stderr) -> pd.DataFrame:
+                progress=None) -> pd.DataFrame:
     """κ of many deployment records (default: all under ``data/raw/deployment``).
+
+    Parameters
+    ----------
+    records : sequence of path or Record, optional
+    window : KappaWindow
+    progress : file-like or False, optional
+        Where progress lines go (default the terminal, :func:`mmlib.progress.terminal`);
+        ``False`` for none.
 
     Returns
     -------
@@ -143,8 +157,8 @@ def kappa_table(records: Sequence | None = None, window: KappaWindow = KappaWind
     """
     paths = list_records("deployment") if records is None else list(records)
     rows = []
-    t0 = time.perf_counter()
-    for i, p in enumerate(paths):
+    bar = Progress("kappa: records", len(paths), stream=progress, every=50)
+    for p in paths:
         rec = p if isinstance(p, Record) else read_record(p)
         cfg = rec.meta["configuration"]
         r = experiment_kappa(rec, window)
@@ -153,7 +167,5 @@ def kappa_table(records: Sequence | None = None, window: KappaWindow = KappaWind
                          theta_s2_deg=float(cfg["theta_S2_deg"]), method=cfg["method"],
                          kappa_per_s=r.kappa, kappa_stderr=r.stderr, fit_r2=r.r2,
                          freq_hz=r.freq_hz, flag=r.flag))
-        if progress is not None and ((i + 1) % 50 == 0 or i + 1 == len(paths)):
-            print(f"  kappa: {i + 1}/{len(paths)} records ({time.perf_counter() - t0:.1f} s)",
-                  file=progress)
+        bar.step()
     return pd.DataFrame(rows)

@@ -89,6 +89,8 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.optimize import least_squares
 
+from . import checks
+
 __all__ = [
     "DecayingSinusoids",
     "DFTPeaks",
@@ -216,9 +218,7 @@ class DecayingSinusoids:
 # input checks
 # --------------------------------------------------------------------------
 def _check_series(t, y, *, what="y"):
-    from .kappa import check_series
-
-    t, y = check_series(t, y, what=what)
+    t, y = checks.check_series(t, y, what=what)
     if t.size >= 2:
         dt = np.diff(t)
         step = (t[-1] - t[0]) / (t.size - 1)

@@ -1,29 +1,35 @@
-"""Active damping joint gains: Impedance Matching, P-PED pieces, closed loop.
+"""Active damping joint gains: Impedance Matching, P-PED and the closed loop.
 
-Work in progress towards the gains issue (thesis Chapter 3): this module
-holds the pieces that do not depend on the Appendix B optimum
-(:mod:`mmlib.msd`):
+The design procedures of thesis Chapter 3, for any manipulator given as
+matrices (the recipes for the thesis's manipulators, LAURA-SARA, OLS and VS,
+are in :mod:`mmlib.recipes`):
 
 * :func:`im_objective` -- ``g(mu, zeta)`` of eq. 3.30;
 * :func:`im_gains_full` -- eq. 3.32;
 * :func:`im_gains_diagonal` -- the two-joint diagonal solution, eq. 3.33-3.39;
+* :func:`im_tuning_frequencies` -- the frequencies IM is tuned to (§3.4.2);
 * :func:`virtual_link_lengths`, :func:`virtual_jacobian` -- eq. 3.8-3.11;
 * :func:`pped_joint_gains` -- eq. 3.20 from Cartesian spring/damper gains;
-* :func:`pped_direction_gains`, :func:`pped_design` -- the complete P-PED
-  procedure of §3.3.2-3.3.4 (principal directions, Appendix B optimum per
-  direction, variants A / B, eq. 3.24, eq. 3.20, full or diagonal);
-* :func:`im_tuning_frequencies` -- the frequencies IM is tuned to (§3.4.2);
-* :func:`closed_loop` -- first-order state matrix and poles of
-  ``M q'' + D' q' + (K + P') q = 0`` with joint gains on chosen coordinates.
+* :func:`pped_direction_gains`, :func:`pped_design`,
+  :func:`pped_design_principal`, :func:`pped_design_axially_rigid` -- the
+  complete P-PED procedure of §3.3.2-3.3.4 (principal directions, Appendix B
+  optimum per direction from :mod:`mmlib.msd`, variants A / B, eq. 3.24,
+  eq. 3.20, full or diagonal);
+* :func:`closed_loop`, :class:`ClosedLoop` -- first-order state matrix and
+  poles of ``M q'' + D' q' + (K + P') q = 0`` with joint gains on chosen
+  coordinates;
+* :class:`GainSet` -- the gains of one manipulator configuration and method,
+  with the model they were designed on.
 
 References
 ----------
-Van Vliet (1997), §3.3.2-3.3.3 (eq. 3.8-3.20), §3.4 (eq. 3.26-3.39).
+Van Vliet (1997), §3.3.2-3.3.4 (eq. 3.8-3.24), §3.4 (eq. 3.26-3.39),
+Appendix B.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Sequence
 
 import numpy as np
@@ -31,7 +37,7 @@ import scipy.linalg as sla
 
 from . import msd
 from .modal import check_symmetric_pd, decouple_translations, modes
-from .structures import check_positive
+from .structures import LinearModel, check_positive
 
 __all__ = [
     "im_objective",
@@ -47,9 +53,6 @@ __all__ = [
     "pped_design_axially_rigid",
     "im_tuning_frequencies",
     "GainSet",
-    "laura_sara_gains",
-    "ols_gains",
-    "vs_gains",
     "ClosedLoop",
     "closed_loop",
 ]
@@ -531,9 +534,10 @@ def im_tuning_frequencies(locked_model, n: int = 2, *, reduction: float = 0.0) -
 
     The first ``n`` modal frequencies of the manipulator with the
     micro-manipulator locked at its nominal configuration, optionally reduced
-    by a fraction: ``reduction=0.07`` is the 7 % the thesis applied for the
-    experiments because the model over-estimated the measured frequencies
-    (§3.4.2); the simulations of Chapter 5 use the model frequencies.
+    by a fraction: the thesis reduced them by 7 % for the experiments because
+    the model over-estimated the measured frequencies (§3.4.2,
+    :data:`mmlib.recipes.IM_REDUCTION`); the simulations of Chapter 5 use the
+    model frequencies.
 
     Parameters
     ----------
@@ -550,11 +554,13 @@ def im_tuning_frequencies(locked_model, n: int = 2, *, reduction: float = 0.0) -
 
 
 # --------------------------------------------------------------------------
-# gains for the thesis's manipulators
+# the gains of one configuration
 # --------------------------------------------------------------------------
 @dataclass
 class GainSet:
     """Joint gains for one manipulator configuration and method.
+
+    Built by the recipes of :mod:`mmlib.recipes` (§5.1.2, §5.2.2, §6.2).
 
     Attributes
     ----------
@@ -570,6 +576,10 @@ class GainSet:
         (the SARA wrist for diagonal IM, §3.4.2); dropped in the closed loop.
     info : dict
         Intermediate quantities (PPEDDesign, tuned frequencies, ...).
+    model : LinearModel, optional
+        The complete model of the configuration the gains were designed for,
+        micro-manipulator joints free (none of ``locked`` dropped); the
+        default plant of :meth:`plant` and :meth:`closed_loop`.
     """
 
     method: str
@@ -578,126 +588,30 @@ class GainSet:
     D: np.ndarray
     locked: list
     info: dict
+    model: LinearModel | None = field(default=None, repr=False, compare=False)
 
-    def closed_loop(self, model, *, require_stable: bool = False) -> ClosedLoop:
-        """Closed loop of ``model`` (with its micro-manipulator free) under these gains."""
-        m = model.drop(self.locked) if self.locked else model
+    def plant(self, model: LinearModel | None = None) -> LinearModel:
+        """The model the gains act on: ``model`` (default :attr:`model`), ``locked`` dropped.
+
+        Raises
+        ------
+        ValueError
+            If no model is given and the gain set carries none.
+        """
+        m = self.model if model is None else model
+        if m is None:
+            raise ValueError("this GainSet carries no model: pass the model with its "
+                             "micro-manipulator free")
+        return m.drop(self.locked) if self.locked else m
+
+    def closed_loop(self, model: LinearModel | None = None, *,
+                    require_stable: bool = False) -> ClosedLoop:
+        """Closed loop of ``model`` (default :attr:`model`) under these gains.
+
+        ``model`` has its micro-manipulator free; the ``locked`` joints are
+        dropped (:meth:`plant`) and ``P``, ``D`` act on ``joints``
+        (:func:`closed_loop`).
+        """
+        m = self.plant(model)
         return closed_loop(m.M, m.K, self.P, self.D, m.index(self.joints),
                            require_stable=require_stable)
-
-
-def _sara_virtual(bodies) -> tuple[np.ndarray, float]:
-    keys = ["SARA1", "SARA2", "SARA3"]
-    m = [bodies[k].mass for k in keys]
-    Lv = virtual_link_lengths(m, [bodies[k].r_cg for k in keys], [bodies[k].L for k in keys])
-    return Lv, float(sum(m))
-
-
-def _im_sara(full, locked, joints, *, diagonal, zeta, reduction) -> GainSet:
-    if diagonal:
-        w = im_tuning_frequencies(locked, 2, reduction=reduction)
-        act = joints[:2]
-        idx = full.index(act)
-        P, D = im_gains_diagonal(full.M[np.ix_(idx, idx)], w[0], w[1], zeta)
-        return GainSet("im", act, P, D, [joints[2]], dict(omega_tuned=w))
-    w = im_tuning_frequencies(locked, 1, reduction=reduction)
-    idx = full.index(joints)
-    P, D = im_gains_full(full.M[np.ix_(idx, idx)], w[0], zeta)
-    return GainSet("im", list(joints), P, D, [], dict(omega_tuned=w))
-
-
-def laura_sara_gains(method: str, theta_L2: float, theta_S1: float, theta_S2: float,
-                     theta_S3: float = 0.0, *, diagonal: bool = True, zeta: float = 0.5,
-                     reduction: float = 0.07, params=None) -> GainSet:
-    """P-PED or IM gains for LAURA-SARA as the experimenters computed them (§6.2).
-
-    Parameters
-    ----------
-    method : {"pped", "im"}
-        ``"pped"``: both base translations used (§3.3.4 last paragraph),
-        Guyan reduction of LAURA + SARA base onto the base, decoupling,
-        Appendix B per direction.  ``"im"``: Impedance Matching.
-    diagonal : bool
-        Diagonal gain matrices (default, as in all experiments, §6.2.1-6.2.2).
-        For diagonal IM the wrist is locked and SARA1/SARA2 are tuned to the
-        first two frequencies with SARA locked (eq. 3.33-3.39); full IM tunes
-        all three joints to the first (eq. 3.32).
-    zeta : float
-        IM damping ratio (0.5, §6.2.2).
-    reduction : float
-        Fractional reduction of the model frequencies for IM (0.07 for the
-        experiments, §3.4.2; 0 for simulations).
-    """
-    from .models import SARA_BASE, SARA_JOINTS, LauraSaraParameters, laura_sara
-    from .modal import guyan_model
-
-    p = params or LauraSaraParameters()
-    angles = (theta_L2, theta_S1, theta_S2, theta_S3)
-    full = laura_sara(*angles, params=p)
-    if method == "im":
-        locked = laura_sara(*angles, sara="locked", params=p)
-        return _im_sara(full, locked, SARA_JOINTS, diagonal=diagonal, zeta=zeta,
-                        reduction=reduction)
-    if method != "pped":
-        raise ValueError(f"method must be 'pped' or 'im' for LAURA-SARA, got {method!r}")
-    base = guyan_model(laura_sara(theta_L2, sara="base", params=p), SARA_BASE)
-    Lv, m_r = _sara_virtual(p.bodies)
-    J = virtual_jacobian(Lv, [theta_S1, theta_S2, theta_S3], degrees=True)
-    d = pped_design(base.M, base.K, m_r, J, variant="both", diagonal=diagonal)
-    return GainSet("pped", list(SARA_JOINTS), d.P, d.D, [], dict(design=d))
-
-
-def ols_gains(method: str, theta_S1: float, theta_S2: float, theta_S3: float = 0.0, *,
-              diagonal: bool = True, zeta: float = 0.5, reduction: float = 0.0,
-              params=None) -> GainSet:
-    """P-PED_A, P-PED_B or IM gains for the OLS manipulator (§5.2).
-
-    Parameters
-    ----------
-    method : {"pped_a", "pped_b", "im"}
-    diagonal : bool
-        Diagonal matrices (default; the thesis presents diagonal IM for OLS,
-        §5.2.2).  For P-PED this keeps the diagonal of ``J^T K_r J``.
-    reduction : float
-        IM frequency reduction; 0 for the simulations (the 7 % belongs to
-        the experiments, §3.4.2).
-    """
-    from .models import SARA_JOINTS, OLSParameters, ols
-
-    p = params or OLSParameters()
-    angles = (theta_S1, theta_S2, theta_S3)
-    full = ols(*angles, params=p)
-    if method == "im":
-        return _im_sara(full, ols(*angles, sara="locked", params=p), SARA_JOINTS,
-                        diagonal=diagonal, zeta=zeta, reduction=reduction)
-    if method not in ("pped_a", "pped_b"):
-        raise ValueError(f"method must be 'pped_a', 'pped_b' or 'im' for OLS, got {method!r}")
-    base = ols(sara="base", params=p)
-    Lv, m_r = _sara_virtual(p.bodies)
-    J = virtual_jacobian(Lv, angles, degrees=True)
-    d = pped_design_axially_rigid(base.M, base.K, m_r, J, y_index=base.index("y_b")[0],
-                                  variant=method[-1].upper(), diagonal=diagonal)
-    return GainSet(method, list(SARA_JOINTS), d.P, d.D, [], dict(design=d))
-
-
-def vs_gains(method: str, system, theta_r: float, *, zeta: float = 0.5) -> GainSet:
-    """P-PED_A, P-PED_B or IM gains for a VS manipulator (eq. 5.1-5.3).
-
-    IM: ``p = J_r omega_e^2``, ``d = 2 zeta J_r omega_e`` with ``omega_e`` the
-    first frequency with the link locked (eq. 5.3).
-    """
-    from .models import VS_SYSTEMS, vs_manipulator
-
-    p = VS_SYSTEMS[system] if isinstance(system, str) else system
-    if method == "im":
-        w = im_tuning_frequencies(vs_manipulator(p, theta_r, locked=True), 1)[0]
-        P, D = im_gains_full(np.array([[p.J_r]]), w, zeta)
-        return GainSet("im", ["theta_r"], P, D, [], dict(omega_tuned=np.array([w])))
-    if method not in ("pped_a", "pped_b"):
-        raise ValueError(f"method must be 'pped_a', 'pped_b' or 'im' for VS, got {method!r}")
-    base = vs_manipulator(p, base_only=True)
-    Lv = virtual_link_lengths([p.m_r], [p.L_r / 2.0], [p.L_r])
-    J = virtual_jacobian(Lv, [theta_r], degrees=True)
-    d = pped_design_axially_rigid(base.M, base.K, p.m_r, J, y_index=base.index("y_b")[0],
-                                  variant=method[-1].upper())
-    return GainSet(method, ["theta_r"], d.P, d.D, [], dict(design=d))

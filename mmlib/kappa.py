@@ -44,11 +44,11 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-import scipy.linalg as sla
 from scipy.integrate import cumulative_trapezoid
 from scipy.optimize import least_squares
 
-from .maps import dominant_mode
+from . import checks
+from .modal import dominant_mode, eig_checked
 
 __all__ = ["DecayFit", "fit_decay", "oscillation_frequency", "PoleKappa", "kappa_from_poles"]
 
@@ -102,28 +102,6 @@ class DecayFit:
         return np.exp(p["intercept"]) * e
 
 
-def check_series(t, y, *, what: str = "V"):
-    """Validate a sampled record: 1-D, equal length, finite, strictly increasing ``t``.
-
-    Returns ``(t, y)`` as float arrays; raises ``ValueError`` naming the problem
-    (shared by :func:`fit_decay` and :mod:`mmlib.fitting`).
-    """
-    t = np.asarray(t, dtype=float)
-    y = np.asarray(y, dtype=float)
-    if t.ndim != 1 or y.ndim != 1:
-        raise ValueError(f"t and {what} must be 1-D arrays, got shapes {t.shape} and {y.shape}")
-    if t.size != y.size:
-        raise ValueError(f"t and {what} must have the same length, got {t.size} and {y.size}")
-    if not np.all(np.isfinite(t)):
-        raise ValueError("t contains non-finite values (NaN or inf)")
-    if not np.all(np.isfinite(y)):
-        n_bad = int(np.sum(~np.isfinite(y)))
-        raise ValueError(f"{what} contains {n_bad} non-finite values (NaN or inf)")
-    if t.size > 1 and np.any(np.diff(t) <= 0):
-        raise ValueError("t must be strictly increasing")
-    return t, y
-
-
 def _pencil(t, V, N):
     """Matrix-pencil poles (continuous time) of V resampled to N uniform points."""
     tu = np.linspace(t[0], t[-1], N)
@@ -173,7 +151,7 @@ def oscillation_frequency(t, V) -> float:
     ``kappa``).  The rank truncation makes it robust to noise.
     Used to start the fit, which refines it.
     """
-    t, V = check_series(t, V, what="V")
+    t, V = checks.check_series(t, V, what="V")
     return _frequency(t, V)[0]
 
 
@@ -254,7 +232,7 @@ def fit_decay(t, V, *, t_start: float | None = None, t_end: float | None = None,
     Van Vliet (1997), §4.4, eq. 4.17-4.18; §5.1.2 ("an exponential curve fit
     to the strain energy response").
     """
-    t, V = check_series(t, V, what="V")
+    t, V = checks.check_series(t, V, what="V")
     if method not in ("sine2", "envelope"):
         raise ValueError(f"method must be 'sine2' or 'envelope', got {method!r}")
     lo = t[0] if t_start is None else float(t_start)
@@ -379,23 +357,6 @@ class PoleKappa:
     first_mode_overlap: np.ndarray
 
 
-def _eig_checked(A: np.ndarray):
-    """Eigenvalues and eigenvectors of ``A``, each vector checked by its residual.
-
-    LAPACK can return wrong eigenvectors for a nearly defective matrix (a free
-    joint whose gain is round-off, e.g. ``cos^2(90 deg)`` in P-PED_A): any
-    vector whose residual ``|A w - s w|`` is not small is recomputed as the
-    null vector of ``A - s I`` (last right singular vector).
-    """
-    s, W = sla.eig(A)
-    scale = max(np.abs(A).max(), 1.0)
-    res = np.abs(A @ W - W * s).max(axis=0)
-    for k in np.flatnonzero(res > 1e-8 * scale):
-        _, _, Vh = np.linalg.svd(A - s[k] * np.eye(len(A)))
-        W[:, k] = Vh[-1].conj()
-    return s, W
-
-
 def kappa_from_poles(A, M, K, *, dominant: str = "first_mode", e_idx=None, mode: int = 0,
                      min_share: float = 0.05, zero_tol: float = 1e-8) -> PoleKappa:
     """``kappa = 2 sigma`` of the dominant closed-loop pole (eq. 4.17-4.18).
@@ -470,7 +431,7 @@ def kappa_from_poles(A, M, K, *, dominant: str = "first_mode", e_idx=None, mode:
     e_idx = list(e_idx)
     if not e_idx:
         raise ValueError("K has no elastic coordinates (all rows zero)")
-    s, W = _eig_checked(A)
+    s, W = eig_checked(A)
     smax = max(np.abs(s).max(), 1e-300)
     cand = np.flatnonzero((np.abs(s) > zero_tol * smax) & (s.imag > zero_tol * smax))
     if cand.size == 0:

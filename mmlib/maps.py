@@ -18,7 +18,9 @@ normalised to a maximum of one it gives the surfaces of Figures 5.4, 5.10 and
 The partition of eq. 3.1-3.2 is ``q = [q_e, q_r]``: ``q_r`` are the
 micro-manipulator joint coordinates (they carry no stiffness), ``q_e`` all
 others (flexible structure with its joints held by gains, and the
-micro-manipulator base).
+micro-manipulator base); it and the dominant mode come from
+:func:`mmlib.modal.split` and :func:`mmlib.modal.dominant_mode`.  The
+LAURA-SARA grid of Figures 6.7-6.9 is :func:`mmlib.recipes.laura_sara_grid`.
 
 Also here: re-expressing the base coordinates about another reference point
 (the frame-dependence check of §4.1.2) and the change of the dominant mode
@@ -34,7 +36,6 @@ reduction for the CM).
 
 from __future__ import annotations
 
-import sys
 from dataclasses import dataclass
 from typing import Callable, Sequence
 
@@ -42,111 +43,28 @@ import numpy as np
 import pandas as pd
 import scipy.linalg as sla
 
-from .modal import check_symmetric_pd, guyan_model
+from .checks import check_coordinate_names
+from .modal import check_symmetric_pd, dominant_mode, guyan_model, split
+from .progress import Progress
 from .structures import LinearModel
 
 __all__ = [
-    "Partition",
-    "split",
     "coupling_matrix",
     "coupling_measure",
     "coupling_map",
     "accelerative_damping_matrix",
     "accelerative_damping_measure",
     "accelerative_damping_map",
-    "dominant_mode",
     "modal_inertia",
     "modal_inertia_map",
     "prediction_maps",
     "evaluate_grid",
-    "laura_sara_grid",
     "normalise",
     "shift_base_frame",
     "mode_shape_error",
     "DominantModeChange",
     "dominant_mode_change",
 ]
-
-
-# --------------------------------------------------------------------------
-# partition of eq. 3.2
-# --------------------------------------------------------------------------
-@dataclass
-class Partition:
-    """Blocks of eq. 3.2 for ``q = [q_e, q_r]``.
-
-    Attributes
-    ----------
-    e_names, r_names : list of str
-        Elastic and rigid (micro-manipulator joint) coordinates.
-    e_idx, r_idx : list of int
-        Their indices in the model.
-    M_ee, M_er, M_rr, K_ee : ndarray
-    """
-
-    e_names: list
-    r_names: list
-    e_idx: list
-    r_idx: list
-    M_ee: np.ndarray
-    M_er: np.ndarray
-    M_rr: np.ndarray
-    K_ee: np.ndarray
-
-
-def _names(model: LinearModel, names, what: str) -> list[str]:
-    if isinstance(names, str):
-        names = [names]
-    names = list(names)
-    if not names:
-        raise ValueError(f"{what} must name at least one coordinate")
-    for nm in names:
-        if nm not in model.names:
-            raise ValueError(f"{what}: coordinate {nm!r} not in model; have {model.names}")
-    if len(set(names)) != len(names):
-        raise ValueError(f"{what} has duplicate names: {names}")
-    return names
-
-
-def split(model: LinearModel, rigid: Sequence[str]) -> Partition:
-    """Partition a model into elastic and rigid coordinates (eq. 3.2).
-
-    Parameters
-    ----------
-    model : LinearModel
-    rigid : sequence of str
-        The micro-manipulator joint coordinates ``q_r``; every other
-        coordinate is elastic.
-
-    Raises
-    ------
-    ValueError
-        If a name is unknown, if ``rigid`` is empty or covers every coordinate,
-        or if the rigid coordinates carry stiffness (eq. 3.2 requires
-        ``K_er = 0`` and ``K_rr = 0``: the micro-manipulator is rigid and its
-        joints are free).
-
-    References
-    ----------
-    Van Vliet (1997), eq. 3.1-3.2, eq. 4.1.
-    """
-    if not isinstance(model, LinearModel):
-        raise ValueError(f"model must be a LinearModel, got {type(model).__name__}")
-    r = _names(model, rigid, "rigid")
-    r_idx = model.index(r)
-    e_idx = [i for i in range(model.n) if i not in r_idx]
-    if not e_idx:
-        raise ValueError("rigid covers every coordinate: the model has no elastic coordinates")
-    K = np.asarray(model.K, float)
-    scale = max(np.abs(K).max(), 1e-300)
-    if np.abs(K[r_idx]).max() > 1e-9 * scale:
-        raise ValueError(
-            f"rigid coordinates {r} carry stiffness (K_er or K_rr non-zero); eq. 3.2 needs "
-            "free micro-manipulator joints")
-    M = np.asarray(model.M, float)
-    return Partition([model.names[i] for i in e_idx], r, e_idx, r_idx,
-                     M[np.ix_(e_idx, e_idx)], M[np.ix_(e_idx, r_idx)], M[np.ix_(r_idx, r_idx)],
-                     K[np.ix_(e_idx, e_idx)])
 
 
 def _eig_norm(S: np.ndarray) -> float:
@@ -224,7 +142,7 @@ def coupling_map(model: LinearModel, rigid: Sequence[str], base: Sequence[str]) 
     Van Vliet (1997), eq. 4.2-4.10, §4.1.2, Appendix C.
     """
     part = split(model, rigid)
-    b = _names(model, base, "base")
+    b = check_coordinate_names(model, base, "base")
     if set(b) & set(part.r_names):
         raise ValueError("base and rigid coordinates overlap")
     red = guyan_model(model, b + part.r_names) if len(b) < len(part.e_names) else model
@@ -279,57 +197,6 @@ def accelerative_damping_map(model: LinearModel, rigid: Sequence[str]) -> float:
 # --------------------------------------------------------------------------
 # Modal Inertia Map
 # --------------------------------------------------------------------------
-def dominant_mode(M_ee: np.ndarray, K_ee: np.ndarray, *, mode: int = 0,
-                  shape_norm: str = "unit", norm_rows: Sequence[int] | None = None):
-    """Dominant elastic mode with the micro-manipulator locked (§3.4.1, §4.3.2).
-
-    Solves ``M_ee qdd_e + K_ee q_e = 0``.  The dominant mode is the pole
-    "closest to the real axis" of the locked, undamped system (§3.4.1), i.e.
-    the lowest frequency, ``mode=0``; other modes can be chosen (§4.3.1).
-
-    Parameters
-    ----------
-    M_ee, K_ee : ndarray
-    mode : int
-        0-based mode index in ascending frequency.
-    shape_norm : {"unit", "mass"}
-        Scaling of ``q_e~`` (the thesis sets the amplitude ``A = 1`` in
-        eq. 4.14 but does not state the scaling of the shape).  ``"unit"``
-        (default): unit Euclidean norm over ``norm_rows``, the convention of
-        the mode shapes the thesis prints (Tables 3.1, 6.2: unit norm at the
-        micro-manipulator base).  ``"mass"``: ``q^T M_ee q = 1``.
-    norm_rows : sequence of int, optional
-        Rows of ``q_e`` whose Euclidean norm is one for ``"unit"`` (default
-        all); e.g. the base coordinates, since only base motion couples to the
-        joints (§4.3.2: "the measurements should be made on the
-        micro-manipulator base").
-
-    Returns
-    -------
-    omega : float
-        Frequency (rad/s).
-    shape : ndarray, shape (ne,)
-        Sign fixed so that its largest-magnitude entry is positive.
-    """
-    check_symmetric_pd("M_ee", M_ee)
-    check_symmetric_pd("K_ee", K_ee)
-    n = np.shape(M_ee)[0]
-    if not (isinstance(mode, (int, np.integer)) and 0 <= mode < n):
-        raise ValueError(f"mode must be an integer in [0, {n - 1}], got {mode!r}")
-    w2, V = sla.eigh(K_ee, M_ee)
-    v = V[:, mode].copy()  # mass-normalised
-    if shape_norm == "unit":
-        rows = list(range(n)) if norm_rows is None else list(norm_rows)
-        nrm = np.linalg.norm(v[rows])
-        if nrm == 0:
-            raise ValueError("the dominant mode has no motion in norm_rows")
-        v = v / nrm
-    elif shape_norm != "mass":
-        raise ValueError(f"shape_norm must be 'unit' or 'mass', got {shape_norm!r}")
-    k = int(np.argmax(np.abs(v)))
-    return float(np.sqrt(max(w2[mode], 0.0))), (-v if v[k] < 0 else v)
-
-
 def modal_inertia(M_ee, K_ee, M_er, *, mode: int = 0, shape_norm: str = "unit",
                   norm_rows: Sequence[int] | None = None) -> np.ndarray:
     """Peak locking torques ``tau_r,max = M_er^T omega_e^2 q_e~`` (eq. 4.16).
@@ -345,7 +212,7 @@ def modal_inertia(M_ee, K_ee, M_er, *, mode: int = 0, shape_norm: str = "unit",
     ----------
     M_ee, K_ee, M_er : ndarray
     mode, shape_norm, norm_rows
-        See :func:`dominant_mode`.
+        See :func:`mmlib.modal.dominant_mode`.
 
     References
     ----------
@@ -368,7 +235,7 @@ def modal_inertia_map(model: LinearModel, rigid: Sequence[str], *, mode: int = 0
     model : LinearModel
     rigid : sequence of str
         Micro-manipulator joints (locked for the mode, eq. 4.16).
-    mode, shape_norm : see :func:`dominant_mode`.
+    mode, shape_norm : see :func:`mmlib.modal.dominant_mode`.
     norm_coords : sequence of str, optional
         Elastic coordinates of unit norm (default all elastic coordinates);
         give the base coordinates for the Table 6.2 convention.
@@ -380,7 +247,7 @@ def modal_inertia_map(model: LinearModel, rigid: Sequence[str], *, mode: int = 0
     p = split(model, rigid)
     rows = None
     if norm_coords is not None:
-        nc = _names(model, norm_coords, "norm_coords")
+        nc = check_coordinate_names(model, norm_coords, "norm_coords")
         missing = [c for c in nc if c not in p.e_names]
         if missing:
             raise ValueError(f"norm_coords must be elastic coordinates; {missing} are not")
@@ -437,7 +304,8 @@ def evaluate_grid(build: Callable[[float, float], LinearModel], theta_S1: Sequen
     rigid, base, mode, shape_norm, norm_coords
         See :func:`prediction_maps`.
     progress : bool, optional
-        Print a progress line to stderr every tenth of the grid; default on
+        Print a progress line to the terminal (:func:`mmlib.progress.terminal`) every
+        tenth of the grid; default on
         for grids of more than 400 points.
 
     Returns
@@ -454,64 +322,17 @@ def evaluate_grid(build: Callable[[float, float], LinearModel], theta_S1: Sequen
         raise ValueError("theta_S1 and theta_S2 must be finite")
     total = a1.size * a2.size
     progress = total > 400 if progress is None else progress
-    rows, k = [], 0
+    rows = []
+    bar = Progress("prediction maps", total, stream=None if progress else False)
     for s1 in a1:
         for s2 in a2:
             vals = prediction_maps(build(float(s1), float(s2)), rigid, base, mode=mode,
                                    shape_norm=shape_norm, norm_coords=norm_coords)
             rows.append(dict(theta_s1_deg=s1, theta_s2_deg=s2, **vals))
-            k += 1
-            if progress and (k % max(1, total // 10) == 0 or k == total):
-                print(f"prediction maps: {k}/{total}", file=sys.stderr, flush=True)
+            bar.step()
     df = pd.DataFrame(rows)
     for c in ("cm", "adm", "mim"):
         df[c + "_norm"] = normalise(df[c].to_numpy())
-    return df
-
-
-def laura_sara_grid(theta_L2: float, theta_S1: Sequence[float], theta_S2: Sequence[float], *,
-                    wrist: str = "locked", joints: str = "compliant", shape_norm: str = "unit",
-                    norm_coords: Sequence[str] | None = ("x_S0", "y_S0", "theta_S0"),
-                    params=None, progress: bool | None = None) -> pd.DataFrame:
-    """CM, ADM and MIM of LAURA-SARA over ``(theta_S1, theta_S2)`` (Figures 6.7-6.9).
-
-    Parameters
-    ----------
-    theta_L2 : float
-        LAURA elbow angle (deg); LAURA joints held by the compliant gains
-        (§6.1).
-    theta_S1, theta_S2 : sequence of float
-        Grid (deg); ``theta_S3 = 0``.
-    wrist : {"locked", "active"}
-        ``"locked"`` (default): SARA3 locked at 0 deg as in all experiments
-        (§6.1, §3.4.2), so ``q_r = [theta_S1, theta_S2]``; ``"active"``:
-        ``q_r`` holds all three SARA joints.
-    joints : {"compliant", "rigid"}
-        LAURA joint model, see :func:`mmlib.models.laura_sara`.
-    shape_norm, norm_coords
-        MIM mode scaling (default unit norm at the SARA base, the Table 6.2
-        convention); see :func:`dominant_mode`.
-
-    References
-    ----------
-    Van Vliet (1997), §6.1, §6.3.1, Figures 6.7-6.9.
-    """
-    from .models import SARA_BASE, SARA_JOINTS, laura_sara
-
-    if wrist == "locked":
-        rigid = SARA_JOINTS[:2]
-    elif wrist == "active":
-        rigid = SARA_JOINTS
-    else:
-        raise ValueError(f"wrist must be 'locked' or 'active', got {wrist!r}")
-
-    def build(s1, s2):
-        m = laura_sara(theta_L2, s1, s2, 0.0, joints=joints, sara="full", params=params)
-        return m.drop(["theta_S3"]) if wrist == "locked" else m
-
-    df = evaluate_grid(build, theta_S1, theta_S2, rigid=rigid, base=SARA_BASE,
-                       shape_norm=shape_norm, norm_coords=norm_coords, progress=progress)
-    df.insert(0, "laura2_deg", float(theta_L2))
     return df
 
 
@@ -541,7 +362,7 @@ def shift_base_frame(model: LinearModel, base: Sequence[str], dx: float, dy: flo
     ----------
     Van Vliet (1997), §4.1.2 "Frame Dependence".
     """
-    b = _names(model, base, "base")
+    b = check_coordinate_names(model, base, "base")
     if len(b) != 3:
         raise ValueError(f"base must name x, y and theta, got {b}")
     for nm, v in (("dx", dx), ("dy", dy)):
@@ -649,7 +470,8 @@ def dominant_mode_change(model: LinearModel, rigid: Sequence[str], P: np.ndarray
         raise ValueError(f"P must be {len(p.r_idx)}x{len(p.r_idx)}, got {P.shape}")
     check_symmetric_pd("P", P)
     rows = (list(range(len(p.e_idx))) if coords is None
-            else [p.e_names.index(c) for c in _names(model, coords, "coords")])
+            else [p.e_names.index(c)
+                  for c in check_coordinate_names(model, coords, "coords")])
     w0, q0 = dominant_mode(p.M_ee, p.K_ee, mode=mode)
     Kc = np.array(model.K, float)
     Kc[np.ix_(p.r_idx, p.r_idx)] += P

@@ -1,9 +1,20 @@
-"""Modal analysis, Guyan reduction and translational decoupling.
+"""Modal analysis, Guyan reduction, translational decoupling, the eq. 3.2 partition.
+
+* :func:`modes` -- undamped modes of ``M q'' + K q = 0``;
+* :func:`guyan`, :func:`guyan_model` -- Guyan (static) reduction, Appendix C;
+* :func:`decouple_translations` -- principal translational directions of a
+  base, eq. 3.21-3.23;
+* :class:`Partition`, :func:`split` -- the blocks of eq. 3.2 for
+  ``q = [q_e, q_r]``;
+* :func:`dominant_mode` -- the dominant elastic mode with the
+  micro-manipulator locked (§3.4.1, §4.3.2);
+* :func:`eig_checked` -- eigen-decomposition of a closed-loop state matrix
+  with every eigenvector checked by its residual.
 
 References
 ----------
-Van Vliet (1997), Appendix C (eq. C.1-C.10), §3.3.4 (eq. 3.21-3.23),
-§6.2.1 (eq. 6.1-6.4), Table 3.1.
+Van Vliet (1997), Appendix C (eq. C.1-C.10), §3.1 (eq. 3.1-3.2), §3.3.4
+(eq. 3.21-3.23), §3.4.1, §4.3.2, §6.2.1 (eq. 6.1-6.4), Table 3.1.
 R. J. Guyan, Reduction of stiffness and mass matrices, AIAA J. 3(2):380, 1965.
 """
 
@@ -15,6 +26,7 @@ from typing import Sequence
 import numpy as np
 import scipy.linalg as sla
 
+from .checks import check_coordinate_names
 from .structures import LinearModel
 
 __all__ = [
@@ -28,6 +40,10 @@ __all__ = [
     "normalise_shape",
     "check_symmetric_pd",
     "metric_cosine",
+    "Partition",
+    "split",
+    "dominant_mode",
+    "eig_checked",
 ]
 
 
@@ -322,3 +338,167 @@ def decouple_translations(M_b: np.ndarray, K_b: np.ndarray, translations: Sequen
             V[:, j] *= -1
     kh = np.diag(Kh)
     return TranslationalDecoupling(V, Mh, Kh, float(kh.max() / kh.min()))
+
+
+# --------------------------------------------------------------------------
+# partition of eq. 3.2 and the dominant mode (§3.4.1)
+# --------------------------------------------------------------------------
+@dataclass
+class Partition:
+    """Blocks of eq. 3.2 for ``q = [q_e, q_r]``.
+
+    Attributes
+    ----------
+    e_names, r_names : list of str
+        Elastic and rigid (micro-manipulator joint) coordinates.
+    e_idx, r_idx : list of int
+        Their indices in the model.
+    M_ee, M_er, M_rr, K_ee : ndarray
+    """
+
+    e_names: list
+    r_names: list
+    e_idx: list
+    r_idx: list
+    M_ee: np.ndarray
+    M_er: np.ndarray
+    M_rr: np.ndarray
+    K_ee: np.ndarray
+
+
+def split(model: LinearModel, rigid: Sequence[str]) -> Partition:
+    """Partition a model into elastic and rigid coordinates (eq. 3.2).
+
+    Parameters
+    ----------
+    model : LinearModel
+    rigid : sequence of str
+        The micro-manipulator joint coordinates ``q_r``; every other
+        coordinate is elastic.
+
+    Raises
+    ------
+    ValueError
+        If a name is unknown, if ``rigid`` is empty or covers every coordinate,
+        or if the rigid coordinates carry stiffness (eq. 3.2 requires
+        ``K_er = 0`` and ``K_rr = 0``: the micro-manipulator is rigid and its
+        joints are free).
+
+    References
+    ----------
+    Van Vliet (1997), eq. 3.1-3.2, eq. 4.1.
+    """
+    if not isinstance(model, LinearModel):
+        raise ValueError(f"model must be a LinearModel, got {type(model).__name__}")
+    r = check_coordinate_names(model, rigid, "rigid")
+    r_idx = model.index(r)
+    e_idx = [i for i in range(model.n) if i not in r_idx]
+    if not e_idx:
+        raise ValueError("rigid covers every coordinate: the model has no elastic coordinates")
+    K = np.asarray(model.K, float)
+    scale = max(np.abs(K).max(), 1e-300)
+    if np.abs(K[r_idx]).max() > 1e-9 * scale:
+        raise ValueError(
+            f"rigid coordinates {r} carry stiffness (K_er or K_rr non-zero); eq. 3.2 needs "
+            "free micro-manipulator joints")
+    M = np.asarray(model.M, float)
+    return Partition([model.names[i] for i in e_idx], r, e_idx, r_idx,
+                     M[np.ix_(e_idx, e_idx)], M[np.ix_(e_idx, r_idx)], M[np.ix_(r_idx, r_idx)],
+                     K[np.ix_(e_idx, e_idx)])
+
+
+def dominant_mode(M_ee: np.ndarray, K_ee: np.ndarray, *, mode: int = 0,
+                  shape_norm: str = "unit", norm_rows: Sequence[int] | None = None):
+    """Dominant elastic mode with the micro-manipulator locked (§3.4.1, §4.3.2).
+
+    Solves ``M_ee qdd_e + K_ee q_e = 0``.  The dominant mode is the pole
+    "closest to the real axis" of the locked, undamped system (§3.4.1), i.e.
+    the lowest frequency, ``mode=0``; other modes can be chosen (§4.3.1).
+
+    Parameters
+    ----------
+    M_ee, K_ee : ndarray
+    mode : int
+        0-based mode index in ascending frequency.
+    shape_norm : {"unit", "mass"}
+        Scaling of ``q_e~`` (the thesis sets the amplitude ``A = 1`` in
+        eq. 4.14 but does not state the scaling of the shape).  ``"unit"``
+        (default): unit Euclidean norm over ``norm_rows``, the convention of
+        the mode shapes the thesis prints (Tables 3.1, 6.2: unit norm at the
+        micro-manipulator base).  ``"mass"``: ``q^T M_ee q = 1``.
+    norm_rows : sequence of int, optional
+        Rows of ``q_e`` whose Euclidean norm is one for ``"unit"`` (default
+        all); e.g. the base coordinates, since only base motion couples to the
+        joints (§4.3.2: "the measurements should be made on the
+        micro-manipulator base").
+
+    Returns
+    -------
+    omega : float
+        Frequency (rad/s).
+    shape : ndarray, shape (ne,)
+        Sign fixed so that its largest-magnitude entry is positive.
+
+    References
+    ----------
+    Van Vliet (1997), §3.4.1, §4.3.1-4.3.2, eq. 4.14.
+    """
+    check_symmetric_pd("M_ee", M_ee)
+    check_symmetric_pd("K_ee", K_ee)
+    n = np.shape(M_ee)[0]
+    if not (isinstance(mode, (int, np.integer)) and 0 <= mode < n):
+        raise ValueError(f"mode must be an integer in [0, {n - 1}], got {mode!r}")
+    w2, V = sla.eigh(K_ee, M_ee)
+    v = V[:, mode].copy()  # mass-normalised
+    if shape_norm == "unit":
+        rows = list(range(n)) if norm_rows is None else list(norm_rows)
+        nrm = np.linalg.norm(v[rows])
+        if nrm == 0:
+            raise ValueError("the dominant mode has no motion in norm_rows")
+        v = v / nrm
+    elif shape_norm != "mass":
+        raise ValueError(f"shape_norm must be 'unit' or 'mass', got {shape_norm!r}")
+    k = int(np.argmax(np.abs(v)))
+    return float(np.sqrt(max(w2[mode], 0.0))), (-v if v[k] < 0 else v)
+
+
+# --------------------------------------------------------------------------
+# closed-loop eigen-decomposition
+# --------------------------------------------------------------------------
+def eig_checked(A: np.ndarray):
+    """Eigenvalues and eigenvectors of a state matrix, each vector checked by its residual.
+
+    Used for the closed-loop state matrix ``x' = A x`` (``x = [q, q']``,
+    :func:`mmlib.gains.closed_loop`) whose poles give kappa (eq. 4.17-4.18)
+    and whose modes split a release response into its modal strain energies.
+
+    The check: for every pair ``(s_k, w_k)`` from :func:`scipy.linalg.eig`
+    the residual ``max |A w_k - s_k w_k|`` must not exceed
+    ``1e-8 max(max|A|, 1)``.  LAPACK can return wrong eigenvectors for a
+    nearly defective matrix (a free joint whose gain is round-off, e.g.
+    ``cos^2(90 deg)`` in P-PED_A, §5.1.2); a vector that fails is recomputed
+    as the null vector of ``A - s_k I`` (last right singular vector).  The
+    eigenvalues are LAPACK's, unchanged.
+
+    Parameters
+    ----------
+    A : ndarray, shape (m, m)
+
+    Returns
+    -------
+    s : ndarray, shape (m,)
+        Eigenvalues (complex).
+    W : ndarray, shape (m, m)
+        Eigenvectors (columns); those that failed the check recomputed.
+
+    References
+    ----------
+    Van Vliet (1997), §3.4.1 (dominant pole), §4.4 (eq. 4.17-4.18).
+    """
+    s, W = sla.eig(A)
+    scale = max(np.abs(A).max(), 1.0)
+    res = np.abs(A @ W - W * s).max(axis=0)
+    for k in np.flatnonzero(res > 1e-8 * scale):
+        _, _, Vh = np.linalg.svd(A - s[k] * np.eye(len(A)))
+        W[:, k] = Vh[-1].conj()
+    return s, W

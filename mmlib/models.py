@@ -3,7 +3,10 @@
 :class:`LauraSaraParameters` collects the numbers of thesis Chapter 2
 (Tables 2.2 and 2.4, §2.3.1 joint data, eq. 3.25 link stiffness) and
 :func:`laura_sara` assembles the 13-DOF model of Table 2.3 at any nominal
-configuration ``(theta_L2, theta_S1, theta_S2, theta_S3)``.
+configuration ``(theta_L2, theta_S1, theta_S2, theta_S3)``.  The chain of
+frames, joints, bodies and links of Figure 2.6 is built by
+:func:`laura_sara_frames`, which the truth model of the virtual test bed
+(:mod:`mmlib.testbed.truth`) shares, with hooks for what it adds.
 
 Readings of the thesis that the code makes (each is an option):
 
@@ -34,11 +37,11 @@ Van Vliet (1997), §2.1, §2.3, Tables 2.2-2.4, eq. 2.1-2.4, eq. 3.25.
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
-from typing import Literal
+from typing import Callable, Literal
 
 import numpy as np
 
-from .structures import Assembly, LinearModel, check_positive
+from .structures import Assembly, Frame, LinearModel, check_positive
 
 __all__ = [
     "RigidBody",
@@ -49,6 +52,9 @@ __all__ = [
     "LAURA_COORDINATES",
     "SARA_BASE",
     "SARA_JOINTS",
+    "LAURA_SARA_FRAMES",
+    "laura_sara_angles",
+    "laura_sara_frames",
     "laura_sara",
     "VSParameters",
     "VS_SYSTEMS",
@@ -70,6 +76,8 @@ LAURA_COORDINATES = LAURA_SARA_COORDINATES[:7]
 SARA_BASE = ["x_S0", "y_S0", "theta_S0"]
 #: SARA joint coordinates (relative joint angles), ``q_r``.
 SARA_JOINTS = ["theta_S1", "theta_S2", "theta_S3"]
+#: Body frames 1-9 of Table 2.3 / Figure 2.6, as named by :func:`laura_sara_frames`.
+LAURA_SARA_FRAMES = ["L1r", "L1o", "L2i", "L2r", "L2o", "S0", "S1", "S2", "S3"]
 
 
 @dataclass(frozen=True)
@@ -255,6 +263,163 @@ class LauraSaraParameters:
 
 Joints = Literal["rigid", "compliant"]
 Sara = Literal["full", "locked", "base"]
+#: A link builder for :func:`laura_sara_frames`:
+#: ``link(name, flexible_link, proximal_frame, distal_frame)``.
+LinkBuilder = Callable[[str, FlexibleLink, Frame, Frame], None]
+
+
+def laura_sara_angles(theta_L2: float = 0.0, theta_S1: float = 0.0, theta_S2: float = 0.0,
+                      theta_S3: float = 0.0, *, degrees: bool = True
+                      ) -> tuple[float, float, float, float]:
+    """Nominal configuration ``(theta_L2, theta_S1, theta_S2, theta_S3)`` in radians.
+
+    Parameters
+    ----------
+    theta_L2, theta_S1, theta_S2, theta_S3 : float
+        LAURA elbow angle ``theta_L2o - theta_L2i`` and SARA joint angles
+        (§2.3.3).
+    degrees : bool
+        The angles are in degrees (default) or already in radians.
+
+    Returns
+    -------
+    tuple of float
+        The four angles in radians.
+
+    Raises
+    ------
+    ValueError
+        Naming the first angle that is not finite.
+    """
+    conv = np.pi / 180.0 if degrees else 1.0
+    angles = tuple(float(a) * conv for a in (theta_L2, theta_S1, theta_S2, theta_S3))
+    for nm, v in zip(("theta_L2", "theta_S1", "theta_S2", "theta_S3"), angles):
+        if not np.isfinite(v):
+            raise ValueError(f"{nm} must be finite, got {v!r}")
+    return angles
+
+
+def laura_sara_frames(asm: Assembly, theta_L2: float, theta_S1: float, theta_S2: float,
+                      theta_S3: float, *, params: LauraSaraParameters,
+                      P: tuple[float, float], link: LinkBuilder | None = None,
+                      sara_arm: bool = True, sara0_cg_lateral: float = 0.0,
+                      sara_arm_cg_shift: float = 0.0) -> dict[str, Frame]:
+    """Build the LAURA-SARA chain of Figure 2.6 into an assembly.
+
+    The frames, joints, bodies and links common to the design model
+    (:func:`laura_sara`) and the truth model of the virtual test bed
+    (:func:`mmlib.testbed.truth.truth_model`), in this order:
+
+    1. LAURA shoulder (frames 1, 2 of Table 2.3): rotor and output of a
+       harmonic-drive joint (eq. 2.1-2.3) whose input is the ground, at the
+       origin, oriented along link 1 at ``-theta_L2`` (the global X axis lies
+       along link 2, §2.3.3).
+    2. LAURA elbow (frames 3-5) at ``LAURA1_output.L`` along link 1: input
+       ``x_L2, y_L2, theta_L2i``, rotor and output (at ``+theta_L2``) of the
+       second harmonic-drive joint, and the complete joint mass (Table 2.4
+       note b) on the three bodies.
+    3. Link 1 from the LAURA1 output to the LAURA2 input.
+    4. SARA base (frame 6) at ``LAURA2_output.L`` along global X, its
+       coordinates ``x_S0, y_S0, theta_S0``, and link 2 from the LAURA2
+       output to it; the SARA0 body (§2.3.2).
+    5. SARA shoulder, elbow and wrist (frames 7-9) at the Table 2.4 ``L``
+       along the arm, relative joint angles ``theta_S1``-``theta_S3`` at
+       the nominal angles, and (``sara_arm``) the SARA1-SARA3 bodies.
+
+    Parameters
+    ----------
+    asm : Assembly
+        Receives the frames and the ``M`` and ``K`` contributions; its
+        coordinates must include :data:`LAURA_SARA_COORDINATES` (and
+        whatever coordinates ``link`` uses).
+    theta_L2, theta_S1, theta_S2, theta_S3 : float
+        Nominal configuration in radians (see :func:`laura_sara_angles`).
+    params : LauraSaraParameters
+        Bodies (Table 2.4), joints (§2.3.1) and links (Table 2.2).
+    P : tuple of float
+        Proportional gains ``(P_shoulder, P_elbow)`` of eq. 2.3 (Nm/rad),
+        acting where ``params.gain_location`` says.  Zero leaves them out
+        (the test bed applies its gains in the controller).
+    link : callable, optional
+        ``link(name, flexible_link, proximal, distal)`` places link
+        ``"link1"`` (``params.link1``, LAURA1 output to LAURA2 input) and
+        ``"link2"`` (``params.link2``, LAURA2 output to SARA base).  Default:
+        one Euler-Bernoulli element cantilevered in the proximal frame with
+        the rigid extensions of Table 2.2 (:meth:`Assembly.add_beam`,
+        §2.3.1 "Links").  The truth model passes its multi-element links
+        with coupler springs.
+    sara_arm : bool
+        Add the SARA1-SARA3 bodies (default).  False leaves only the SARA
+        base body, the base model of Table 3.1; the arm frames are still
+        built.
+    sara0_cg_lateral : float
+        Offset of the SARA base centre of mass along the base frame's y axis
+        (m).  Zero in the thesis (Table 2.4 gives one distance ``r_cg``);
+        the test bed's SARA mass correction.
+    sara_arm_cg_shift : float
+        Added to ``r_cg`` of SARA1-SARA3 (m).  Zero in the thesis; the test
+        bed's SARA mass correction.
+
+    Returns
+    -------
+    dict of Frame
+        The body frames :data:`LAURA_SARA_FRAMES` (``"L1r"`` ... ``"S3"``).
+        ``asm.frames`` also holds the ``"ground"`` frame (and any frames
+        ``link`` stores).
+
+    References
+    ----------
+    Van Vliet (1997), §2.3.1-2.3.3, Figure 2.6, Tables 2.2-2.4, eq. 2.1-2.3.
+    """
+    tL2, t1, t2, t3 = laura_sara_angles(theta_L2, theta_S1, theta_S2, theta_S3, degrees=False)
+    p = params
+    b = p.bodies
+
+    def single_element(name, fl, prox, dist):  # §2.3.1 "Links"
+        asm.add_beam(name, prox, dist, length=fl.length, E=fl.E, A=fl.A, I=fl.I,
+                     mass_per_length=fl.density * fl.A, proximal_ext=fl.proximal_ext,
+                     distal_ext=fl.distal_ext, axial_inertia=p.axial_inertia)
+
+    link = single_element if link is None else link
+    P1, P2 = P
+
+    # LAURA shoulder (frames 1, 2): input fixed to the ground
+    alpha1 = -tL2  # link 1 direction; global X lies along link 2
+    L1r = asm.child_frame("L1r", asm.ground_frame("ground", angle=alpha1), theta_abs="theta_L1r")
+    L1o = asm.child_frame("L1o", asm.frames["ground"], theta_abs="theta_L1o")
+    asm.add_harmonic_drive(np.zeros(asm.n), L1r.T[2], L1o.T[2], I_i=p.shoulder.I_i,
+                           I_r=p.shoulder.I_r, I_o=p.shoulder.I_o, N=p.shoulder.N,
+                           k_g=p.shoulder.k_g, P=P1, gain_location=p.gain_location)
+
+    # LAURA elbow (frames 3-5) at the end of link 1
+    o3 = np.array([np.cos(alpha1), np.sin(alpha1)]) * b["LAURA1_output"].L
+    L2i = asm.free_frame("L2i", o3, alpha1, "x_L2", "y_L2", "theta_L2i")
+    L2r = asm.child_frame("L2r", L2i, theta_abs="theta_L2r")
+    L2o = asm.child_frame("L2o", L2i, rel_angle=tL2, theta_abs="theta_L2o")
+    asm.add_harmonic_drive(L2i.T[2], L2r.T[2], L2o.T[2], I_i=p.elbow.I_i, I_r=p.elbow.I_r,
+                           I_o=p.elbow.I_o, N=p.elbow.N, k_g=p.elbow.k_g, P=P2,
+                           gain_location=p.gain_location)
+    # translational mass of the elbow joint (complete joint mass on the rotor body)
+    for key, fr in (("LAURA2_input", L2i), ("LAURA2_rotor", L2r), ("LAURA2_output", L2o)):
+        asm.add_body(fr, b[key].mass, b[key].r_cg, 0.0)
+
+    link("link1", p.link1, L1o, L2i)  # LAURA1 output -> LAURA2 input
+
+    # SARA base (frame 6) at the end of link 2
+    o6 = o3 + np.array([1.0, 0.0]) * b["LAURA2_output"].L
+    S0 = asm.free_frame("S0", o6, 0.0, "x_S0", "y_S0", "theta_S0")
+    link("link2", p.link2, L2o, S0)  # LAURA2 output -> SARA base
+    asm.add_body(S0, b["SARA0"].mass, b["SARA0"].r_cg, b["SARA0"].I_cg,
+                 r_cg_lateral=sara0_cg_lateral)
+
+    # SARA arm (frames 7-9): relative joint angles
+    S1 = asm.child_frame("S1", S0, (b["SARA0"].L, 0.0), rel_angle=t1, theta_rel="theta_S1")
+    S2 = asm.child_frame("S2", S1, (b["SARA1"].L, 0.0), rel_angle=t2, theta_rel="theta_S2")
+    S3 = asm.child_frame("S3", S2, (b["SARA2"].L, 0.0), rel_angle=t3, theta_rel="theta_S3")
+    if sara_arm:
+        for key, fr in (("SARA1", S1), ("SARA2", S2), ("SARA3", S3)):
+            asm.add_body(fr, b[key].mass, b[key].r_cg + sara_arm_cg_shift, b[key].I_cg)
+    return dict(L1r=L1r, L1o=L1o, L2i=L2i, L2r=L2r, L2o=L2o, S0=S0, S1=S1, S2=S2, S3=S3)
 
 
 def laura_sara(theta_L2: float = 0.0, theta_S1: float = 0.0, theta_S2: float = 0.0,
@@ -288,6 +453,10 @@ def laura_sara(theta_L2: float = 0.0, theta_S1: float = 0.0, theta_S2: float = 0
         SARA is locked or reduced to its base); frames ``"L1o"``, ``"L2i"``, ``"L2o"``,
         ``"S0"``, ``"S1"``, ``"S2"``, ``"S3"`` for plotting.
 
+    Notes
+    -----
+    The chain is :func:`laura_sara_frames` with single-element links.
+
     References
     ----------
     Van Vliet (1997), §2.3, eq. 2.1-2.4, Tables 2.2-2.4.
@@ -297,55 +466,11 @@ def laura_sara(theta_L2: float = 0.0, theta_S1: float = 0.0, theta_S2: float = 0
         raise ValueError(f"joints must be 'rigid' or 'compliant', got {joints!r}")
     if sara not in ("full", "locked", "base"):
         raise ValueError(f"sara must be 'full', 'locked' or 'base', got {sara!r}")
-    conv = np.pi / 180.0 if degrees else 1.0
-    tL2, t1, t2, t3 = (float(a) * conv for a in (theta_L2, theta_S1, theta_S2, theta_S3))
-    for nm, v in (("theta_L2", tL2), ("theta_S1", t1), ("theta_S2", t2), ("theta_S3", t3)):
-        if not np.isfinite(v):
-            raise ValueError(f"{nm} must be finite, got {v!r}")
-    b = p.bodies
+    tL2, t1, t2, t3 = laura_sara_angles(theta_L2, theta_S1, theta_S2, theta_S3, degrees=degrees)
     asm = Assembly(LAURA_SARA_COORDINATES)
-
-    # LAURA shoulder (frames 1, 2): input fixed to the ground
-    alpha1 = -tL2  # link 1 direction; global X lies along link 2
-    L1r = asm.child_frame("L1r", asm.ground_frame("ground", angle=alpha1), theta_abs="theta_L1r")
-    L1o = asm.child_frame("L1o", asm.frames["ground"], theta_abs="theta_L1o")
-    P1 = p.shoulder.P_compliant if joints == "compliant" else p.P_rigid
-    asm.add_harmonic_drive(np.zeros(asm.n), L1r.T[2], L1o.T[2], I_i=p.shoulder.I_i,
-                           I_r=p.shoulder.I_r, I_o=p.shoulder.I_o, N=p.shoulder.N,
-                           k_g=p.shoulder.k_g, P=P1, gain_location=p.gain_location)
-
-    # LAURA elbow (frames 3-5) at the end of link 1
-    o3 = np.array([np.cos(alpha1), np.sin(alpha1)]) * b["LAURA1_output"].L
-    L2i = asm.free_frame("L2i", o3, alpha1, "x_L2", "y_L2", "theta_L2i")
-    L2r = asm.child_frame("L2r", L2i, theta_abs="theta_L2r")
-    L2o = asm.child_frame("L2o", L2i, rel_angle=tL2, theta_abs="theta_L2o")
-    P2 = p.elbow.P_compliant if joints == "compliant" else p.P_rigid
-    asm.add_harmonic_drive(L2i.T[2], L2r.T[2], L2o.T[2], I_i=p.elbow.I_i, I_r=p.elbow.I_r,
-                           I_o=p.elbow.I_o, N=p.elbow.N, k_g=p.elbow.k_g, P=P2,
-                           gain_location=p.gain_location)
-    # translational mass of the elbow joint (complete joint mass on the rotor body)
-    for key, fr in (("LAURA2_input", L2i), ("LAURA2_rotor", L2r), ("LAURA2_output", L2o)):
-        asm.add_body(fr, b[key].mass, b[key].r_cg, 0.0)
-
-    def link(name, fl, prox, dist):
-        asm.add_beam(name, prox, dist, length=fl.length, E=fl.E, A=fl.A, I=fl.I,
-                     mass_per_length=fl.density * fl.A, proximal_ext=fl.proximal_ext,
-                     distal_ext=fl.distal_ext, axial_inertia=p.axial_inertia)
-
-    link("link1", p.link1, L1o, L2i)  # LAURA1 output -> LAURA2 input
-
-    # SARA base (frame 6) at the end of link 2
-    o6 = o3 + np.array([1.0, 0.0]) * b["LAURA2_output"].L
-    S0 = asm.free_frame("S0", o6, 0.0, "x_S0", "y_S0", "theta_S0")
-    link("link2", p.link2, L2o, S0)  # LAURA2 output -> SARA base
-
-    asm.add_body(S0, b["SARA0"].mass, b["SARA0"].r_cg, b["SARA0"].I_cg)
-    S1 = asm.child_frame("S1", S0, (b["SARA0"].L, 0.0), rel_angle=t1, theta_rel="theta_S1")
-    S2 = asm.child_frame("S2", S1, (b["SARA1"].L, 0.0), rel_angle=t2, theta_rel="theta_S2")
-    S3 = asm.child_frame("S3", S2, (b["SARA2"].L, 0.0), rel_angle=t3, theta_rel="theta_S3")
-    if sara in ("full", "locked"):
-        for key, fr in (("SARA1", S1), ("SARA2", S2), ("SARA3", S3)):
-            asm.add_body(fr, b[key].mass, b[key].r_cg, b[key].I_cg)
+    P = ((p.shoulder.P_compliant, p.elbow.P_compliant) if joints == "compliant"
+         else (p.P_rigid, p.P_rigid))
+    laura_sara_frames(asm, tL2, t1, t2, t3, params=p, P=P, sara_arm=sara in ("full", "locked"))
 
     info = dict(theta_L2_deg=np.degrees(tL2), theta_S_deg=tuple(np.degrees([t1, t2, t3])),
                 joints=joints, sara=sara)

@@ -20,16 +20,19 @@ Van Vliet (1997), Chapter 5; §4.4 (κ); §5.1.3 (r², mode-shape error).
 
 from __future__ import annotations
 
-import sys
-import time
 from dataclasses import dataclass
 from typing import Callable, Sequence
 
 import numpy as np
 import pandas as pd
 
-from . import gains, kappa, maps, simulate
+from . import kappa, maps, recipes, simulate
+from .gains import GainSet
+from .modal import eig_checked
 from .models import SARA_JOINTS, VS_SYSTEMS, ols, vs_manipulator
+from .progress import Progress
+from .stats import r2
+from .structures import LinearModel
 
 __all__ = [
     "FitWindow",
@@ -113,11 +116,28 @@ class FitWindow:
 DEFAULT_WINDOW = FitWindow()
 
 
-def _modal_strain(A, x0, K, n):
-    """Poles (upper half plane) and the strain-energy amplitude each carries from ``x0``."""
-    from .kappa import _eig_checked
+def modal_strain(A, x0, K, n):
+    """Poles (upper half plane) and the strain-energy amplitude each carries from ``x0``.
 
-    s, W = _eig_checked(A)
+    Parameters
+    ----------
+    A : ndarray, shape (2n, 2n)
+        Closed-loop state matrix ``[q, q']``.
+    x0 : ndarray, shape (2n,)
+        Initial state.
+    K : ndarray, shape (n, n)
+        Stiffness whose energy ``q^T K q / 2`` is the strain energy (eq. 4.17).
+    n : int
+        Number of coordinates.
+
+    Returns
+    -------
+    list of (complex, float)
+        Each oscillating pole and the amplitude ``2 Re(v^H K v)`` of the strain
+        energy it carries; the time-history κ window (:class:`FitWindow`) waits
+        for the fast ones to decay.
+    """
+    s, W = eig_checked(A)
     c = np.linalg.lstsq(W, x0.astype(complex), rcond=None)[0]
     out = []
     for k in range(len(s)):
@@ -128,19 +148,21 @@ def _modal_strain(A, x0, K, n):
     return out
 
 
-def case_kappa(model, gs: gains.GainSet, base: Sequence[str], *, window: FitWindow = DEFAULT_WINDOW,
-               q_b0: Sequence[float] = Q_B0, time_history: bool = True) -> dict:
+def case_kappa(gs: GainSet, base: Sequence[str], *, model: LinearModel | None = None,
+               window: FitWindow = DEFAULT_WINDOW, q_b0: Sequence[float] = Q_B0,
+               time_history: bool = True) -> dict:
     """κ of one configuration and gain set, from the poles and from a simulated record.
 
     Parameters
     ----------
-    model : LinearModel
-        The manipulator with its micro-manipulator free (joint coordinates
-        without stiffness).
     gs : GainSet
-        Gains (its ``locked`` joints are dropped from ``model``).
+        Gains (its ``locked`` joints are dropped from the model).
     base : sequence of str
         Base coordinates deflected at release.
+    model : LinearModel, optional
+        The manipulator with its micro-manipulator free (joint coordinates
+        without stiffness); default ``gs.model``, the model the recipe
+        designed the gains on (:mod:`mmlib.recipes`).
     window : FitWindow
         Sampling and fit-window rule.
     q_b0 : sequence of float
@@ -155,9 +177,8 @@ def case_kappa(model, gs: gains.GainSet, base: Sequence[str], *, window: FitWind
         ``time_history`` ``kappa_fit_per_s``, ``kappa_fit_stderr_per_s``,
         ``fit_r2``, ``fit_t_start_s`` (NaN where the fit refuses the record).
     """
-    m = model.drop(gs.locked) if gs.locked else model
-    ri = m.index(gs.joints)
-    cl = gains.closed_loop(m.M, m.K, gs.P, gs.D, ri)
+    m = gs.plant(model)
+    cl = gs.closed_loop(model)
     out = dict(stable=cl.stable)
     pk = kappa.kappa_from_poles(cl, m.M, m.K)
     out["kappa_per_s"] = pk.kappa
@@ -165,7 +186,7 @@ def case_kappa(model, gs: gains.GainSet, base: Sequence[str], *, window: FitWind
                                                         dominant="slowest_strain").kappa
     if time_history:
         x0 = simulate.base_deflection_state(m, base, q_b0, rigid=gs.joints)
-        comps = _modal_strain(cl.A, x0, m.K, m.n)
+        comps = modal_strain(cl.A, x0, m.K, m.n)
         k = int(np.argmin([abs(s - pk.pole) for s, _ in comps]))
         others = [c for i, c in enumerate(comps) if i != k]
         t, t_start = window.times(pk.pole, others, comps[k][1])
@@ -180,18 +201,10 @@ def case_kappa(model, gs: gains.GainSet, base: Sequence[str], *, window: FitWind
     return out
 
 
-def _progress(label: str, i: int, n: int, t0: float, stream) -> None:
-    if stream is None:
-        return
-    step = max(1, n // 10)
-    if (i + 1) % step == 0 or i + 1 == n:
-        print(f"  {label}: {i + 1}/{n} ({time.perf_counter() - t0:.1f} s)", file=stream)
-
-
 def vs_study(systems: Sequence = tuple(VS_SYSTEMS), theta_deg: Sequence[float] | None = None,
-             methods: Sequence[str] = ("pped_a", "pped_b", "im"), *, zeta: float = 0.5,
+             methods: Sequence[str] = recipes.METHODS["vs"], *, zeta: float = recipes.IM_ZETA,
              window: FitWindow = DEFAULT_WINDOW, time_history: bool = True,
-             progress=sys.stderr) -> pd.DataFrame:
+             progress=None) -> pd.DataFrame:
     """κ of the VS manipulators over the link angle (Figure 5.2), with the IM mode change.
 
     Parameters
@@ -200,6 +213,9 @@ def vs_study(systems: Sequence = tuple(VS_SYSTEMS), theta_deg: Sequence[float] |
         ``"VS1"``-``"VS4"`` or custom parameters (e.g. another joint position).
     theta_deg : sequence of float, optional
         Link angles; default :data:`VS_GRID_DEG`.
+    progress : file-like or False, optional
+        Where progress lines go: default the terminal (:func:`mmlib.progress.terminal`),
+        never a notebook's stored output; ``False`` for none.
 
     Returns
     -------
@@ -211,21 +227,20 @@ def vs_study(systems: Sequence = tuple(VS_SYSTEMS), theta_deg: Sequence[float] |
     """
     th = VS_GRID_DEG if theta_deg is None else np.asarray(theta_deg, float)
     rows = []
-    t0 = time.perf_counter()
     jobs = [(s, a) for s in systems for a in th]
-    for i, (sys_p, a) in enumerate(jobs):
-        model = vs_manipulator(sys_p, a)
+    bar = Progress("VS", len(jobs), stream=progress)
+    for sys_p, a in jobs:
         name = sys_p if isinstance(sys_p, str) else sys_p.name
         for meth in methods:
-            gs = gains.vs_gains(meth, sys_p, a, zeta=zeta)
+            gs = recipes.vs_gains(meth, sys_p, a, zeta=zeta)
             row = dict(system=name, theta_r_deg=a, method=meth)
-            row.update(case_kappa(model, gs, ["y_b", "theta_b"], window=window,
+            row.update(case_kappa(gs, ["y_b", "theta_b"], window=window,
                                   time_history=time_history))
             if meth == "im":
-                ch = maps.dominant_mode_change(model, ["theta_r"], gs.P)
+                ch = maps.dominant_mode_change(gs.model, ["theta_r"], gs.P)
                 row.update(freq_change=ch.frac_change, mode_shape_error=ch.shape_error)
             rows.append(row)
-        _progress("VS", i, len(jobs), t0, progress)
+        bar.step()
     return pd.DataFrame(rows)
 
 
@@ -246,10 +261,11 @@ OLS_MATRICES = {"pped_a": "full", "pped_b": "full", "im": "diagonal"}
 
 def ols_study(theta_s1_deg: Sequence[float] | None = None,
               theta_s2_deg: Sequence[float] | None = None,
-              methods: Sequence[str] = ("pped_a", "pped_b", "im"), *,
+              methods: Sequence[str] = recipes.METHODS["ols"], *,
               matrices: dict | str | None = None,
-              zeta: float = 0.5, reduction: float = 0.0, window: FitWindow = DEFAULT_WINDOW,
-              time_history: bool = True, progress=sys.stderr) -> pd.DataFrame:
+              zeta: float = recipes.IM_ZETA, reduction: float = 0.0,
+              window: FitWindow = DEFAULT_WINDOW,
+              time_history: bool = True, progress=None) -> pd.DataFrame:
     """κ of the OLS manipulator over (theta_S1, theta_S2), theta_S3 = 0 (Figures 5.8-5.11, 5.16).
 
     Parameters
@@ -261,8 +277,10 @@ def ols_study(theta_s1_deg: Sequence[float] | None = None,
         Gain-matrix structure per method (default :data:`OLS_MATRICES`), or
         one structure for all.
     reduction : float
-        IM frequency reduction (0 for the simulations; 0.07 is the
-        experiments' choice, §3.4.2).
+        IM frequency reduction (0 for the simulations;
+        :data:`mmlib.recipes.IM_REDUCTION` is the experiments' choice, §3.4.2).
+    progress : file-like or False, optional
+        As :func:`vs_study`.
 
     Returns
     -------
@@ -281,24 +299,22 @@ def ols_study(theta_s1_deg: Sequence[float] | None = None,
             raise ValueError(f"matrices for {meth!r} must be 'full' or 'diagonal', "
                              f"got {matrices.get(meth)!r}")
     rows = []
-    t0 = time.perf_counter()
     jobs = [(a, b) for a in g1 for b in g2]
-    for i, (a, b) in enumerate(jobs):
-        model = ols(a, b, 0.0)
+    bar = Progress("OLS", len(jobs), stream=progress)
+    for a, b in jobs:
         for meth in methods:
             diag = matrices[meth] == "diagonal"
-            gs = gains.ols_gains(meth, a, b, 0.0, diagonal=diag, zeta=zeta, reduction=reduction)
+            gs = recipes.ols_gains(meth, a, b, 0.0, diagonal=diag, zeta=zeta,
+                                   reduction=reduction)
             row = dict(theta_s1_deg=a, theta_s2_deg=b, method=meth,
                        matrices=matrices[meth])
-            row.update(case_kappa(model, gs, ["y_b", "theta_b"], window=window,
+            row.update(case_kappa(gs, ["y_b", "theta_b"], window=window,
                                   time_history=time_history))
             if meth == "im":
-                m = model.drop(gs.locked) if gs.locked else model
-                P = gs.P
-                ch = maps.dominant_mode_change(m, gs.joints, P)
+                ch = maps.dominant_mode_change(gs.plant(), gs.joints, gs.P)
                 row.update(freq_change=ch.frac_change, mode_shape_error=ch.shape_error)
             rows.append(row)
-        _progress("OLS", i, len(jobs), t0, progress)
+        bar.step()
     return pd.DataFrame(rows)
 
 
@@ -360,8 +376,6 @@ def correlations(perf: pd.DataFrame, pred: pd.DataFrame, keys: Sequence[str],
     -------
     DataFrame ``[*by,] map, method, r2``.
     """
-    from .stats import r2
-
     rows = []
     keys = list(keys)
     by = list(by)

@@ -2,17 +2,21 @@
 
 References
 ----------
-Van Vliet (1997), Figure 2.6 (model), Figures C.1-C.5 (surfaces over the
+Van Vliet (1997), Figure 2.6 (model), Figure 2.9 (impact fit), Figures C.1-C.5 (surfaces over the
 SARA shoulder and elbow angles).
 """
 
 from __future__ import annotations
 
+import io
+
 import numpy as np
 
+from . import paths
+from .io import write_bytes_atomic
 from .structures import LinearModel
 
-__all__ = ["arm_polyline", "plot_arm", "plot_surface", "grid_to_matrix", "savefig"]
+__all__ = ["arm_polyline", "plot_arm", "plot_surface", "grid_to_matrix", "savefig", "figure_2_9"]
 
 
 def _hermite(x, L):
@@ -143,12 +147,42 @@ def savefig(fig, name: str, *, directory=None, dpi: int = 120):
     pathlib.Path
         The written file.
     """
-    import io
-
-    from . import paths
-    from .io import write_bytes_atomic
-
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=dpi, metadata={"Software": None})
     target = (paths.FIGURES if directory is None else directory) / f"{name}.png"
     return write_bytes_atomic(buf.getvalue(), target)
+
+
+def figure_2_9(fits: list[GaugeFit], *, title: str | None = None):
+    """Figure 2.9-style plot: each gauge's record (dots) and its eq. 2.5 fit (line).
+
+    Parameters
+    ----------
+    fits : list of mmlib.impact.GaugeFit
+        As returned by :func:`mmlib.impact.fit_impact_record`.
+    title : str, optional
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    import matplotlib.pyplot as plt  # optional heavy dependency: only when plotting
+
+    n = len(fits)
+    fig, axes = plt.subplots(n, 1, figsize=(6.4, 1.9 * n + 0.6), sharex=True, squeeze=False)
+    for ax, gf in zip(axes[:, 0], fits):
+        f = gf.fit
+        sel = gf.t >= f.t_start - 1e-9
+        ax.plot(gf.t, gf.y, ".", ms=2.0, color="0.45", label="data")
+        ax.plot(gf.t[sel], f.predict(gf.t[sel]), "-", lw=1.0, color="C0", label="eq. 2.5 fit")
+        ax.set_ylabel(f"{gf.gauge} (µε)")
+        ax.set_title(f"{gf.gauge}: " + ", ".join(f"{fh:.3f} Hz" for fh in f.freq_hz)
+                     + ", ζ = " + ", ".join(f"{z:.4f}" for z in f.zeta)
+                     + f", $r^2$ = {f.r2:.4f}", fontsize=9, loc="left")
+    axes[0, 0].legend(loc="lower right", bbox_to_anchor=(1.0, 1.0), ncol=2, fontsize=8)
+    axes[-1, 0].set_xlabel("time after impact (s)")
+    rec = fits[0].record if fits else ""
+    fig.suptitle(title or f"{rec}: strain gauge data and decaying sinusoid fit (cf. Figure 2.9)",
+                 fontsize=10)
+    fig.tight_layout()
+    return fig

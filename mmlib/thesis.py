@@ -1,10 +1,10 @@
 """Values printed in the thesis, typed once, each with its source.
 
 These are the *reference* numbers the compendium compares against; nothing in
-:mod:`mmlib` computes with them except where a docstring says so (Table 2.5
-averages stand in for measured frequencies until the impact records are
-fitted).  Keep one entry per printed number, in the thesis's own units and
-rounding.
+:mod:`mmlib` computes with them except the test bed's calibration to Table 2.5
+(:mod:`mmlib.testbed.calibrate`).  Keep one entry per printed number, in the
+thesis's own units and typed with the printed digits: the scorecard reads the
+rounding interval from them (:func:`mmlib.results.scorecard.printed_resolution`).
 
 References
 ----------
@@ -26,6 +26,20 @@ __all__ = [
     "CONDITION_NUMBERS",
     "APPENDIX_C",
     "IMPACT_CONFIGS",
+    "FIGURE_2_9",
+    "IMPACT_ZETA_BOUNDS",
+    "MODEL_ERROR_BOUND_PCT",
+    "VS_R2",
+    "VS_MODE_SHAPE_ERROR",
+    "OLS_KAPPA",
+    "OLS_R2",
+    "OLS_MODE_SHAPE_ERROR_MAX",
+    "OLS_FREQ_CHANGE_MAX_PCT",
+    "FIGURE_6_6_MAX_CHANGE_PCT",
+    "CH6_KAPPA_RANGE",
+    "CH6_IM_KAPPA",
+    "CH6_R2_IM_RANGE",
+    "CH6_R2_PPED_MAX",
 ]
 
 #: Impact-test configurations of §2.4.1: name -> (theta_L2, theta_S1) in degrees.
@@ -96,3 +110,54 @@ APPENDIX_C = dict(
     mode2_max_err_pct={45: 0.16},
     mode2_err_range_pct_at_0=(14.0, 23.0),
 )
+
+#: §2.4.2 and Figure 2.9: the sample eq. 2.5 fit (configuration IV, gauge S3): r2 and the
+#: two frequencies (Hz).
+FIGURE_2_9 = dict(config="IV", gauge="S3", r2=0.985, mode1_hz=0.52, mode2_hz=2.82)
+
+#: §2.4.2: damping ratios of the impact fits "less than 0.06 for the first mode and 0.01 for
+#: the second" (upper bounds).
+IMPACT_ZETA_BOUNDS = (0.06, 0.01)
+
+#: Chapter 7 (and §2.4.4): "the average frequency errors for the first two modes ... were
+#: under 8%" (upper bound, %).
+MODEL_ERROR_BOUND_PCT = 8.0
+
+#: §5.1.3: r2 of the maps over VS1-VS4: ADM against IM from 0.75 to 0.98; CM peak r2 against
+#: P-PED_B 0.66 and against P-PED_A 0.23 (both at VS2).
+VS_R2 = dict(adm_im_min=0.75, adm_im_max=0.98, cm_pped_b_peak=0.66, cm_pped_a_peak=0.23)
+
+#: §5.1.3, Figure 5.6: mode-shape error under IM: "less than 0.011 for VS1 and VS3" (bounds)
+#: and peaks of 0.052 (VS2) and 0.018 (VS4).
+VS_MODE_SHAPE_ERROR = dict(bound=0.011, bound_systems=("VS1", "VS3"),
+                           peaks={"VS2": 0.052, "VS4": 0.018})
+
+#: §5.2.2: OLS kappa (1/s), method -> (peak, mean): P-PED_A 1.08 / 0.40, P-PED_B 1.17 / 0.41,
+#: IM 0.87 / 0.46.
+OLS_KAPPA = {"pped_a": (1.08, 0.40), "pped_b": (1.17, 0.41), "im": (0.87, 0.46)}
+
+#: §5.2.3: OLS r2 against IM: MIM 0.61, ADM 0.44; CM "a maximum r2 of only 0.02".
+OLS_R2 = dict(mim_im=0.61, adm_im=0.44, cm_max=0.02)
+
+#: §5.2.3, Figure 5.16: maximum OLS mode-shape error under IM.
+OLS_MODE_SHAPE_ERROR_MAX = 0.016
+
+#: §6.2.2 (about §5.2.2): the OLS dominant frequency changed "as much as 15%" under IM (%).
+OLS_FREQ_CHANGE_MAX_PCT = 15.0
+
+#: §6.2.2, Figure 6.6: "the change in omega_e for the LAURA-SARA manipulator is less than
+#: 5%" (upper bound, %).
+FIGURE_6_6_MAX_CHANGE_PCT = 5.0
+
+#: §6.2: measured kappa "ranged from a low of 0.04 1/s to a high of 1.23 1/s".
+CH6_KAPPA_RANGE = (0.04, 1.23)
+
+#: §6.2.2: measured IM kappa (1/s), laura2_deg -> (peak, mean).
+CH6_IM_KAPPA = {-15.0: (1.16, 0.43), 60.0: (1.23, 0.37)}
+
+#: §6.3.2, Figure 6.10: r2 of ADM and MIM against the measured IM kappa "ranging from 0.77 to
+#: 0.90".
+CH6_R2_IM_RANGE = (0.77, 0.90)
+
+#: §6.3.2: "a peak r2 of only 0.07" of any map against P-PED (upper bound).
+CH6_R2_PPED_MAX = 0.07

@@ -23,12 +23,13 @@ def _close_figures():
 
 @pytest.fixture
 def table_registry(monkeypatch):
-    """Replace the table registry by an empty one that never imports tabledefs.
+    """Replace the table registry by an empty one.
 
-    Returns the module :mod:`mmlib.tables`, whose ``register`` now fills the
-    fresh registry; the real one is restored after the test.
+    Returns the module :mod:`mmlib.results.registry`, whose ``register`` now
+    fills the fresh registry (and which the CLI's ``tables`` command reads); the
+    real one is restored after the test.
     """
-    from mmlib import tables
+    from mmlib.results import registry
 
-    monkeypatch.setattr(tables, "REGISTRY", tables.Registry(autoload=False))
-    return tables
+    monkeypatch.setattr(registry, "REGISTRY", registry.Registry())
+    return registry

@@ -199,8 +199,3 @@ def test_laboratory_record_needs_no_testbed_fields(tmp_path):
     del meta["testbed_version"], meta["seed"]
     _rewrite_json(stem, meta)
     assert data.read_record(stem).meta["provenance"] == "laboratory"
-
-
-def test_data_module_does_not_import_the_testbed():
-    src = Path(data.__file__).read_text(encoding="utf-8")
-    assert "testbed" not in "".join(ln for ln in src.splitlines() if "import" in ln)

@@ -17,7 +17,7 @@ from mmlib import paths
 from mmlib.cli import main
 from mmlib.data import read_record
 from mmlib.experiment import experiment_kappa, record_strain_energy
-from mmlib.tabledefs_ch6 import KAPPA_WINDOW
+from mmlib.experiment import KAPPA_WINDOW
 
 DEPLOY = paths.DATA_RAW / "deployment"
 REC0 = "deploy_L2+060_im_S1+000_S2+000"
@@ -188,12 +188,3 @@ def test_cli_kappa_wrong_sampling_rate(tmp_path, capsys):
 def test_cli_kappa_missing_record(tmp_path, capsys):
     assert main(["kappa", str(tmp_path / "nope")]) == 1
     assert "nope.json" in capsys.readouterr().err
-
-
-# -- (d) the analysis does not import the test bed -----------------------------------
-def test_analysis_does_not_import_testbed():
-    code = ("import mmlib.experiment, mmlib.data, mmlib.fitting, mmlib.strain, sys; "
-            "print('mmlib.testbed' in sys.modules)")
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                         check=True, cwd=paths.ROOT)
-    assert out.stdout.strip() == "False"

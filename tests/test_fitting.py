@@ -205,10 +205,10 @@ def test_refuses_records_without_decaying_peaks():
 
 # -- the impact records: Table 2.5, claims, CLI ------------------------------------
 def test_table_2_5_from_the_records():
-    from mmlib import tabledefs_impact as ti
     from mmlib import thesis
+    from mmlib.results import ch2
 
-    tab = ti.table_2_5()
+    tab = ch2.table_2_5()
     assert list(tab.columns[:7]) == ["config", "gauge", "mode1_hz", "mode2_hz", "zeta1",
                                      "zeta2", "r2"]
     assert len(tab) == 20 and set(tab.gauge) == {"S1", "S2", "S3", "S4", "avg"}
@@ -216,14 +216,15 @@ def test_table_2_5_from_the_records():
         sub = tab[tab.config == cfg]
         avg = sub[sub.gauge == "avg"].iloc[0]
         assert_rel_close(avg.mode1_hz, sub[sub.gauge != "avg"].mode1_hz.mean(), 1e-12, "avg")
-        # synthetic records from a truth model calibrated to these values (~2 %)
-        assert_rel_close([avg.mode1_hz, avg.mode2_hz], [f1, f2], ti.FREQ_RTOL,
-                         f"Table 2.5 {cfg} avg")
+        # synthetic records from a truth model calibrated to these printed values (largest
+        # residual 0.79 %, notebook T), each printed to 0.01 Hz: 1 % plus the rounding
+        for fit, printed in ((avg.mode1_hz, f1), (avg.mode2_hz, f2)):
+            assert abs(fit - printed) <= 0.01 * printed + 0.005, f"Table 2.5 {cfg} avg"
     assert (tab.zeta1 < 0.06).all() and (tab.zeta2 < 0.01).all()
     assert (tab.r2 > 0.95).all()
-    meas = ti.measured_frequencies()
+    meas = ch2.measured_frequencies()
     assert list(meas.index) == ["I", "II", "III", "IV"]
-    claims = ti.impact_claims()
+    claims = ch2.table_2_5_claims()
     assert {"claim", "source", "unit", "thesis", "reproduced", "rel_diff", "verdict",
             "note"} == set(claims[0])
 

@@ -1,10 +1,12 @@
-"""Impedance Matching, virtual manipulator and closed-loop pieces of mmlib.gains."""
+"""Impedance Matching, virtual manipulator, P-PED and closed-loop pieces of mmlib.gains."""
 
 import numpy as np
 import pytest
 
 from mmlib import gains
+from mmlib.modal import modes
 from mmlib.models import SARA_JOINTS, LauraSaraParameters, laura_sara
+from mmlib.structures import LinearModel
 from mmlib.testing import assert_rel_close
 
 
@@ -110,51 +112,6 @@ def test_closed_loop_single_oscillator():
 
 
 # -- P-PED -----------------------------------------------------------------
-from mmlib import msd, thesis  # noqa: E402
-from mmlib.models import VS_SYSTEMS, ols, vs_manipulator  # noqa: E402
-
-
-@pytest.mark.parametrize("system", list(VS_SYSTEMS))
-@pytest.mark.parametrize("theta", [0.0, 30.0, 90.0, 135.0, -60.0])
-def test_pped_on_vs_geometry_is_eq_5_2(system, theta):
-    p = VS_SYSTEMS[system]
-    base = vs_manipulator(system, base_only=True)
-    k_b = base.K[0, 0]
-    # eq. 3.25-type cantilever: 12 EI / L^3 transverse base stiffness, base mass m_b
-    assert_rel_close(k_b, 12 * p.E * p.I_area / p.L_e**3, 1e-12, "VS base stiffness")
-    opt = msd.optimal_gains_analytic(p.m_b, p.m_r, k_b)
-    c = np.cos(np.radians(theta))
-    a = gains.vs_gains("pped_a", system, theta)
-    b = gains.vs_gains("pped_b", system, theta)
-    assert_rel_close(a.P[0, 0] + 1.0, 0.25 * opt.k_r * p.L_r**2 * c**2 + 1.0, 1e-12, "p_A")
-    assert_rel_close(a.D[0, 0] + 1.0, 0.25 * opt.c_r * p.L_r**2 * c**2 + 1.0, 1e-12, "d_A")
-    assert_rel_close(b.P[0, 0], 0.25 * opt.k_r * p.L_r**2, 1e-12, "p_B")
-    assert_rel_close(b.D[0, 0], 0.25 * opt.c_r * p.L_r**2, 1e-12, "d_B")
-
-
-def test_vs_im_gains_eq_5_3():
-    p = VS_SYSTEMS["VS3"]
-    g = gains.vs_gains("im", "VS3", 45.0)
-    w = g.info["omega_tuned"][0]
-    from mmlib.modal import modes
-    assert_rel_close(w, 2 * np.pi * modes(vs_manipulator("VS3", 45.0, locked=True)).freq_hz[0],
-                     1e-12, "omega_e")
-    assert_rel_close([g.P[0, 0], g.D[0, 0]], [p.J_r * w**2, 2 * 0.5 * p.J_r * w], 1e-12, "eq. 5.3")
-
-
-@pytest.mark.parametrize("a", [-15, 60])
-def test_laura_sara_pped_uses_eq_6_3_6_4(a):
-    g = gains.laura_sara_gains("pped", a, 45.0, -90.0)
-    d = g.info["design"]
-    assert_rel_close(d.k_hat, thesis.EQ_6_3_6_4[a], 0.003, f"k_hat at {a} deg")
-    # each direction gets the Appendix B optimum for its own mass and stiffness
-    for i in range(2):
-        opt = msd.optimal_gains_analytic(d.m_hat[i], 4.581, d.k_hat[i])
-        assert_rel_close([d.k_r_hat[i], d.c_r_hat[i]], [opt.k_r, opt.c_r], 1e-12, "direction")
-    # eq. 3.24: the Cartesian gains are diagonal in the principal directions
-    assert np.allclose(d.Z.T @ d.K_r @ d.Z, np.diag(d.k_r_hat), rtol=1e-10, atol=1e-8)
-
-
 def test_pped_variant_a_drops_and_b_equalises_the_stiff_direction():
     kr, cr = gains.pped_direction_gains([5.0, 5.0], [1e5, 500.0], 4.0, variant="A")
     assert kr[0] == cr[0] == 0.0 and kr[1] > 0
@@ -166,24 +123,25 @@ def test_pped_variant_a_drops_and_b_equalises_the_stiff_direction():
         gains.pped_direction_gains([-5.0, 5.0], [1e5, 500.0], 4.0)
 
 
-def test_full_and_diagonal_gains_differ_and_are_stable_for_ols():
-    full = gains.ols_gains("im", 30.0, 60.0, diagonal=False)
-    diag = gains.ols_gains("im", 30.0, 60.0, diagonal=True)
-    assert full.P.shape == (3, 3) and diag.P.shape == (2, 2) and diag.locked == ["theta_S3"]
-    assert np.count_nonzero(np.abs(full.P - np.diag(np.diag(full.P))) > 1e-9) > 0
-    m = ols(30.0, 60.0)
-    for g in (full, diag):
-        assert g.closed_loop(m).stable
-
-
 def test_im_tuning_reduction():
-    from mmlib.models import laura_sara
     locked = laura_sara(-15, 0, 0, sara="locked")
     w0 = gains.im_tuning_frequencies(locked, 2)
-    w7 = gains.im_tuning_frequencies(locked, 2, reduction=0.07)
-    assert_rel_close(w7, 0.93 * w0, 1e-12, "7 % reduction")
+    assert_rel_close(w0, 2 * np.pi * modes(locked).freq_hz[:2], 1e-12, "locked frequencies")
+    w2 = gains.im_tuning_frequencies(locked, 2, reduction=0.2)
+    assert_rel_close(w2, 0.8 * w0, 1e-12, "20 % reduction")
     with pytest.raises(ValueError, match="reduction"):
         gains.im_tuning_frequencies(locked, 2, reduction=1.5)
+
+
+def test_gain_set_without_model_needs_one():
+    # single oscillator: m = 2, p = 8 on the only coordinate
+    g = gains.GainSet("im", ["q"], np.array([[8.0]]), np.array([[1.6]]), [], {})
+    with pytest.raises(ValueError, match="carries no model"):
+        g.closed_loop()
+    m = LinearModel(["q"], np.array([[2.0]]), np.array([[0.0]]), {}, {})
+    assert_rel_close(np.abs(g.closed_loop(m).poles), [2.0, 2.0], 1e-12, "|s|")
+    with_model = gains.GainSet("im", ["q"], g.P, g.D, [], {}, model=m)
+    np.testing.assert_array_equal(with_model.closed_loop().A, g.closed_loop(m).A)
 
 
 def test_pped_bad_base_stiffness_is_named():

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from mmlib import examples, gains, kappa, maps, simulate
+from mmlib import examples, gains, kappa, modal, recipes, simulate
 from mmlib.testing import assert_rel_close
 
 SEEDS = (0, 1, 2, 3, 4, 5)
@@ -80,8 +80,8 @@ def test_complex_mode_fit_equals_poles():
 
 def test_single_link_release_fit_equals_poles_after_transient():
     m = examples.single_link(30.0, L_r=1.0)
-    p = maps.split(m, ["theta_r"])
-    w, _ = maps.dominant_mode(p.M_ee, p.K_ee)
+    p = modal.split(m, ["theta_r"])
+    w, _ = modal.dominant_mode(p.M_ee, p.K_ee)
     P, D = gains.im_gains_full(p.M_rr, w, 0.5)
     t = np.arange(0.0, 6.0, 0.002)
     r = simulate.simulate_release(m, ["theta_r"], P, D, t, base=["y_b", "theta_b"],
@@ -140,5 +140,5 @@ def test_kappa_from_poles_survives_a_nearly_free_joint():
     cl = gains.closed_loop(m.M, m.K, np.array([[1e-32]]), np.array([[1e-32]]), [2])
     pk = kappa.kappa_from_poles(cl, m.M, m.K)
     assert pk.kappa >= 0 and pk.strain_share.max() > 0.4
-    g = gains.vs_gains("pped_a", "VS1", 90.0)
+    g = recipes.vs_gains("pped_a", "VS1", 90.0)
     assert g.P[0, 0] == 0.0 and g.D[0, 0] == 0.0

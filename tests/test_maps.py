@@ -69,18 +69,6 @@ def test_frame_dependence_adm_invariant_cm_not(dx, dy):
                      maps.modal_inertia_map(m, R, shape_norm="mass"), 1e-8, "MIM (mass norm)")
 
 
-def test_grid_normalised_and_shape():
-    df = maps.laura_sara_grid(-15, [-90, 0, 90], [-90, 0, 90], progress=False)
-    assert len(df) == 9
-    for c in ("cm", "adm", "mim"):
-        assert_abs_close(df[c + "_norm"].max(), 1.0, 1e-15, f"{c} max")
-        assert (df[c] > 0).all()
-    one = maps.prediction_maps(_ls(90, 0), R, SARA_BASE, norm_coords=SARA_BASE)
-    row = df[(df.theta_s1_deg == 90) & (df.theta_s2_deg == 0)].iloc[0]
-    for c in ("cm", "adm", "mim"):
-        assert_rel_close(row[c], one[c], 1e-12, f"grid {c} = single evaluation")
-
-
 def test_dominant_mode_change_zero_for_stiff_gain():
     # a very stiff joint spring is the locked joint: no change (Figures 5.3, 5.6)
     m = examples.single_link(30.0)
@@ -113,7 +101,5 @@ def test_bad_input():
         maps.normalise([1.0, -1.0])
     with pytest.raises(ValueError, match="all zero"):
         maps.normalise([0.0, 0.0])
-    with pytest.raises(ValueError, match="wrist"):
-        maps.laura_sara_grid(-15, [0], [0], wrist="free")
     with pytest.raises(ValueError, match="dx"):
         maps.shift_base_frame(m, SARA_BASE, np.nan, 0.0)

@@ -1,11 +1,13 @@
-"""Modal analysis, Guyan reduction and translational decoupling."""
+"""Modal analysis, Guyan reduction, translational decoupling, eq. 3.2 partition."""
 
 import numpy as np
 import pytest
+import scipy.linalg as sla
 
-from mmlib.modal import (check_symmetric_pd, decouple_translations, guyan, guyan_model, modes,
-                         normalise_shape)
-from mmlib.models import SARA_BASE, laura_sara
+from mmlib import examples, gains
+from mmlib.modal import (check_symmetric_pd, decouple_translations, dominant_mode, eig_checked,
+                         guyan, guyan_model, modes, normalise_shape, split)
+from mmlib.models import SARA_BASE, laura_sara, vs_manipulator
 from mmlib.testing import assert_rel_close
 
 
@@ -96,3 +98,37 @@ def test_bad_matrices_named():
 def test_normalise_shape_sign_and_norm():
     v = normalise_shape(np.array([0.1, -2.0, 0.3]), sign_index=1)
     assert v[1] > 0 and abs(np.linalg.norm(v) - 1) < 1e-15
+
+
+# -- partition of eq. 3.2, dominant mode, checked eigen-decomposition -------------------
+def test_split_blocks_and_dominant_mode_of_the_single_link():
+    m = examples.single_link(30.0)
+    p = split(m, ["theta_r"])
+    assert p.r_names == ["theta_r"] and p.e_names == ["y_b", "theta_b"]
+    np.testing.assert_array_equal(p.M_er, m.M[:2, 2:])
+    np.testing.assert_array_equal(p.K_ee, m.K[:2, :2])
+    w, q = dominant_mode(p.M_ee, p.K_ee)
+    # the lowest mode of the locked system (§3.4.1), unit norm, largest entry positive
+    assert_rel_close(w, 2 * np.pi * modes(m.drop(["theta_r"])).freq_hz[0], 1e-12, "omega_e")
+    assert_rel_close(np.linalg.norm(q), 1.0, 1e-14, "unit norm")
+    assert q[np.argmax(np.abs(q))] > 0
+    _, qm = dominant_mode(p.M_ee, p.K_ee, shape_norm="mass")
+    assert_rel_close(qm @ p.M_ee @ qm, 1.0, 1e-12, "mass norm")
+    with pytest.raises(ValueError, match="carry stiffness"):
+        split(m, ["y_b"])
+    with pytest.raises(ValueError, match="rigid: coordinate 'nope'"):
+        split(m, ["nope"])
+    with pytest.raises(ValueError, match="mode must be"):
+        dominant_mode(p.M_ee, p.K_ee, mode=2)
+
+
+def test_eig_checked_repairs_vectors_of_a_nearly_defective_matrix():
+    # P-PED_A on VS1 at theta_r = 90 deg: a joint gain of round-off size, a nearly defective
+    # closed loop whose LAPACK eigenvectors can be wrong (residuals ~1e2 with OpenBLAS here)
+    m = vs_manipulator("VS1", 90.0)
+    A = gains.closed_loop(m.M, m.K, np.array([[1e-32]]), np.array([[1e-32]]), [2]).A
+    s, W = eig_checked(A)
+    np.testing.assert_array_equal(s, sla.eig(A)[0])  # eigenvalues are LAPACK's
+    res = np.abs(A @ W - W * s).max(axis=0)
+    assert res.max() <= 1e-8 * np.abs(A).max()
+    assert np.all(np.linalg.norm(W, axis=0) > 0.5)

@@ -5,8 +5,9 @@ import pytest
 
 from mmlib import thesis
 from mmlib.modal import modes
-from mmlib.models import (LAURA_SARA_COORDINATES, SARA_BASE, SARA_JOINTS, LauraSaraParameters,
-                          laura_sara)
+from mmlib.models import (LAURA_SARA_COORDINATES, LAURA_SARA_FRAMES, SARA_BASE, SARA_JOINTS,
+                          LauraSaraParameters, laura_sara, laura_sara_angles, laura_sara_frames)
+from mmlib.structures import Assembly
 from mmlib.testing import assert_rel_close
 
 CONFIGS = [(0, 0, 0, 0), (-15, 45, -90, 0), (60, 135, 30, 10), (45, 180, 0, 0)]
@@ -79,6 +80,69 @@ def test_sara_angle_periodicity():
 def test_bad_options_rejected(bad):
     with pytest.raises(ValueError):
         laura_sara(**bad)
+
+
+# -- the shared frame builder (Figure 2.6) ---------------------------------------
+def _chain(angles=(30, 45, -90, 20), **kw):
+    asm = Assembly(LAURA_SARA_COORDINATES)
+    kw.setdefault("P", (8000.0, 4000.0))
+    frames = laura_sara_frames(asm, *laura_sara_angles(*angles), params=LauraSaraParameters(),
+                               **kw)
+    return asm, frames
+
+
+def test_frame_builder_is_the_design_model():
+    asm, frames = _chain()
+    m = laura_sara(30, 45, -90, 20)
+    assert list(frames) == LAURA_SARA_FRAMES
+    np.testing.assert_array_equal(0.5 * (asm.M + asm.M.T), m.M)
+    np.testing.assert_array_equal(0.5 * (asm.K + asm.K.T), m.K)
+    for name, f in frames.items():
+        np.testing.assert_array_equal(f.T, m.frames[name].T)
+
+
+def test_frame_builder_geometry_follows_table_2_4():
+    tL2, t1, t2, t3 = np.radians([30, 45, -90, 20])
+    _, f = _chain()
+    b = LauraSaraParameters().bodies
+    u = lambda a: np.array([np.cos(a), np.sin(a)])  # noqa: E731
+    elbow = b["LAURA1_output"].L * u(-tL2)  # link 1 at -theta_L2, global X along link 2
+    base = elbow + [b["LAURA2_output"].L, 0.0]
+    np.testing.assert_allclose(f["L2i"].origin, elbow, atol=1e-15)
+    np.testing.assert_allclose(f["S0"].origin, base, atol=1e-15)
+    np.testing.assert_allclose(f["S3"].origin, base + b["SARA1"].L * u(t1)
+                               + b["SARA2"].L * u(t1 + t2), atol=1e-15)
+    for name, a in dict(L1o=-tL2, L2o=0.0, S0=0.0, S1=t1, S2=t1 + t2, S3=t1 + t2 + t3).items():
+        assert f[name].angle == pytest.approx(a, abs=1e-15), name
+
+
+def test_frame_builder_hooks():
+    calls = []
+    asm, f = _chain(link=lambda *a: calls.append(a))
+    p = LauraSaraParameters()
+    assert [(c[0], c[1], c[2].name, c[3].name) for c in calls] == [
+        ("link1", p.link1, "L1o", "L2i"), ("link2", p.link2, "L2o", "S0")]
+    assert not any(k.startswith("link") for k in asm.frames)  # the hook owns the links
+    # the SARA mass corrections of the test bed change M only, and only SARA bodies
+    ref, _ = _chain()
+    mod, _ = _chain(sara0_cg_lateral=0.03, sara_arm_cg_shift=-0.01)
+    np.testing.assert_array_equal(mod.K, ref.K)
+    laura = list(range(7))
+    np.testing.assert_array_equal(mod.M[np.ix_(laura, laura)], ref.M[np.ix_(laura, laura)])
+    assert not np.array_equal(mod.M, ref.M)
+    # no arm bodies: the SARA joints carry no inertia (the base model of Table 3.1)
+    arm, _ = _chain(sara_arm=False)
+    j = [LAURA_SARA_COORDINATES.index(n) for n in SARA_JOINTS]
+    assert np.all(arm.M[np.ix_(j, j)] == 0)
+
+
+def test_frame_builder_angles():
+    assert laura_sara_angles(180, 0, -90, 45) == pytest.approx((np.pi, 0, -np.pi / 2, np.pi / 4))
+    assert laura_sara_angles(1.0, 2.0, 3.0, 4.0, degrees=False) == (1.0, 2.0, 3.0, 4.0)
+    with pytest.raises(ValueError, match="theta_S2"):
+        laura_sara_angles(0, 0, float("inf"))
+    with pytest.raises(ValueError, match="theta_S3"):
+        _chain(angles=(0, 0, 0, float("nan")))
 
 
 def test_link_density_is_a_parameter():

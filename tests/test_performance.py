@@ -4,7 +4,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from mmlib import gains, performance as pf
+from mmlib import performance as pf, recipes
 from mmlib.models import vs_manipulator
 from mmlib.testing import assert_rel_close
 
@@ -21,10 +21,14 @@ def test_fit_window_waits_for_faster_modes():
 
 @pytest.mark.parametrize("system, theta", [("VS3", 0.0), ("VS1", 30.0), ("VS3", -120.0)])
 def test_time_history_kappa_matches_the_pole_on_a_single_dominant_mode(system, theta):
-    m = vs_manipulator(system, theta)
-    out = pf.case_kappa(m, gains.vs_gains("im", system, theta), ["y_b", "theta_b"])
+    gs = recipes.vs_gains("im", system, theta)
+    out = pf.case_kappa(gs, ["y_b", "theta_b"])
     assert out["stable"]
     assert_rel_close(out["kappa_fit_per_s"], out["kappa_per_s"], 0.01, f"{system} {theta}")
+    # the model the recipe carries is the one case_kappa would otherwise be given
+    again = pf.case_kappa(gs, ["y_b", "theta_b"], model=vs_manipulator(system, theta),
+                          time_history=False)
+    assert again["kappa_per_s"] == out["kappa_per_s"]
 
 
 def test_correlations_of_a_linear_relation():

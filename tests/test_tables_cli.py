@@ -1,6 +1,5 @@
 import subprocess
 import sys
-import textwrap
 
 import pandas as pd
 import pytest
@@ -81,51 +80,33 @@ def test_write_default_out_is_tables_dir(demo, tmp_path, monkeypatch):
     assert written == tmp_path / "tables" / "demo_gains.csv"
 
 
-# -- lazy loading of mmlib.tabledefs ------------------------------------------
-def test_missing_definitions_module_is_tolerated(monkeypatch):
-    from mmlib import tables
+# -- the results package ------------------------------------------------------
+def test_registry_module_imports_no_table():
+    """The registry imports none of the tables it holds (one-way structure)."""
+    import ast
 
-    monkeypatch.setattr(tables, "DEFINITIONS_MODULE", "mmlib._no_such_tabledefs_module")
-    monkeypatch.setattr(tables, "REGISTRY", tables.Registry())
-    assert tables.available() == []
+    import mmlib.results.registry as reg
 
-
-def test_other_import_errors_propagate(monkeypatch, tmp_path):
-    from mmlib import tables
-
-    (tmp_path / "broken_tabledefs_for_test.py").write_text("import no_such_dependency_xyz\n")
-    monkeypatch.syspath_prepend(str(tmp_path))
-    monkeypatch.setattr(tables, "DEFINITIONS_MODULE", "broken_tabledefs_for_test")
-    monkeypatch.setattr(tables, "REGISTRY", tables.Registry())
-    with pytest.raises(ModuleNotFoundError, match="no_such_dependency_xyz"):
-        tables.available()
+    tree = ast.parse(open(reg.__file__).read())
+    for node in ast.walk(tree):
+        if isinstance(node, ast.ImportFrom) and node.level == 1:
+            pytest.fail(f"registry imports .{node.module} (line {node.lineno})")
+    assert reg.Registry().names() == []
 
 
-def test_definitions_module_is_imported_once(monkeypatch, tmp_path):
-    from mmlib import tables
+def test_results_registers_every_module_in_order():
+    import mmlib.results as results
 
-    (tmp_path / "good_tabledefs_for_test.py").write_text(
-        textwrap.dedent(
-            """
-            import pandas as pd
-            from mmlib.tables import register
-
-            LOADS = globals().get("LOADS", 0) + 1
-
-            @register("from_defs", description="registered by the definitions module")
-            def from_defs():
-                return pd.DataFrame({"a": [1]})
-            """
-        )
-    )
-    monkeypatch.syspath_prepend(str(tmp_path))
-    monkeypatch.delitem(sys.modules, "good_tabledefs_for_test", raising=False)
-    monkeypatch.setattr(tables, "DEFINITIONS_MODULE", "good_tabledefs_for_test")
-    monkeypatch.setattr(tables, "REGISTRY", tables.Registry())
-    assert tables.available() == ["from_defs"]
-    assert tables.describe("from_defs") == "registered by the definitions module"
-    assert tables.available() == ["from_defs"]
-    assert sys.modules["good_tabledefs_for_test"].LOADS == 1
+    names = results.available()
+    owners = [results.REGISTRY.get(n).func.__module__.rsplit(".", 1)[-1] for n in names]
+    # tables come module by module, in the order of MODULES, the scorecard last
+    seen = list(dict.fromkeys(owners))
+    assert seen == [m for m in results.MODULES if m in seen]
+    assert names[-1] == "scorecard" and owners[-1] == "summary"
+    # the public interface: every table of the README is there
+    for n in ("table_2_5", "table_2_6", "table_3_1", "appendix_b", "kappa_checks", "fig_5_12",
+              "fig_6_10", "appendix_c", "conclusions", "scorecard"):
+        assert n in names
 
 
 # -- command line -------------------------------------------------------------
@@ -207,7 +188,6 @@ def test_write_uses_a_tables_own_default_dir(table_registry, tmp_path, monkeypat
 
 
 def test_scorecard_lives_in_data_derived():
-    from mmlib import paths, tables
+    import mmlib.results as results
 
-    tables.available()
-    assert tables.REGISTRY.get("scorecard").default_dir == paths.DATA_DERIVED
+    assert results.REGISTRY.get("scorecard").default_dir == paths.DATA_DERIVED

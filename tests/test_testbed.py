@@ -14,23 +14,45 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
+from mmlib import models
 from mmlib.models import laura_sara
 from mmlib.paths import DATA_RAW, ROOT
 from mmlib.thesis import IMPACT_CONFIGS, TABLE_2_5_AVG_HZ
 from mmlib.testbed import calibrate, experiments, records
+from mmlib.testbed import truth as truth_module
 from mmlib.testbed.truth import CALIBRATED, TruthParameters, truth_frequencies, truth_model
 
 
 # -- truth model ----------------------------------------------------------------
 @pytest.mark.parametrize("sara", ["full", "locked"])
 @pytest.mark.parametrize("angles", [(0, 0, 0, 0), (45, 180, -30, 20), (-15, -45, -90, 0)])
-def test_additions_off_equal_design_model(sara, angles):
-    design = laura_sara(*angles, sara=sara)
+@pytest.mark.parametrize("joints", ["compliant", "rigid"])
+def test_additions_off_equal_design_model(sara, angles, joints, monkeypatch):
+    # both models build the chain of Figure 2.6 with models.laura_sara_frames (the
+    # design model never imports the test bed); with the truth model's additions
+    # off and the LAURA gains as springs, M and K are the same to the last bit
+    calls, shared = [], models.laura_sara_frames
+
+    def spy(*args, **kw):
+        calls.append(kw)
+        return shared(*args, **kw)
+
+    monkeypatch.setattr(models, "laura_sara_frames", spy)
+    monkeypatch.setattr(truth_module, "laura_sara_frames", spy)
+    p = models.LauraSaraParameters()
+    design = laura_sara(*angles, sara=sara, joints=joints)
     plant = truth_model(*angles, sara=sara, params=TruthParameters.design_equivalent())
+    monkeypatch.undo()
+    assert len(calls) == 2
+    assert calls[0]["P"] == ((p.shoulder.P_compliant, p.elbow.P_compliant)
+                             if joints == "compliant" else (p.P_rigid, p.P_rigid))
+    assert calls[1]["P"] == (0.0, 0.0) and calls[1]["link"] is not None
     assert plant.names == design.names
-    K = plant.stiffness_with_gains({"L1": 8000.0, "L2": 4000.0})
-    np.testing.assert_allclose(K, design.K, rtol=0, atol=1e-9 * np.abs(design.K).max())
-    np.testing.assert_allclose(plant.M, design.M, rtol=0, atol=1e-12 * np.abs(design.M).max())
+    gains = dict(zip(("L1", "L2"), calls[0]["P"]))
+    np.testing.assert_array_equal(plant.stiffness_with_gains(gains), design.K)
+    np.testing.assert_array_equal(plant.M, design.M)
+    np.testing.assert_array_equal(plant.F_elbow, design.frames["L2i"].T[:2].T)
+    np.testing.assert_array_equal(plant.base, design.frames["S0"].T)
     assert np.all(plant.C == 0)
 
 
@@ -236,11 +258,3 @@ def test_gzip_output_is_deterministic():
     a = records._csv_bytes(df)
     assert a == records._csv_bytes(df)
     assert gzip.decompress(a).decode() == "time_s,S1_microstrain\n0.00,1.23\n0.01,0.00\n"
-
-
-def test_analysis_code_does_not_import_the_testbed():
-    for p in (ROOT / "mmlib").glob("*.py"):
-        if p.name == "cli.py":
-            continue
-        text = p.read_text(encoding="utf-8")
-        assert not re.search(r"^\s*(from|import)\s+\S*testbed", text, re.M), p.name

@@ -9,13 +9,14 @@ as misprints, each with its own independent check.
 import numpy as np
 import pytest
 
-from mmlib import tabledefs, thesis
+from mmlib import thesis
+from mmlib.results import appc, ch2, ch3, ch6, summary
 from mmlib.testing import assert_abs_close, assert_rel_close
 
 
 @pytest.fixture(scope="module")
 def t26():
-    return tabledefs.table_2_6().set_index(["config", "mode"])
+    return ch2.table_2_6().set_index(["config", "mode"])
 
 
 @pytest.mark.parametrize("key", list(thesis.TABLE_2_6))
@@ -40,7 +41,7 @@ def test_table_2_6_error_statements(t26):
 
 @pytest.mark.parametrize("key", list(thesis.TABLE_3_1))
 def test_table_3_1(key):
-    t = tabledefs.table_3_1().set_index(["laura2_deg", "mode", "model"])
+    t = ch3.table_3_1().set_index(["laura2_deg", "mode", "model"])
     ref = thesis.TABLE_3_1[key]
     row = t.loc[key]
     assert_rel_close(row.freq_hz, ref[0], 0.006, f"Table 3.1 {key} freq")
@@ -65,14 +66,14 @@ def test_table_3_1_sign_misprint_evidence():
 
 
 def test_table_6_2():
-    t = tabledefs.table_6_2().set_index("laura2_deg")
+    t = ch6.table_6_2().set_index("laura2_deg")
     for a, ref in thesis.TABLE_6_2.items():
         assert_abs_close(t.loc[a, ["x_S0", "y_S0", "theta_S0"]].to_numpy(float), ref, 0.002,
                          f"Table 6.2 {a}")
 
 
 def test_eq_6_1_to_6_4_and_condition_numbers():
-    t = tabledefs.stiffness_6_1_to_6_4().set_index("laura2_deg")
+    t = ch6.stiffness_6_1_to_6_4().set_index("laura2_deg")
     for a, ref in thesis.EQ_6_1_6_2.items():
         for c, v in ref.items():
             assert_rel_close(t.loc[a, c], v, 0.003, f"K_b {c} at {a} deg")
@@ -84,7 +85,7 @@ def test_eq_6_1_to_6_4_and_condition_numbers():
 
 
 def test_appendix_c_error_ranges():
-    t = tabledefs.appendix_c()
+    t = appc.appendix_c()
     e2_0 = 100 * t[(t.laura2_deg == 0) & (t["mode"] == 2)].rel_error
     assert 13.0 <= e2_0.min() and e2_0.max() <= 24.0          # "between 14% and 23%"
     e2_45 = 100 * t[(t.laura2_deg == 45) & (t["mode"] == 2)].rel_error
@@ -94,14 +95,14 @@ def test_appendix_c_error_ranges():
 
 
 def test_appendix_c_sweep_error_peaks_at_zero():
-    s = tabledefs.appendix_c_sweep()
+    s = appc.appendix_c_sweep()
     i = int(np.argmax(s.rel_error.to_numpy()))
     assert s.laura2_deg.iloc[i] == 0.0
     assert s[s.laura2_deg.abs() >= 30].rel_error.max() < 0.01
 
 
 def test_scorecard_all_reproduced_or_explained():
-    sc = tabledefs.scorecard()
+    sc = summary.scorecard()
     assert list(sc.columns) == ["claim", "source", "unit", "thesis", "reproduced", "rel_diff",
                                 "verdict", "note"]
     assert set(sc.verdict) <= {"reproduced", "thesis misprint", "thesis error", "differs",
@@ -134,6 +135,8 @@ def test_scorecard_all_reproduced_or_explained():
         "IM surfaces for the two LAURA angles nearly identical (r2 between them)",
         "r2 of ADM and MIM against IM: lowest",
         "r2 of ADM and MIM against IM: highest",
+        # the bound 'a peak r2 of only 0.07' against the test bed's P-PED records
+        "r2 of any map against P-PED at most 0.07",
     }
     assert set(sc.loc[sc.verdict == "differs", "claim"]) == known
     # Table 2.6 II mode 2 rigid; x_S0 of Table 3.1 mode 2 at -15 deg (complete and reduced);

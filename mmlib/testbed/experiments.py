@@ -11,18 +11,18 @@ Deployment experiments
     For ``theta_L2 = -15`` and 60 degrees, LAURA follows the Table 6.1
     constant-rate trajectories from ``t = -5`` to ``-2`` s with SARA under
     stiff PD (:class:`StiffPD`), two more seconds of stiff PD, then at
-    ``t = 0`` a switch to the P-PED or IM gains that :func:`mmlib.gains.laura_sara_gains`
+    ``t = 0`` a switch to the P-PED or IM gains that :func:`mmlib.recipes.laura_sara_gains`
     computes from the *design* model (diagonal, ``zeta = 0.5``, IM with the
     wrist locked by the stiff gains and the 7 % reduction, §3.4.2, §6.2), over
     the 45 degree grid of ``(theta_S1, theta_S2)`` with ``theta_S3 = 0``.
     Recorded from ``t = -5`` s to :data:`DEPLOYMENT_END_S`.
 
 **Limitation.**  The truth plant is linearised about the *final*
-configuration (the issue allows it): the 20-30 degree LAURA motion of the
-deployment is applied as a deviation of a linear model, so the changing
-inertia of the arm during deployment and the velocity-dependent (Coriolis,
-centrifugal) forces are absent; the elastic response after deployment, the
-part that is analysed, is that of the final configuration.
+configuration: the 20-30 degree LAURA motion of the deployment is applied as
+a deviation of a linear model, so the changing inertia of the arm during
+deployment and the velocity-dependent (Coriolis, centrifugal) forces are
+absent; the elastic response after deployment, the part that is analysed
+(§6.2), is that of the final configuration.
 
 Every record is simulated with the same discrete loop (:func:`simulate`),
 batched over records: the per-record arithmetic does not depend on the batch
@@ -41,6 +41,8 @@ from dataclasses import dataclass, asdict, field
 import numpy as np
 import pandas as pd
 
+from ..models import SARA_JOINTS
+from ..recipes import IM_REDUCTION, IM_ZETA, laura_sara_gains
 from ..thesis import IMPACT_CONFIGS
 from .instruments import Instruments, discretise, quantise, rate_filter_taps
 from .truth import GAUGES, TruthParameters, truth_model
@@ -163,17 +165,15 @@ def impact_specs() -> list[Spec]:
 
 
 def gains_exist(method: str, theta_L2: float, theta_S1: float, theta_S2: float) -> bool:
-    """Whether :func:`mmlib.gains.laura_sara_gains` has gains at this configuration.
+    """Whether :func:`mmlib.recipes.laura_sara_gains` has gains at this configuration.
 
     Diagonal IM (eq. 3.37) has no real solution when its discriminant is
     negative; at those configurations no experiment is recorded (the thesis
     does not say what the experimenters did there).
     """
-    from ..gains import laura_sara_gains
-
     try:
-        laura_sara_gains(method, theta_L2, theta_S1, theta_S2, 0.0, diagonal=True, zeta=0.5,
-                         reduction=0.07 if method == "im" else 0.0)
+        laura_sara_gains(method, theta_L2, theta_S1, theta_S2, 0.0, diagonal=True,
+                         zeta=IM_ZETA, reduction=IM_REDUCTION if method == "im" else 0.0)
     except ValueError:
         return False
     return True
@@ -222,16 +222,13 @@ class Record:
 # controller gains of one deployment record
 # --------------------------------------------------------------------------
 def _deployment_gains(spec: Spec, stiff: StiffPD) -> dict:
-    from ..gains import laura_sara_gains
-    from ..models import SARA_JOINTS, laura_sara
-
-    design = laura_sara(spec.theta_L2, spec.theta_S1, spec.theta_S2, spec.theta_S3)
+    g = laura_sara_gains(spec.method, spec.theta_L2, spec.theta_S1, spec.theta_S2,
+                         spec.theta_S3, diagonal=True, zeta=IM_ZETA,
+                         reduction=IM_REDUCTION if spec.method == "im" else 0.0)
+    design = g.model  # the design model of the configuration, SARA free
     idx = design.index(SARA_JOINTS)
     J = np.diag(design.M[np.ix_(idx, idx)])
     P0, D0 = stiff.gains(J)
-    g = laura_sara_gains(spec.method, spec.theta_L2, spec.theta_S1, spec.theta_S2,
-                         spec.theta_S3, diagonal=True, zeta=0.5,
-                         reduction=0.07 if spec.method == "im" else 0.0)
     P1, D1 = P0.copy(), D0.copy()
     for i, nm in enumerate(SARA_JOINTS):
         if nm in g.joints:

@@ -37,6 +37,7 @@ import pandas as pd
 
 from ..data import sha256_file  # the test bed may use the analysis side, never the reverse
 from ..io import write_bytes_atomic, write_json_atomic, write_text_atomic
+from ..recipes import IM_REDUCTION, IM_ZETA
 from .experiments import (DEPLOY_TIMES, DEPLOYMENT_END_S, IMPACT_DURATION_S, LAURA_GAINS,
                           LAURA_TORQUE_LIMITS, TABLE_6_1, ImpactPulse, Record, StiffPD, Spec,
                           all_specs, simulate)
@@ -166,8 +167,10 @@ def _sidecar(rec: Record, *, params: TruthParameters, inst: Instruments, pulse: 
             stiff_pd=dict(freq_hz=stiff.freq_hz, zeta=stiff.zeta,
                           P_Nm_per_rad=np.asarray(g["stiff_P"]).tolist(),
                           D_Nm_s_per_rad=np.asarray(g["stiff_D"]).tolist()),
-            damping=dict(method=s.method, diagonal=True, zeta=0.5,
-                         reduction=0.07 if s.method == "im" else None,
+            # computed_by keeps the name the committed sidecars (hashed in the
+            # manifest) were written with; the recipe is mmlib.recipes.laura_sara_gains
+            damping=dict(method=s.method, diagonal=True, zeta=IM_ZETA,
+                         reduction=IM_REDUCTION if s.method == "im" else None,
                          computed_by="mmlib.gains.laura_sara_gains (design model)",
                          joints=g["joints"], locked_by_stiff_pd=g["locked"],
                          P_Nm_per_rad=np.asarray(g["P"]).tolist(),

@@ -59,9 +59,11 @@ addition switched off (:meth:`TruthParameters.design_equivalent`) and the
 LAURA gains added as continuous springs (:meth:`TruthPlant.stiffness_with_gains`)
 the plant equals the design model exactly.
 
-The geometry mirrors :func:`mmlib.models.laura_sara`: global X along LAURA
-link 2, link 1 at ``-theta_L2``, harmonic-drive joints of eq. 2.1-2.3 with
-the gain between input and rotor, SARA relative joint angles.
+The chain of frames, joints and bodies is the design model's own,
+:func:`mmlib.models.laura_sara_frames` (global X along LAURA link 2, link 1
+at ``-theta_L2``, harmonic-drive joints of eq. 2.1-2.3, SARA relative joint
+angles, Figure 2.6), called with the gains left out and with the truth
+model's links and SARA mass corrections.
 
 References
 ----------
@@ -71,11 +73,12 @@ Table 2.1, §2.5.2, §6.2.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, replace, asdict
+from dataclasses import dataclass, field, asdict
 
 import numpy as np
 
-from ..models import (LAURA_SARA_COORDINATES, SARA_JOINTS, LauraSaraParameters)
+from ..models import (LAURA_SARA_COORDINATES, SARA_JOINTS, LauraSaraParameters,
+                      laura_sara_angles, laura_sara_frames)
 from ..structures import (Assembly, Frame, beam_mass, beam_stiffness, check_positive,
                           rotation_2d)
 
@@ -367,11 +370,7 @@ def truth_model(theta_L2: float = 0.0, theta_S1: float = 0.0, theta_S2: float = 
     if sara not in ("full", "locked"):
         raise ValueError(f"sara must be 'full' or 'locked', got {sara!r}")
     p = tp.design
-    conv = np.pi / 180.0 if degrees else 1.0
-    tL2, t1, t2, t3 = (float(a) * conv for a in (theta_L2, theta_S1, theta_S2, theta_S3))
-    for nm, v in (("theta_L2", tL2), ("theta_S1", t1), ("theta_S2", t2), ("theta_S3", t3)):
-        if not np.isfinite(v):
-            raise ValueError(f"{nm} must be finite, got {v!r}")
+    tL2, t1, t2, t3 = laura_sara_angles(theta_L2, theta_S1, theta_S2, theta_S3, degrees=degrees)
     n_el = int(tp.n_elements)
     cc = tp.coupler_compliance
     kc = {  # coupler stiffness, inf = rigid (no coupler coordinate)
@@ -390,39 +389,24 @@ def truth_model(theta_L2: float = 0.0, theta_S1: float = 0.0, theta_S2: float = 
     names = list(LAURA_SARA_COORDINATES) + extra
     asm = Assembly(names)
     Kstruct = np.zeros((asm.n, asm.n))  # link and coupler stiffness (structural damping)
-    b = p.bodies
 
-    # LAURA shoulder, exactly as mmlib.models.laura_sara but without the gain P
-    alpha1 = -tL2
-    L1r = asm.child_frame("L1r", asm.ground_frame("ground", angle=alpha1), theta_abs="theta_L1r")
-    L1o = asm.child_frame("L1o", asm.frames["ground"], theta_abs="theta_L1o")
-    zero = np.zeros(asm.n)
-    asm.add_harmonic_drive(zero, L1r.T[2], L1o.T[2], I_i=p.shoulder.I_i, I_r=p.shoulder.I_r,
-                           I_o=p.shoulder.I_o, N=p.shoulder.N, k_g=p.shoulder.k_g, P=0.0,
-                           gain_location=p.gain_location)
-    o3 = np.array([np.cos(alpha1), np.sin(alpha1)]) * b["LAURA1_output"].L
-    L2i = asm.free_frame("L2i", o3, alpha1, "x_L2", "y_L2", "theta_L2i")
-    L2r = asm.child_frame("L2r", L2i, theta_abs="theta_L2r")
-    L2o = asm.child_frame("L2o", L2i, rel_angle=tL2, theta_abs="theta_L2o")
-    asm.add_harmonic_drive(L2i.T[2], L2r.T[2], L2o.T[2], I_i=p.elbow.I_i, I_r=p.elbow.I_r,
-                           I_o=p.elbow.I_o, N=p.elbow.N, k_g=p.elbow.k_g, P=0.0,
-                           gain_location=p.gain_location)
-    for key, fr in (("LAURA2_input", L2i), ("LAURA2_rotor", L2r), ("LAURA2_output", L2o)):
-        asm.add_body(fr, b[key].mass, b[key].r_cg, 0.0)
-
+    gp = tp.gauge_positions
+    link_gauges = {"link1": [("S1", gp[0]), ("S2", gp[1])],
+                   "link2": [("S3", gp[2]), ("S4", gp[3])]}
     gauge_rows = {}
 
-    def link(k, fl, prox: Frame, dist: Frame, gauges):
+    def link(name, fl, prox: Frame, dist: Frame):
+        # the link builder of laura_sara_frames: n_el elements, coupler springs, gauges
         alpha = prox.angle
         e = np.array([np.cos(alpha), np.sin(alpha)])
         p0, T0 = prox.point([fl.proximal_ext, 0.0])
         back = rotation_2d(-dist.angle) @ (-fl.distal_ext * e)
         pn, Tn = dist.point(back)
         if abs(np.linalg.norm(pn - p0) - fl.length) > 1e-9 * max(1.0, fl.length):
-            raise ValueError(f"link{k} geometry inconsistent")
+            raise ValueError(f"{name} geometry inconsistent")
         T0 = T0.copy()
         Tn = Tn.copy()
-        for T, frame_T, cname in ((T0, prox.T, f"link{k}_cP"), (Tn, dist.T, f"link{k}_cD")):
+        for T, frame_T, cname in ((T0, prox.T, f"{name}_cP"), (Tn, dist.T, f"{name}_cD")):
             if cname in kc:
                 T[2] = asm.row(cname)
                 d = (asm.row(cname) - frame_T[2])[None, :]
@@ -431,8 +415,8 @@ def truth_model(theta_L2: float = 0.0, theta_S1: float = 0.0, theta_S2: float = 
                 Kstruct[:] += Ks
         nodes = [T0]
         for j in range(1, n_el):
-            nodes.append(np.vstack([asm.row(f"link{k}_n{j}_x"), asm.row(f"link{k}_n{j}_y"),
-                                    asm.row(f"link{k}_n{j}_theta")]))
+            nodes.append(np.vstack([asm.row(f"{name}_n{j}_x"), asm.row(f"{name}_n{j}_y"),
+                                    asm.row(f"{name}_n{j}_theta")]))
         nodes.append(Tn)
         le = fl.length / n_el
         c, s = e
@@ -446,27 +430,20 @@ def truth_model(theta_L2: float = 0.0, theta_S1: float = 0.0, theta_S2: float = 
             Kstruct[:] += Ks
             asm.M += T.T @ Me @ T
         sign = 1.0 if tp.gauge_face == "+y" else -1.0
-        for g, sg in gauges:
+        for g, sg in link_gauges[name]:
             j = min(int(sg / le), n_el - 1)
             xi = (sg - j * le) / le
             curv = _hermite_curvature_row(nodes[j], nodes[j + 1], alpha, le, xi)
             # strain on the face at local y = sign * h/2: eps = -y w''
             gauge_rows[g] = -sign * 0.5 * fl.thickness * curv * 1e6
 
-    gp = tp.gauge_positions
-    link(1, p.link1, L1o, L2i, [("S1", gp[0]), ("S2", gp[1])])
-    o6 = o3 + np.array([1.0, 0.0]) * b["LAURA2_output"].L
-    S0 = asm.free_frame("S0", o6, 0.0, "x_S0", "y_S0", "theta_S0")
-    link(2, p.link2, L2o, S0, [("S3", gp[2]), ("S4", gp[3])])
+    # the design model's chain (Figure 2.6) without the LAURA gains P, which the
+    # controller applies; SARA arm bodies present also when locked
     smc = tp.sara_mass_correction
-    asm.add_body(S0, b["SARA0"].mass, b["SARA0"].r_cg, b["SARA0"].I_cg,
-                 r_cg_lateral=tp.sara0_cg_lateral if smc else 0.0)
-    S1 = asm.child_frame("S1", S0, (b["SARA0"].L, 0.0), rel_angle=t1, theta_rel="theta_S1")
-    S2 = asm.child_frame("S2", S1, (b["SARA1"].L, 0.0), rel_angle=t2, theta_rel="theta_S2")
-    S3 = asm.child_frame("S3", S2, (b["SARA2"].L, 0.0), rel_angle=t3, theta_rel="theta_S3")
-    for key, fr in (("SARA1", S1), ("SARA2", S2), ("SARA3", S3)):
-        asm.add_body(fr, b[key].mass, b[key].r_cg + (tp.sara_arm_cg_shift if smc else 0.0),
-                     b[key].I_cg)
+    fr = laura_sara_frames(asm, tL2, t1, t2, t3, params=p, P=(0.0, 0.0), link=link,
+                           sara0_cg_lateral=tp.sara0_cg_lateral if smc else 0.0,
+                           sara_arm_cg_shift=tp.sara_arm_cg_shift if smc else 0.0)
+    L1r, L2i, L2r, S0 = fr["L1r"], fr["L2i"], fr["L2r"], fr["S0"]
 
     # actuators and encoders
     enc_L1 = L1r.T[2] - 0.0

@@ -14,10 +14,10 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from . import tabledefs_ch5 as ch5
-from . import tabledefs_ch6 as ch6
-from .stats import r2
-from .tables import register
+from .. import thesis
+from ..stats import r2
+from . import ch2, ch3, ch5, ch6
+from .registry import register
 
 __all__ = ["conclusions", "TRUNCATION"]
 
@@ -35,16 +35,15 @@ def _row(conclusion, evidence, supported):
           "compendium's numbers support it")
 def conclusions() -> pd.DataFrame:
     """``conclusion, evidence, supported`` (see module notes)."""
-    from .tabledefs import _appendix_b, _table_2_6
-
     out = []
-    t26 = _table_2_6()
+    t26 = ch2.table_2_6()
     avg = t26.groupby("mode").compliant_error_vs_thesis_pct.mean()
+    bound = thesis.MODEL_ERROR_BOUND_PCT
     out.append(_row("The model's average frequency errors for the first two modes were under 8 %.",
                     f"compliant model vs the printed Table 2.5 averages: {avg[1]:.1f} % (mode 1), "
                     f"{avg[2]:.1f} % (mode 2)",
-                    "yes" if avg.max() < 8 else ("partly" if avg.min() < 8 else "no")))
-    ab = _appendix_b()
+                    "yes" if avg.max() < bound else ("partly" if avg.min() < bound else "no")))
+    ab = ch3.appendix_b()
     under = ab[ab.m_r < 4 * ab.m_b]
     rel = float(np.maximum(np.abs(under.k_r_numeric / under.k_r_analytic - 1),
                            np.abs(under.c_r_numeric / under.c_r_analytic - 1)).max())

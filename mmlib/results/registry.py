@@ -3,7 +3,7 @@
 A derived table is a zero-argument function that returns a
 :class:`pandas.DataFrame`, registered under a name with :func:`register`::
 
-    from mmlib.tables import register
+    from mmlib.results.registry import register
 
     @register("modal_frequencies", description="Natural frequencies of LAURA-SARA")
     def modal_frequencies():
@@ -14,20 +14,17 @@ A derived table is a zero-argument function that returns a
 (atomically, via :mod:`mmlib.io`), so every CSV under ``data/derived/tables``
 can be regenerated with one command.
 
-The definitions live in :mod:`mmlib.tabledefs`, which is imported lazily the
-first time the registry is queried (:func:`available`, :func:`describe`,
-:func:`build` or :func:`write`), so that ``import mmlib.tables`` stays cheap
-and free of import cycles. If :mod:`mmlib.tabledefs` does not exist the
-registry is simply empty; any other import error inside it propagates.
+This module imports nothing of the tables it holds: the chapter modules of
+:mod:`mmlib.results` register themselves when :mod:`mmlib.results` imports
+them, in the explicit order of :data:`mmlib.results.MODULES`.
 
-Tests replace the registry with a fresh, non-loading one::
+Tests replace the registry with a fresh one::
 
-    monkeypatch.setattr(tables, "REGISTRY", tables.Registry(autoload=False))
+    monkeypatch.setattr(registry, "REGISTRY", registry.Registry())
 """
 
 from __future__ import annotations
 
-import importlib
 import os
 import re
 import sys
@@ -38,24 +35,21 @@ from typing import TextIO, TypeVar
 
 import pandas as pd
 
-from . import paths
-from .io import ensure_writable_dir, write_csv_atomic
+from .. import paths
+from ..io import ensure_writable_dir, write_csv_atomic
 
 __all__ = [
-    "DEFINITIONS_MODULE",
     "Registry",
     "REGISTRY",
     "TableSpec",
     "UnknownTableError",
     "available",
     "build",
+    "read",
     "describe",
     "register",
     "write",
 ]
-
-#: The module whose import populates the registry.
-DEFINITIONS_MODULE = "mmlib.tabledefs"
 
 _NAME_RE = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]*$")
 
@@ -121,17 +115,10 @@ class TableSpec:
 
 
 class Registry:
-    """An ordered collection of :class:`TableSpec`.
+    """An ordered collection of :class:`TableSpec`."""
 
-    Parameters
-    ----------
-    autoload : bool, default True
-        Import :data:`DEFINITIONS_MODULE` on first query.
-    """
-
-    def __init__(self, *, autoload: bool = True) -> None:
+    def __init__(self) -> None:
         self._specs: dict[str, TableSpec] = {}
-        self._loaded = not autoload
 
     # -- population -------------------------------------------------------
     def add(self, spec: TableSpec) -> None:
@@ -154,26 +141,13 @@ class Registry:
             )
         self._specs[spec.name] = spec
 
-    def load(self) -> None:
-        """Import :data:`DEFINITIONS_MODULE` once, tolerating its absence."""
-        if self._loaded:
-            return
-        try:
-            importlib.import_module(DEFINITIONS_MODULE)
-        except ModuleNotFoundError as exc:
-            if exc.name != DEFINITIONS_MODULE:
-                raise
-        self._loaded = True
-
     # -- queries ----------------------------------------------------------
     def names(self) -> list[str]:
         """Registered names in registration order."""
-        self.load()
         return list(self._specs)
 
     def get(self, name: str) -> TableSpec:
         """Return the spec of `name` or raise :class:`UnknownTableError`."""
-        self.load()
         try:
             return self._specs[name]
         except KeyError:
@@ -181,7 +155,6 @@ class Registry:
 
     def check(self, names: Iterable[str]) -> list[str]:
         """Return `names` without duplicates, or raise if any is unknown."""
-        self.load()
         wanted = list(dict.fromkeys(names))
         unknown = [n for n in wanted if n not in self._specs]
         if unknown:
@@ -291,6 +264,37 @@ def build(name: str) -> pd.DataFrame:
             "not a pandas DataFrame"
         )
     return df
+
+
+def read(name: str) -> pd.DataFrame:
+    """Read a table as :func:`write` last wrote it (``DIR/NAME.csv``).
+
+    For notebooks that quote the computed outputs rather than recompute them
+    (the Chapter 7 summary reads the scorecard that ``python -m mmlib tables``
+    wrote): ``make reproduce`` writes the tables before it runs the notebooks.
+
+    Parameters
+    ----------
+    name : str
+        A registered table.
+
+    Returns
+    -------
+    pandas.DataFrame
+
+    Raises
+    ------
+    UnknownTableError
+        If `name` is not registered.
+    FileNotFoundError
+        If the table has not been written yet (the message says how to write it).
+    """
+    spec = REGISTRY.get(name)
+    path = (spec.default_dir or paths.TABLES) / f"{name}.csv"
+    if not path.is_file():
+        raise FileNotFoundError(f"{_display_path(path)}: not written yet; "
+                                f"run `python -m mmlib tables {name}`")
+    return pd.read_csv(path)
 
 
 def _display_path(path: Path) -> str:

@@ -1,4 +1,4 @@
-"""Derived tables and scorecard claims of Chapter 5 (VS1-VS4 and OLS simulations).
+"""Chapter 5 tables: the VS1-VS4 and OLS simulations.
 
 Every table is tidy; method names ``pped_a``, ``pped_b``, ``im``; map names
 ``cm``, ``adm``, ``mim``.  ``kappa_per_s`` is the eigenvalue κ (the pole that
@@ -7,6 +7,8 @@ carries the locked first mode, :func:`mmlib.kappa.kappa_from_poles`);
 ``[1 cm, 0]`` (as the thesis measured), NaN where the fit refuses the record
 (κ indistinguishable from zero).
 
+Scorecard group ``ch5``.
+
 References
 ----------
 Van Vliet (1997), Chapter 5, Figures 5.2-5.16.
@@ -14,49 +16,50 @@ Van Vliet (1997), Chapter 5, Figures 5.2-5.16.
 
 from __future__ import annotations
 
-from functools import lru_cache
-
 import numpy as np
 import pandas as pd
 
-from . import performance as pf
-from .tables import register
+from .. import performance as pf
+from .. import recipes, thesis
+from ..cache import cached
+from .registry import register
+from .scorecard import claim, claims_group
 
 __all__ = ["vs_results", "ols_results", "ols_alternatives", "chapter5_claims"]
 
 _KAPPA_COLS = ["kappa_per_s", "kappa_fit_per_s", "kappa_fit_stderr_per_s", "fit_r2"]
 
 
-@lru_cache(maxsize=None)
+@cached
 def vs_results() -> pd.DataFrame:
-    """The VS study (:func:`mmlib.performance.vs_study`), computed once per process."""
+    """The VS study (:func:`mmlib.performance.vs_study`), computed once (:func:`mmlib.cache.cached`)."""
     return pf.vs_study()
 
 
-@lru_cache(maxsize=None)
+@cached
 def vs_map_results() -> pd.DataFrame:
     """VS prediction maps (:func:`mmlib.performance.vs_maps`)."""
     return pf.vs_maps()
 
 
-@lru_cache(maxsize=None)
+@cached
 def ols_results() -> pd.DataFrame:
     """The OLS study with the default matrices (:data:`mmlib.performance.OLS_MATRICES`)."""
     return pf.ols_study()
 
 
-@lru_cache(maxsize=None)
+@cached
 def ols_map_results() -> pd.DataFrame:
     """OLS prediction maps (:func:`mmlib.performance.ols_maps`)."""
     return pf.ols_maps()
 
 
-@lru_cache(maxsize=None)
+@cached
 def ols_alternatives() -> pd.DataFrame:
     """Eigenvalue κ of OLS with the other matrix structure of each method, and IM with 7 %."""
     other = {m: ("diagonal" if v == "full" else "full") for m, v in pf.OLS_MATRICES.items()}
     a = pf.ols_study(matrices=other, time_history=False)
-    b = pf.ols_study(methods=("im",), reduction=0.07, time_history=False)
+    b = pf.ols_study(methods=("im",), reduction=recipes.IM_REDUCTION, time_history=False)
     b["matrices"] = "diagonal, 7 % reduction"
     return pd.concat([a, b], ignore_index=True)
 
@@ -139,50 +142,37 @@ def ols_alternatives_table() -> pd.DataFrame:
 # --------------------------------------------------------------------------
 # claims
 # --------------------------------------------------------------------------
-#: Relative agreement required of a printed κ peak or mean (two significant
-#: figures printed; a reconstructed model): 10 %.
-KAPPA_RTOL = 0.10
-#: Absolute agreement required of a printed r2: 0.10.
-R2_ATOL = 0.10
-
-
-def _num(claim, source, unit, thesis, value, tol, *, absolute=False, note=""):
-    d = abs(value - thesis) if absolute else abs(value / thesis - 1)
-    return dict(claim=claim, source=source, unit=unit, thesis=thesis, reproduced=value,
-                rel_diff=(value - thesis) / abs(thesis) if thesis else np.nan,
-                verdict="reproduced" if d <= tol else "differs", note=note)
-
-
-def _qual(claim, source, holds: bool, value, note=""):
-    return dict(claim=claim, source=source, unit="-", thesis=1.0, reproduced=float(value),
-                rel_diff=np.nan, verdict="reproduced" if holds else "differs", note=note)
-
-
 def _curve(d, system, method, col="kappa_per_s"):
     s = d[(d.system == system) & (d.method == method)].sort_values("theta_r_deg")
     return s.theta_r_deg.to_numpy(), s[col].to_numpy()
 
 
+@claims_group("ch5")
 def chapter5_claims() -> list[dict]:
     """Every number and qualitative claim of Chapter 5, reproduced or not."""
     out = []
     vs = vs_results()
     means = vs.groupby(["system", "method"]).kappa_per_s.mean().unstack()
     ok = bool((means.im > means.pped_a).all() and (means.im > means.pped_b).all())
-    out.append(_qual("VS: IM consistently better than P-PED_A and P-PED_B (mean kappa, all four "
-                     "systems)", "§5.1.2", ok, (means.im / means[["pped_a", "pped_b"]].max(axis=1)).min(),
+    out.append(claim("VS: IM consistently better than P-PED_A and P-PED_B (mean kappa, all four "
+                     "systems)", "§5.1.2", "-", 1.0,
+                     (means.im / means[["pped_a", "pped_b"]].max(axis=1)).min(),
+                     kind="qualitative", holds=ok,
                      note="reproduced value: smallest ratio of IM mean to the better P-PED mean"))
     ok = bool((means.pped_a > means.pped_b).sum() >= 3)
-    out.append(_qual("VS: P-PED_A generally out-performs P-PED_B (mean kappa)", "§5.1.2", ok,
-                     (means.pped_a > means.pped_b).sum(),
-                     note="reproduced value: number of systems (of 4) where it holds"))
+    out.append(claim("VS: P-PED_A generally out-performs P-PED_B (mean kappa)", "§5.1.2", "-",
+                     1.0, (means.pped_a > means.pped_b).sum(), kind="qualitative", holds=ok,
+                     note="reproduced value: number of systems (of 4) where it holds",
+                     why="'generally' read as at least 3 of the 4 systems"))
     th, k = _curve(vs, "VS2", "im")
     at0 = k[th == 0][0]
     near60 = k[(np.abs(np.abs(th) - 60) <= 15)].max()
     peak_at = np.abs(th[np.argmax(k)])
-    out.append(_qual("VS2 IM: local minimum at theta_r = 0, peak performance near +-60 deg",
-                     "§5.1.2", bool(at0 < near60 and 30 <= peak_at <= 90), peak_at,
-                     note="reproduced value: |theta_r| of the IM peak (deg)"))
+    out.append(claim("VS2 IM: local minimum at theta_r = 0, peak performance near +-60 deg",
+                     "§5.1.2", "-", 1.0, peak_at, kind="qualitative",
+                     holds=bool(at0 < near60 and 30 <= peak_at <= 90),
+                     note="reproduced value: |theta_r| of the IM peak (deg)",
+                     why="'near +-60 deg' read as a peak within 30-90 deg"))
     for s in ("VS1", "VS3", "VS4"):
         th, k = _curve(vs, s, "im")
         best = np.abs(th[np.argmax(k)])
@@ -190,71 +180,78 @@ def chapter5_claims() -> list[dict]:
         at180 = k[np.abs(th) == 180].max()
         near150 = k[np.abs(np.abs(th) - 150) < 1e-9].max()
         holds = best == 0 and at90 < 0.1 * k.max() and at180 > near150
-        out.append(_qual(f"{s} IM: best at 0 deg, near zero at +-90 deg, local maximum at 180 deg",
-                         "§5.1.2", bool(holds), best,
-                         note="reproduced value: |theta_r| of the IM peak (deg)"))
+        out.append(claim(f"{s} IM: best at 0 deg, near zero at +-90 deg, local maximum at 180 deg",
+                         "§5.1.2", "-", 1.0, best, kind="qualitative", holds=bool(holds),
+                         note="reproduced value: |theta_r| of the IM peak (deg)",
+                         why="'near zero' read as below 10 % of the peak"))
     r2 = fig_5_5()
     adm_im = r2[(r2["map"] == "adm") & (r2.method == "im")].r2
-    out.append(_num("VS: ADM explains 75 % of the IM curve (lowest over VS1-VS4)", "§5.1.3", "-",
-                    0.75, float(adm_im.min()), R2_ATOL, absolute=True))
-    out.append(_num("VS: ADM explains 98 % of the IM curve (highest over VS1-VS4)", "§5.1.3", "-",
-                    0.98, float(adm_im.max()), R2_ATOL, absolute=True))
+    vr = thesis.VS_R2
+    out.append(claim("VS: ADM explains 75 % of the IM curve (lowest over VS1-VS4)", "§5.1.3", "-",
+                     vr["adm_im_min"], float(adm_im.min()), quantity="map_r2"))
+    out.append(claim("VS: ADM explains 98 % of the IM curve (highest over VS1-VS4)", "§5.1.3",
+                     "-", vr["adm_im_max"], float(adm_im.max()), quantity="map_r2"))
     cm = r2[r2["map"] == "cm"]
-    out.append(_num("VS: CM peak r2 against P-PED_B (thesis: 0.66, VS2)", "§5.1.3", "-", 0.66,
-                    float(cm[cm.method == "pped_b"].r2.max()), R2_ATOL, absolute=True))
-    out.append(_num("VS: CM peak r2 against P-PED_A (thesis: 0.23, VS2)", "§5.1.3", "-", 0.23,
-                    float(cm[cm.method == "pped_a"].r2.max()), R2_ATOL, absolute=True))
+    out.append(claim("VS: CM peak r2 against P-PED_B (thesis: 0.66, VS2)", "§5.1.3", "-",
+                     vr["cm_pped_b_peak"], float(cm[cm.method == "pped_b"].r2.max()),
+                     quantity="map_r2"))
+    out.append(claim("VS: CM peak r2 against P-PED_A (thesis: 0.23, VS2)", "§5.1.3", "-",
+                     vr["cm_pped_a_peak"], float(cm[cm.method == "pped_a"].r2.max()),
+                     quantity="map_r2"))
     im = vs[vs.method == "im"]
     mse = im.groupby("system").mode_shape_error.max()
-    for s, ref, kind in (("VS1", 0.011, "bound"), ("VS3", 0.011, "bound"), ("VS2", 0.052, "peak"),
-                         ("VS4", 0.018, "peak")):
-        if kind == "bound":
-            out.append(_qual(f"{s}: mode-shape error below 0.011", "§5.1.3", bool(mse[s] < ref),
-                             mse[s], note="reproduced value: maximum over theta_r"))
+    vm = thesis.VS_MODE_SHAPE_ERROR
+    for s in ("VS1", "VS3", "VS2", "VS4"):
+        if s in vm["bound_systems"]:
+            out.append(claim(f"{s}: mode-shape error below {vm['bound']:g}", "§5.1.3", "-",
+                             vm["bound"], float(mse[s]), kind="bound",
+                             note="reproduced value: maximum over theta_r"))
         else:
-            out.append(_num(f"{s}: peak mode-shape error", "§5.1.3", "-", ref, float(mse[s]),
-                            0.25, note="agreement: within 25 % (a small, geometry-sensitive "
-                            "number; Figure 5.1 geometry not in the text)"))
+            out.append(claim(f"{s}: peak mode-shape error", "§5.1.3", "-", vm["peaks"][s],
+                             float(mse[s]), quantity="small_difference",
+                             note="Figure 5.1 geometry not in the text"))
     o = ols_results()
-    for meth, (pk, mn) in {"pped_a": (1.08, 0.40), "pped_b": (1.17, 0.41),
-                           "im": (0.87, 0.46)}.items():
+    for meth, (pk, mn) in thesis.OLS_KAPPA.items():
         k = o.loc[o.method == meth, "kappa_per_s"]
         mat = o.loc[o.method == meth, "matrices"].iloc[0]
-        out.append(_num(f"OLS {meth}: peak kappa ({mat} matrices)", "§5.2.2", "1/s", pk,
-                        float(k.max()), KAPPA_RTOL))
-        out.append(_num(f"OLS {meth}: mean kappa ({mat} matrices)", "§5.2.2", "1/s", mn,
-                        float(k.mean()), KAPPA_RTOL))
+        out.append(claim(f"OLS {meth}: peak kappa ({mat} matrices)", "§5.2.2", "1/s", pk,
+                         float(k.max()), quantity="kappa"))
+        out.append(claim(f"OLS {meth}: mean kappa ({mat} matrices)", "§5.2.2", "1/s", mn,
+                         float(k.mean()), quantity="kappa"))
     r2o = fig_5_12()
     get = lambda mp, me: float(r2o[(r2o["map"] == mp) & (r2o.method == me)].r2.iloc[0])
-    out.append(_num("OLS: r2 of MIM against IM", "§5.2.3", "-", 0.61, get("mim", "im"), R2_ATOL,
-                    absolute=True))
-    out.append(_num("OLS: r2 of ADM against IM", "§5.2.3", "-", 0.44, get("adm", "im"), R2_ATOL,
-                    absolute=True))
+    orr = thesis.OLS_R2
+    out.append(claim("OLS: r2 of MIM against IM", "§5.2.3", "-", orr["mim_im"], get("mim", "im"),
+                     quantity="map_r2"))
+    out.append(claim("OLS: r2 of ADM against IM", "§5.2.3", "-", orr["adm_im"], get("adm", "im"),
+                     quantity="map_r2"))
     cm_max = float(r2o[r2o["map"] == "cm"].r2.max())
-    out.append(_qual("OLS: CM r2 at most 0.02 against any method", "§5.2.3", cm_max <= 0.05,
-                     cm_max, note="reproduced value: largest CM r2; agreement: <= 0.05"))
-    out.append(_qual("OLS: MIM a better predictor of IM than ADM", "§5.2.3",
-                     get("mim", "im") > get("adm", "im"), get("mim", "im") - get("adm", "im"),
+    out.append(claim("OLS: CM r2 at most 0.02 against any method", "§5.2.3", "-", orr["cm_max"],
+                     cm_max, kind="bound", note="reproduced value: largest CM r2"))
+    out.append(claim("OLS: MIM a better predictor of IM than ADM", "§5.2.3", "-", 1.0,
+                     get("mim", "im") - get("adm", "im"), kind="qualitative",
+                     holds=get("mim", "im") > get("adm", "im"),
                      note="reproduced value: r2(MIM) - r2(ADM)"))
     oim = o[o.method == "im"]
-    out.append(_num("OLS: maximum mode-shape error under IM", "§5.2.3", "-", 0.016,
-                    float(oim.mode_shape_error.max()), 0.25,
-                    note="agreement: within 25 %"))
-    out.append(_num("OLS: change of the dominant frequency under IM, as much as", "§5.2.2, §6.2.2",
-                    "%", 15.0, float(100 * oim.freq_change.abs().max()), 0.25,
-                    note="agreement: within 25 %; P as joint springs, mode tracked by shape"))
+    out.append(claim("OLS: maximum mode-shape error under IM", "§5.2.3", "-",
+                     thesis.OLS_MODE_SHAPE_ERROR_MAX, float(oim.mode_shape_error.max()),
+                     quantity="small_difference"))
+    out.append(claim("OLS: change of the dominant frequency under IM, as much as",
+                     "§5.2.2, §6.2.2", "%", thesis.OLS_FREQ_CHANGE_MAX_PCT,
+                     float(100 * oim.freq_change.abs().max()), quantity="small_difference",
+                     note="P as joint springs, mode tracked by shape"))
     alt = ols_alternatives()
     full_im = alt[(alt.method == "im") & (alt.matrices == "full")].kappa_per_s.mean()
     ratio = float(full_im / oim.kappa_per_s.mean())
-    out.append(_qual("OLS: full and diagonal IM results 'very similar' (mean kappa ratio)",
-                     "§5.2.2", abs(ratio - 1) <= 0.10, ratio,
-                     note="agreement: mean kappa within 10 %"))
+    out.append(claim("OLS: full and diagonal IM results 'very similar' (mean kappa ratio)",
+                     "§5.2.2", "-", 1.0, ratio, kind="qualitative", holds=abs(ratio - 1) <= 0.10,
+                     why="'very similar' read as mean kappa within 10 %"))
     fits = pd.concat([vs, o])
     ok = np.isfinite(fits.kappa_fit_per_s) & (fits.kappa_per_s > 0.02)
     rel = (fits.kappa_fit_per_s[ok] / fits.kappa_per_s[ok] - 1).abs()
-    out.append(dict(claim="time-history kappa vs eigenvalue kappa: share of configurations "
-                    "within 5 % (VS and OLS, kappa > 0.02 1/s)", source="§4.4, §5.1.2", unit="-",
-                    thesis=np.nan, reproduced=float((rel <= 0.05).mean()), rel_diff=np.nan,
-                    verdict="finding", note="agreement of the two kappa definitions; the rest "
-                    "is mode beating and slow non-dominant poles (notebook 05)"))
+    out.append(claim("time-history kappa vs eigenvalue kappa: share of configurations "
+                     "within 5 % (VS and OLS, kappa > 0.02 1/s)", "§4.4, §5.1.2", "-", np.nan,
+                     float((rel <= 0.05).mean()), kind="finding",
+                     note="agreement of the two kappa definitions; the rest "
+                     "is mode beating and slow non-dominant poles (notebook 05)"))
     return out

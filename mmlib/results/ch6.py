@@ -1,0 +1,281 @@
+"""Chapter 6 tables: the SARA base stiffness, the IM frequency change, and the experiments.
+
+κ is measured on the deployment records in ``data/raw/deployment`` (read through
+:mod:`mmlib.data`; these records come from the virtual test bed, see their
+sidecars) with :func:`mmlib.experiment.kappa_table`; the prediction maps come
+from the design model (:func:`mmlib.recipes.laura_sara_grid`).
+
+Registered tables
+-----------------
+``table_6_2``, ``stiffness_6_1_to_6_4``
+    The first mode at the SARA base (Table 6.2); eq. 6.1-6.4 and the condition
+    numbers of §6.2.1.
+``dominant_mode_change``
+    Figure 6.6: the dominant frequency and mode shape with diagonal IM gains
+    against SARA locked, 45 deg grid.
+``fig_6_4_6_5``, ``fig_6_7_to_6_9``, ``fig_6_10``
+    Measured κ per record; the normalised maps on the 15 deg grid; r2 of each
+    map against each method's measured κ.
+
+Scorecard groups ``ch6.stiffness``, ``ch6.figure_6_6`` and ``ch6.experiments``.
+
+References
+----------
+Van Vliet (1997), Chapter 6 (§6.2.1-6.3.2, eq. 6.1-6.4, Table 6.2, Figures 6.4-6.10).
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+
+import numpy as np
+import pandas as pd
+
+from .. import experiment, gains, kappa, maps, recipes, thesis
+from ..modal import decouple_translations, guyan_model, modes
+from ..models import SARA_BASE, SARA_JOINTS, laura_sara
+from ..stats import r2
+from ..cache import cached
+from .registry import register
+from .scorecard import claim, claims_group
+
+__all__ = ["EXPERIMENT_GRID_DEG", "LAURA2_DEG", "MAP_GRID_DEG", "measured_kappa", "map_grid",
+           "table_6_2", "stiffness_6_1_to_6_4", "dominant_mode_change", "fig_6_4_6_5",
+           "fig_6_7_to_6_9", "fig_6_10"]
+
+#: LAURA elbow angles of the experiments (§6.1).
+LAURA2_DEG = (-15.0, 60.0)
+#: 45 deg grid of the experiments (Figures 6.4-6.6), -180..180 deg inclusive.
+EXPERIMENT_GRID_DEG = np.arange(-180.0, 180.0 + 1e-9, 45.0)
+#: 15 deg grid of Figures 6.7-6.9 (-180..165 deg; plots close it at +180).
+MAP_GRID_DEG = np.arange(-180.0, 180.0 - 1e-9, 15.0)
+
+
+@register("table_6_2", description="Table 6.2: first mode shape at the SARA base, SARA "
+          "locked straight out")
+def table_6_2() -> pd.DataFrame:
+    """Table 6.2: first mode, full manipulator with SARA locked at zero."""
+    rows = []
+    for a in (-15, 60):
+        v = modes(laura_sara(a, sara="locked")).shape(0, SARA_BASE, sign="y_S0")
+        rows.append(dict(laura2_deg=a, x_S0=v[0], y_S0=v[1], theta_S0=v[2]))
+    return pd.DataFrame(rows)
+
+
+@lru_cache(maxsize=None)
+def _stiffness() -> pd.DataFrame:
+    rows = []
+    for a in (-15, 0, 60):
+        g = guyan_model(laura_sara(a, sara="base"), SARA_BASE)
+        K = g.K
+        d = decouple_translations(g.M, g.K)
+        rows.append(dict(laura2_deg=a, k_xx=K[0, 0], k_xy=K[0, 1], k_xtheta=K[0, 2],
+                         k_yy=K[1, 1], k_ytheta=K[1, 2], k_thetatheta=K[2, 2],
+                         khat_1=d.k_hat[0], khat_2=d.k_hat[1],
+                         condition_number=d.condition_number))
+    return pd.DataFrame(rows)
+
+
+@register("stiffness_6_1_to_6_4", description="eq. 6.1-6.4: Guyan-reduced LAURA stiffness "
+          "at the SARA base, decoupled translational stiffness, condition number")
+def stiffness_6_1_to_6_4() -> pd.DataFrame:
+    """eq. 6.1-6.4 (units N/m, N/rad, Nm/rad; compliant joints, LAURA + SARA base)."""
+    return _stiffness().copy()
+
+
+@cached
+def _dominant_mode_change() -> pd.DataFrame:
+    rows = []
+    for tL2 in LAURA2_DEG:
+        for s1 in EXPERIMENT_GRID_DEG:
+            for s2 in EXPERIMENT_GRID_DEG:
+                try:
+                    m, P, D = recipes.im_diagonal_gains(tL2, s1, s2)
+                except ValueError:
+                    rows.append(dict(laura2_deg=tL2, theta_s1_deg=s1, theta_s2_deg=s2))
+                    continue
+                ch = maps.dominant_mode_change(m, SARA_JOINTS[:2], P)
+                cl = gains.closed_loop(m.M, m.K, P, D, m.index(SARA_JOINTS[:2]))
+                pk = kappa.kappa_from_poles(cl, m.M, m.K)
+                rows.append(dict(laura2_deg=tL2, theta_s1_deg=s1, theta_s2_deg=s2,
+                                 omega_locked=ch.omega_locked, omega_gains=ch.omega_gains,
+                                 frac_change=ch.frac_change, shape_error=ch.shape_error,
+                                 frac_change_pd=abs(pk.pole) / ch.omega_locked - 1.0,
+                                 kappa_eig=pk.kappa))
+    return pd.DataFrame(rows)
+
+
+@register("dominant_mode_change", description="Figure 6.6: dominant frequency and mode-shape "
+          "change with diagonal IM gains vs SARA locked (45 deg grid)")
+def dominant_mode_change() -> pd.DataFrame:
+    """Columns ``laura2_deg, theta_s1_deg, theta_s2_deg, omega_locked, omega_gains`` (rad/s),
+    ``frac_change`` (P as joint springs), ``frac_change_pd`` (|s| of the first-mode closed-loop
+    pole with P and D), ``shape_error`` (sine of the angle, all elastic coordinates),
+    ``kappa_eig`` (1/s).  NaN where eq. 3.37 has no real solution."""
+    return _dominant_mode_change().copy()
+
+
+@cached
+def measured_kappa() -> pd.DataFrame:
+    """κ of every deployment record (``experiment.kappa_table`` with ``KAPPA_WINDOW``)."""
+    return experiment.kappa_table(window=experiment.KAPPA_WINDOW)
+
+
+@cached
+def map_grid() -> pd.DataFrame:
+    """CM, ADM, MIM (normalised per LAURA angle) on the 15 deg grid, tidy."""
+    frames = []
+    for a in LAURA2_DEG:
+        g = recipes.laura_sara_grid(a, MAP_GRID_DEG, MAP_GRID_DEG, progress=False)
+        t = g.melt(id_vars=["laura2_deg", "theta_s1_deg", "theta_s2_deg"],
+                   value_vars=["cm_norm", "adm_norm", "mim_norm"], var_name="map")
+        t["map"] = t["map"].str.replace("_norm", "", regex=False)
+        frames.append(t)
+    return pd.concat(frames, ignore_index=True)
+
+
+@register("fig_6_4_6_5", description="Figures 6.4-6.5: measured kappa over the 45 deg grid, "
+          "P-PED and IM, both LAURA angles (from the deployment records)")
+def fig_6_4_6_5() -> pd.DataFrame:
+    """``laura2_deg, theta_s1_deg, theta_s2_deg, method, kappa_per_s, kappa_stderr, fit_r2, flag``."""
+    d = measured_kappa()
+    return d[["laura2_deg", "theta_s1_deg", "theta_s2_deg", "method", "kappa_per_s",
+              "kappa_stderr", "fit_r2", "flag"]].copy()
+
+
+@register("fig_6_7_to_6_9", description="Figures 6.7-6.9: normalised CM, ADM, MIM of LAURA-SARA, "
+          "15 deg grid, both LAURA angles")
+def fig_6_7_to_6_9() -> pd.DataFrame:
+    """``laura2_deg, theta_s1_deg, theta_s2_deg, map, value``."""
+    return map_grid().copy()
+
+
+@register("fig_6_10", description="Figure 6.10: r2 of each map against each method's measured "
+          "kappa, both LAURA angles")
+def fig_6_10() -> pd.DataFrame:
+    """``laura2_deg, map, method, r2`` over the configurations with an accepted fit."""
+    k = measured_kappa()
+    k = k[k.flag == "ok"]
+    m = map_grid()
+    rows = []
+    for a in LAURA2_DEG:
+        for meth in ("pped", "im"):
+            ks = k[(k.laura2_deg == a) & (k.method == meth)]
+            for mp in ("cm", "adm", "mim"):
+                j = ks.merge(m[(m.laura2_deg == a) & (m["map"] == mp)],
+                             on=["laura2_deg", "theta_s1_deg", "theta_s2_deg"])
+                rows.append(dict(laura2_deg=a, map=mp, method=meth,
+                                 r2=r2(j.value, j.kappa_per_s), n=len(j)))
+    return pd.DataFrame(rows)
+
+
+@claims_group("ch6.stiffness")
+def stiffness_claims() -> list[dict]:
+    """Scorecard rows of Table 6.2, eq. 6.1-6.4 and the condition numbers of §6.2.1."""
+    out = []
+    t62 = table_6_2().set_index("laura2_deg")
+    for a, ref in thesis.TABLE_6_2.items():
+        for j, (c, u) in enumerate((("x_S0", "m"), ("y_S0", "m"), ("theta_S0", "rad"))):
+            out.append(claim(f"Table 6.2 {a} deg {c}", "Table 6.2", u, ref[j],
+                             float(t62.loc[a, c]), quantity="mode_shape",
+                             note="printed to 3 decimals"))
+    st = _stiffness().set_index("laura2_deg")
+    units = dict(k_xx="N/m", k_xy="N/m", k_xtheta="N/rad", k_yy="N/m", k_ytheta="N/rad",
+                 k_thetatheta="Nm/rad")
+    for a, ref in thesis.EQ_6_1_6_2.items():
+        eq = "eq. 6.1" if a == -15 else "eq. 6.2"
+        for c, v in ref.items():
+            out.append(claim(f"{eq} K_b {c} ({a} deg)", eq, units[c], v, float(st.loc[a, c]),
+                             quantity="stiffness"))
+    for a, (k1, k2) in thesis.EQ_6_3_6_4.items():
+        eq = "eq. 6.3" if a == -15 else "eq. 6.4"
+        out.append(claim(f"{eq} khat_1 ({a} deg)", eq, "N/m", k1, float(st.loc[a, "khat_1"]),
+                         quantity="stiffness"))
+        out.append(claim(f"{eq} khat_2 ({a} deg)", eq, "N/m", k2, float(st.loc[a, "khat_2"]),
+                         quantity="stiffness"))
+    for a, ref in thesis.CONDITION_NUMBERS.items():
+        out.append(claim(f"condition number of K_hat ({a} deg)", "§6.2.1", "-", ref,
+                         float(st.loc[a, "condition_number"]), quantity="stiffness_ratio"))
+    return out
+
+
+@claims_group("ch6.figure_6_6")
+def figure_6_6_claims() -> list[dict]:
+    """Scorecard rows: thesis numbers these tables address.
+
+    * Figure 6.6 / §6.2.2: "the change in omega_e for the LAURA-SARA manipulator is less
+      than 5 %" -- compared as the largest |frac_change| over the 45 deg grid.
+    """
+    d = _dominant_mode_change()
+    out = []
+    for tL2 in LAURA2_DEG:
+        for col, how in (("frac_change", "P as joint springs"),
+                         ("frac_change_pd", "|s| of the closed-loop first-mode pole, P and D")):
+            v = float(100 * d.loc[d.laura2_deg == tL2, col].abs().max())
+            out.append(claim(f"max |change of dominant frequency| with IM gains, "
+                             f"theta_L2 = {tL2:g} deg ({col})", "§6.2.2, Figure 6.6", "%",
+                             thesis.FIGURE_6_6_MAX_CHANGE_PCT, v, kind="bound",
+                             note=f"thesis: 'less than 5%' (a bound); {how}; 45 deg grid"))
+    return out
+
+
+_SYNTH = "measured on the virtual test bed's records (synthetic); "
+
+
+@claims_group("ch6.experiments")
+def experiment_claims() -> list[dict]:
+    """The numbers and statements of §6.2-6.3 on the recorded data."""
+    k = measured_kappa()
+    ok = k[k.flag == "ok"]
+    lo, hi = thesis.CH6_KAPPA_RANGE
+    out = [
+        claim("kappa range: lowest measured", "§6.2", "1/s", lo, float(ok.kappa_per_s.min()),
+              quantity="kappa", note=_SYNTH + "the test bed's structural damping was calibrated "
+              "to about 0.04 1/s with SARA locked"),
+        claim("kappa range: highest measured", "§6.2", "1/s", hi, float(ok.kappa_per_s.max()),
+              quantity="kappa", note=_SYNTH.rstrip("; ")),
+    ]
+    im = ok[ok.method == "im"]
+    for a, (pk, mn) in thesis.CH6_IM_KAPPA.items():
+        s = im[im.laura2_deg == a].kappa_per_s
+        out.append(claim(f"IM peak kappa, theta_L2 = {a:g} deg", "§6.2.2", "1/s", pk,
+                         float(s.max()), quantity="kappa", note=_SYNTH.rstrip("; ")))
+        out.append(claim(f"IM mean kappa, theta_L2 = {a:g} deg", "§6.2.2", "1/s", mn,
+                         float(s.mean()), quantity="kappa",
+                         note=_SYNTH + "mean over accepted fits"))
+    means = ok.groupby(["laura2_deg", "method"]).kappa_per_s.mean().unstack()
+    out.append(claim("P-PED 'in general very poor' (mean P-PED kappa below half of IM's at "
+                     "both LAURA angles)", "§6.2.1", "-", 1.0,
+                     float((means.pped / means.im).max()), kind="qualitative",
+                     holds=bool((means.pped < 0.5 * means.im).all()),
+                     note=_SYNTH + "reproduced value: largest ratio of mean P-PED to mean IM",
+                     why="'very poor' read as below half of IM's mean"))
+    piv = im.pivot_table(index=["theta_s1_deg", "theta_s2_deg"], columns="laura2_deg",
+                         values="kappa_per_s").dropna()
+    same = r2(piv[-15.0], piv[60.0])
+    out.append(claim("IM surfaces for the two LAURA angles nearly identical (r2 between "
+                     "them)", "§6.2.2", "-", 1.0, float(same), kind="qualitative",
+                     holds=same >= 0.8, note=_SYNTH.rstrip("; "),
+                     why="'nearly identical' read as r2 >= 0.8"))
+    f = fig_6_10()
+    fim = f[(f.method == "im") & f["map"].isin(["adm", "mim"])].r2
+    r_lo, r_hi = thesis.CH6_R2_IM_RANGE
+    out.append(claim("r2 of ADM and MIM against IM: lowest", "§6.3.2", "-", r_lo,
+                     float(fim.min()), quantity="map_r2", note=_SYNTH.rstrip("; ")))
+    out.append(claim("r2 of ADM and MIM against IM: highest", "§6.3.2", "-", r_hi,
+                     float(fim.max()), quantity="map_r2", note=_SYNTH.rstrip("; ")))
+    fp = f[f.method == "pped"].r2
+    out.append(claim("r2 of any map against P-PED at most 0.07", "§6.3.2", "-",
+                     thesis.CH6_R2_PPED_MAX, float(fp.max()), kind="bound",
+                     note=_SYNTH + "a bound: the printed 0.07 and its rounding, no model "
+                     "tolerance"))
+    mim_better = f[(f.method == "im") & (f["map"] == "mim")].r2.mean() > \
+        f[(f.method == "im") & (f["map"] == "adm")].r2.mean()
+    out.append(claim("MIM a slightly better predictor of IM than ADM", "§6.3.2", "-", 1.0,
+                     float(mim_better), kind="qualitative", holds=bool(mim_better),
+                     note=_SYNTH.rstrip("; ")))
+    cm_poor = f[f["map"] == "cm"].r2.max()
+    out.append(claim("CM a very poor predictor for both methods (largest CM r2)", "§6.3.2", "-",
+                     np.nan, float(cm_poor), kind="qualitative", holds=cm_poor <= 0.3,
+                     note=_SYNTH.rstrip("; "), why="'very poor' read as CM r2 <= 0.3"))
+    return out

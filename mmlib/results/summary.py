@@ -1,0 +1,27 @@
+"""The ``scorecard`` table: every claim of every chapter, in one CSV.
+
+Registered last (:data:`mmlib.results.MODULES`), so that ``python -m mmlib
+tables`` lists and builds it after the chapters whose claims it collects.
+"""
+
+from __future__ import annotations
+
+import pandas as pd
+
+from .. import paths
+from .registry import register
+from .scorecard import claims
+
+__all__ = ["scorecard"]
+
+
+@register("scorecard", description="every reproduced number beside the thesis's printed value",
+          default_dir=paths.DATA_DERIVED)
+def scorecard() -> pd.DataFrame:
+    """All claims: ``claim, source, unit, thesis, reproduced, rel_diff, verdict, note``.
+
+    ``rel_diff`` is ``(reproduced - thesis) / |thesis|`` (NaN for
+    qualitative claims and findings); the verdict follows the policy of
+    :mod:`mmlib.results.scorecard` (:func:`~mmlib.results.scorecard.claim`).
+    """
+    return claims()

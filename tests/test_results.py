@@ -1,0 +1,129 @@
+"""The results package: the scorecard's one claim helper and policy, and Chapter 7."""
+
+from __future__ import annotations
+
+import math
+import re
+
+import numpy as np
+import pytest
+
+from mmlib import thesis
+from mmlib.results import ch2, ch7, scorecard
+from mmlib.results.scorecard import QUANTITIES, agrees, claim, printed_resolution
+
+
+# -- the rounding interval of printed digits ---------------------------------------------------
+@pytest.mark.parametrize("value, res", [
+    (0.43, 0.005), (3.12, 0.005), (0.7073, 0.00005), (-0.0516, 0.00005), (1.648e5, 50.0),
+    (22550.0, 5.0), (46320.0, 5.0), (4.448e7, 5000.0), (14.0, 0.5), (5.0, 0.5), (0.985, 0.0005),
+    (1.23, 0.005), (45.3, 0.05), (0.0, 0.0), (float("nan"), 0.0)])
+def test_printed_resolution(value, res):
+    assert printed_resolution(value) == pytest.approx(res, rel=1e-12, abs=0.0)
+
+
+def test_every_printed_value_has_a_sensible_resolution():
+    # A value typed from the thesis has at most 5 significant digits: its rounding interval
+    # is at least 5e-6 of the value (a retyped computed number would fail this).
+    printed = [v for t in thesis.TABLE_3_1.values() for v in t]
+    printed += [v for d in thesis.EQ_6_1_6_2.values() for v in d.values()]
+    printed += list(thesis.EQ_3_25.values()) + list(thesis.CONDITION_NUMBERS.values())
+    for v in printed:
+        assert printed_resolution(v) >= 5e-6 * abs(v), v
+
+
+# -- the kinds of agreement ------------------------------------------------------------------
+def test_relative_claim_uses_rounding_plus_model_tolerance():
+    tol = QUANTITIES["frequency"].value
+    edge = 0.43 * (1 + tol) + 0.005
+    assert claim("f", "s", "Hz", 0.43, edge - 1e-9, quantity="frequency")["verdict"] == "reproduced"
+    assert claim("f", "s", "Hz", 0.43, edge + 1e-6, quantity="frequency")["verdict"] == "differs"
+    row = claim("f", "s", "Hz", 0.43, 0.44, quantity="frequency")
+    assert row["rel_diff"] == pytest.approx(0.01 / 0.43)
+    assert list(row) == scorecard.COLUMNS
+
+
+def test_absolute_claim():
+    assert agrees(0.7142, 0.7142 + 0.00204, "mode_shape")
+    assert not agrees(0.7142, 0.7142 + 0.00206, "mode_shape")
+
+
+def test_bound_gets_rounding_only():
+    # 'a peak r2 of only 0.07': 0.0749 is within its rounding, 0.08 is not, whatever the
+    # r2 model tolerance (0.10) would allow
+    assert claim("b", "s", "-", 0.07, 0.0749, kind="bound")["verdict"] == "reproduced"
+    assert claim("b", "s", "-", 0.07, 0.08, kind="bound")["verdict"] == "differs"
+    assert claim("b", "s", "-", 0.07, 0.06, kind="bound", side="lower")["verdict"] == "differs"
+
+
+def test_qualitative_misprint_error_finding():
+    q = claim("q", "s", "-", 1.0, 3.0, kind="qualitative", holds=False)
+    assert q["verdict"] == "differs" and math.isnan(q["rel_diff"])
+    assert claim("m", "s", "Hz", 4.01, 4.07, quantity="frequency",
+                 misprint=True)["verdict"] == "thesis misprint"
+    assert claim("e", "s", "-", 1.0, 1.3, kind="bound", error=True)["verdict"] == "thesis error"
+    assert claim("x", "s", "-", np.nan, 0.9, kind="finding")["verdict"] == "finding"
+
+
+def test_claim_refuses_what_the_policy_cannot_judge():
+    with pytest.raises(ValueError, match="needs a reason"):
+        claim("c", "s", "-", 1.0, 1.0, quantity="kappa", tol=0.5)
+    with pytest.raises(ValueError, match="needs holds"):
+        claim("c", "s", "-", 1.0, 1.0, kind="qualitative")
+    with pytest.raises(ValueError, match="unknown quantity"):
+        claim("c", "s", "-", 1.0, 1.0, quantity="speed")
+    with pytest.raises(ValueError, match="is relative"):
+        claim("c", "s", "-", 1.0, 1.0, quantity="kappa", kind="absolute")
+    with pytest.raises(ValueError, match="give a quantity or a kind"):
+        claim("c", "s", "-", 1.0, 1.0)
+
+
+def test_own_tolerance_reason_goes_into_the_note():
+    row = claim("c", "s", "-", 1.0, 1.0, kind="qualitative", holds=True, note="n",
+                why="'nearly' read as 10 %")
+    assert row["note"] == "n; 'nearly' read as 10 %"
+
+
+def test_claim_groups_select_by_module_and_part():
+    assert scorecard.groups()[: len(scorecard.ORDER)] == list(scorecard.ORDER)
+    rows = scorecard.claims("ch2.table_2_6")
+    assert set(rows.source) == {"Table 2.6"} and len(rows) == 16
+    with pytest.raises(ValueError, match="unknown claim group"):
+        scorecard.claims("ch9")
+
+
+# -- Chapter 7 ---------------------------------------------------------------------------------
+@pytest.fixture(scope="module")
+def conclusions():
+    return ch7.conclusions()
+
+
+def test_conclusions_table_shape(conclusions):
+    assert list(conclusions.columns) == ["conclusion", "evidence", "supported"]
+    assert len(conclusions) == 12
+    assert set(conclusions.supported) <= {"yes", "partly", "no"}
+
+
+def test_conclusion_1_quotes_table_2_6(conclusions):
+    # The evidence quotes the mean compliant-model errors against the printed Table 2.5
+    # averages; the thesis prints 7.2 % and 7.8 % (§2.4.4) and the compliant frequencies
+    # reproduce Table 2.6 within its rounding (0.005 Hz on ~0.5-3.8 Hz: <= 1.1 points).
+    t26 = ch2.table_2_6()
+    avg = t26.groupby("mode").compliant_error_vs_thesis_pct.mean()
+    text = conclusions.evidence.iloc[0]
+    quoted = [float(x) for x in re.findall(r"(\d+\.\d) %", text)]
+    assert quoted == [round(avg[1], 1), round(avg[2], 1)]
+    for q, printed in zip(quoted, (thesis.TABLE_2_6_TEXT["avg_err_mode1"],
+                                   thesis.TABLE_2_6_TEXT["avg_err_mode2"])):
+        assert abs(q - printed) <= 1.1
+    expected = ("yes" if max(quoted) < thesis.MODEL_ERROR_BOUND_PCT else
+                "partly" if min(quoted) < thesis.MODEL_ERROR_BOUND_PCT else "no")
+    assert conclusions.supported.iloc[0] == expected
+
+
+def test_conclusions_agree_with_the_scorecard(conclusions):
+    sc = scorecard.claims("ch6.experiments").set_index("claim")
+    poor = sc.loc["P-PED 'in general very poor' (mean P-PED kappa below half of IM's at both "
+                  "LAURA angles)", "verdict"]
+    row = conclusions[conclusions.conclusion.str.startswith("On LAURA-SARA, P-PED")].iloc[0]
+    assert (row.supported == "yes") == (poor == "reproduced")

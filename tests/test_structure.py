@@ -1,0 +1,148 @@
+"""The one-way structure of :mod:`mmlib`, read from the source with :mod:`ast`.
+
+Every ``import`` statement of the package is read, at module level and inside
+functions alike (a lazy import that closes a loop is still a loop):
+
+* no import cycle among mmlib's modules;
+* the analysis modules never import the test bed, the results package or the
+  command line; the test bed never imports the results package;
+* no module imports a private name (``_x``) of another module.
+"""
+
+from __future__ import annotations
+
+import ast
+from pathlib import Path
+
+import pytest
+
+import mmlib
+
+PKG = Path(mmlib.__file__).parent
+
+
+def _module_name(path: Path) -> str:
+    rel = path.relative_to(PKG.parent).with_suffix("")
+    parts = list(rel.parts)
+    if parts[-1] == "__init__":
+        parts = parts[:-1]
+    return ".".join(parts)
+
+
+MODULES = {_module_name(p): p for p in sorted(PKG.rglob("*.py"))}
+
+
+def _resolve(name: str, node: ast.ImportFrom | None, here: str, is_pkg: bool) -> str:
+    if node is None or node.level == 0:
+        return name
+    base = here.split(".") if is_pkg else here.split(".")[:-1]
+    base = base[: len(base) - (node.level - 1)]
+    return ".".join(base + ([name] if name else []))
+
+
+def _imports(mod: str) -> list[tuple[str, list[str], int]]:
+    """``(target module, imported names, line)`` of every import in ``mod``."""
+    path = MODULES[mod]
+    is_pkg = path.name == "__init__.py"
+    out = []
+    for node in ast.walk(ast.parse(path.read_text(), str(path))):
+        if isinstance(node, ast.Import):
+            out += [(a.name, [], node.lineno) for a in node.names]
+        elif isinstance(node, ast.ImportFrom):
+            target = _resolve(node.module or "", node, mod, is_pkg)
+            names = [a.name for a in node.names]
+            subs = [n for n in names if f"{target}.{n}" in MODULES]
+            out += [(f"{target}.{n}", [], node.lineno) for n in subs]
+            rest = [n for n in names if n not in subs]
+            if rest or not subs:
+                out.append((target, rest, node.lineno))
+    return out
+
+
+def _graph() -> dict[str, set[str]]:
+    g = {}
+    for mod in MODULES:
+        deps = set()
+        for target, _, _ in _imports(mod):
+            while target and target not in MODULES:
+                target = target.rpartition(".")[0]
+            # importing a submodule runs its package's __init__: not an edge of the code
+            if target and target != mod and not mod.startswith(target + "."):
+                deps.add(target)
+        g[mod] = deps
+    return g
+
+
+def test_the_graph_sees_known_edges():
+    g = _graph()
+    assert "mmlib.modal" in g["mmlib.gains"]
+    assert "mmlib.results.registry" in g["mmlib.results.ch2"]
+    assert "mmlib.impact" in g["mmlib.results.ch2"]
+
+
+def test_no_import_cycle():
+    g = _graph()
+    state: dict[str, int] = {}
+    stack: list[str] = []
+
+    def visit(m):
+        state[m] = 1
+        stack.append(m)
+        for d in sorted(g[m]):
+            if state.get(d) == 1:
+                cycle = stack[stack.index(d):] + [d]
+                pytest.fail("import cycle: " + " -> ".join(cycle))
+            if d not in state:
+                visit(d)
+        stack.pop()
+        state[m] = 2
+
+    for m in sorted(g):
+        if m not in state:
+            visit(m)
+
+
+def _layer(mod: str) -> str:
+    if mod.startswith("mmlib.testbed"):
+        return "testbed"
+    if mod.startswith("mmlib.results"):
+        return "results"
+    if mod in ("mmlib.cli", "mmlib.__main__", "mmlib.notebooks"):
+        return "entry"
+    return "analysis"
+
+
+#: Which layers each layer may import.
+ALLOWED = {"analysis": {"analysis"}, "testbed": {"analysis", "testbed"},
+           "results": {"analysis", "results"}, "entry": {"analysis", "results", "testbed", "entry"}}
+
+
+@pytest.mark.parametrize("mod", sorted(MODULES))
+def test_imports_run_one_way(mod):
+    for dep in _graph()[mod]:
+        assert _layer(dep) in ALLOWED[_layer(mod)], (
+            f"{mod} ({_layer(mod)}) imports {dep} ({_layer(dep)})")
+
+
+def test_analysis_never_imports_the_testbed_at_run_time():
+    """The same, as Python sees it: importing the analysis loads no test bed."""
+    import subprocess
+    import sys
+
+    analysis = [m for m in MODULES if _layer(m) == "analysis" and m != "mmlib"]
+    code = ("import importlib, sys\n"
+            f"for m in {analysis!r}: importlib.import_module(m)\n"
+            "print(sorted(m for m in sys.modules if m.startswith(('mmlib.testbed', "
+            "'mmlib.results', 'mmlib.cli'))))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True, timeout=300).stdout.strip()
+    assert out == "[]"
+
+
+@pytest.mark.parametrize("mod", sorted(MODULES))
+def test_no_private_cross_module_imports(mod):
+    for target, names, line in _imports(mod):
+        if not target.startswith("mmlib"):
+            continue
+        private = [n for n in names if n.startswith("_") and not n.startswith("__")]
+        assert not private, f"{mod}:{line} imports private {private} from {target}"
