@@ -100,7 +100,11 @@ class CurrentEnvKernelSpecManager(KernelSpecManager):
         """
         if kernel_name.lower() in _PYTHON_NAMES:
             return self.kernel_spec_class(
-                argv=[sys.executable, "-m", "ipykernel_launcher", "-f", "{connection_file}"],
+                # capture_fd_output off: what the library writes to the process's own
+                # stderr (progress lines, mmlib.progress) reaches the terminal, not the
+                # stored cell outputs
+                argv=[sys.executable, "-m", "ipykernel_launcher", "-f", "{connection_file}",
+                      "--IPKernelApp.capture_fd_output=False"],
                 display_name=KERNELSPEC["display_name"],
                 language="python",
                 metadata={"debugger": True, "supported_encryption": ["curve"]},
@@ -237,6 +241,7 @@ def execute(
             resources={"metadata": {"path": str(nb_path.parent)}},
             allow_errors=False,
             record_timing=False,
+            coalesce_streams=True,  # one output per stream: the same file on every run
         )
         try:
             client.execute(env=_kernel_env())
