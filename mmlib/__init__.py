@@ -6,8 +6,10 @@ Manipulators*, M.A.Sc. thesis, University of Victoria, 1997.
 
 Modules (by topic, in the style of python-control):
 
-- :mod:`mmlib.paths`, :mod:`mmlib.style`, :mod:`mmlib.io` -- repository paths,
-  one-call notebook set-up, atomic writes.
+- :mod:`mmlib.paths`, :mod:`mmlib.style`, :mod:`mmlib.io`,
+  :mod:`mmlib.progress`, :mod:`mmlib.cache` -- repository paths, one-call
+  notebook set-up, atomic writes, progress lines on the terminal, the disk
+  cache of the long studies.
 - :mod:`mmlib.structures` -- generic planar linearised model builder: beam
   elements, rigid bodies, harmonic-drive joints, assembly into M and K.
 - :mod:`mmlib.models` -- manipulator instances: LAURA-SARA (Ch. 2), VS1-VS4
@@ -24,13 +26,14 @@ Modules (by topic, in the style of python-control):
   :mod:`mmlib.stats` -- prediction maps, the damping measure, exact linear
   responses, r2 (Ch. 4).
 - :mod:`mmlib.performance` -- the Chapter 5 studies.
-- :mod:`mmlib.data`, :mod:`mmlib.fitting`, :mod:`mmlib.strain`,
-  :mod:`mmlib.experiment` -- records, eq. 2.5 fits, strain energy from
-  gauges, experimental kappa (Ch. 2, 6).
+- :mod:`mmlib.data`, :mod:`mmlib.fitting`, :mod:`mmlib.impact`,
+  :mod:`mmlib.strain`, :mod:`mmlib.experiment` -- records, eq. 2.5 fits of
+  impact records, strain energy from gauges, experimental kappa (Ch. 2, 6).
 - :mod:`mmlib.testbed` -- the virtual test bed that writes ``data/raw``
   (never imported by the analysis modules).
-- :mod:`mmlib.tables` (+ ``tabledefs*``) -- the registry behind
-  ``python -m mmlib tables`` and the scorecard.
+- :mod:`mmlib.results` -- the thesis's tables and claims, one module per
+  chapter, the registry behind ``python -m mmlib tables`` and the scorecard
+  (built on everything above; nothing above imports it).
 - :mod:`mmlib.thesis` -- the thesis's printed values, typed once, with sources.
 - :mod:`mmlib.plotting`, :mod:`mmlib.testing` -- figures, tolerance helpers.
 """

@@ -139,8 +139,8 @@ def beam_mass(mass_per_length: float, L: float, *, axial_inertia: bool = True) -
         Element length (m).
     axial_inertia : bool, optional
         Include the axial (bar) consistent mass ``m/6 [[2, 1], [1, 2]]``.
-        Default True: the issue specification and Table 3.1 need it; set False
-        to see its (small) effect.
+        Default True: Table 3.1 and eq. 3.25 need it (§2.3.1, a consistent
+        mass matrix); set False to see its (small) effect.
 
     Returns
     -------

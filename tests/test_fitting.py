@@ -113,7 +113,7 @@ def test_monte_carlo_spread_close_to_crlb():
                     for i in range(40)])
     b = crlb(_t(), _truth()[1], sigma)
     ratio = est.std(axis=0, ddof=1) / (2 * np.pi) / b.freq_hz_std
-    assert np.all(ratio < 1.5), ratio  # the target at SNR >= 20 dB
+    assert np.all(ratio < 1.5), ratio  # least squares is near-efficient at SNR >= 20 dB
     assert np.all(ratio > 0.6), ratio  # and not suspiciously below the bound
 
 

@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from mmlib import gains, maps, msd, paths, recipes, thesis
+from mmlib.models import LauraSaraParameters
 from mmlib.modal import modes
 from mmlib.models import SARA_BASE, SARA_JOINTS, VS_SYSTEMS, laura_sara, ols, vs_manipulator
 from mmlib.testing import assert_abs_close, assert_rel_close
@@ -155,9 +156,13 @@ def test_laura_sara_pped_uses_eq_6_3_6_4(a):
     g = recipes.laura_sara_gains("pped", a, 45.0, -90.0)
     d = g.info["design"]
     assert_rel_close(d.k_hat, thesis.EQ_6_3_6_4[a], 0.003, f"k_hat at {a} deg")
-    # each direction gets the Appendix B optimum for its own mass and stiffness
+    # each direction gets the Appendix B optimum for its own mass and stiffness; the
+    # micro-manipulator mass is the sum of the SARA1-3 masses of Table 2.4 (4.581 kg)
+    bodies = LauraSaraParameters().bodies
+    m_r = sum(bodies[k].mass for k in ("SARA1", "SARA2", "SARA3"))
+    assert abs(m_r - 4.581) < 1e-12
     for i in range(2):
-        opt = msd.optimal_gains_analytic(d.m_hat[i], 4.581, d.k_hat[i])
+        opt = msd.optimal_gains_analytic(d.m_hat[i], m_r, d.k_hat[i])
         assert_rel_close([d.k_r_hat[i], d.c_r_hat[i]], [opt.k_r, opt.c_r], 1e-12, "direction")
     # eq. 3.24: the Cartesian gains are diagonal in the principal directions
     assert np.allclose(d.Z.T @ d.K_r @ d.Z, np.diag(d.k_r_hat), rtol=1e-10, atol=1e-8)

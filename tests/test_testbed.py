@@ -68,7 +68,7 @@ def test_calibrated_frequencies_close_to_table_2_5():
     meas = calibrate.MEASURED_HZ
     design = calibrate.frequency_table(TruthParameters.design_equivalent())
     r = f / meas - 1
-    assert np.abs(r).max() < 0.01  # the criterion
+    assert np.abs(r).max() < 0.01  # 1 %: Table 2.5 is printed to two digits (0.01 Hz on 0.43 Hz is 1.2 %)
     # and the truth model is closer than the design model everywhere
     assert np.all(np.abs(r) < np.abs(design / meas - 1))
 

@@ -1,6 +1,8 @@
-"""The thesis's printed numbers, reproduced within the tolerances the issue states.
+"""The thesis's printed numbers, reproduced within stated tolerances.
 
-Tolerances: Table 2.6 1.5 %; Table 3.1 frequencies 0.6 %, mode shapes 0.002;
+These tolerances are this file's own, set independently of the scorecard's
+policy (:mod:`mmlib.results.scorecard`), so that a change of the policy cannot
+hide a change of the numbers.  Tolerances: Table 2.6 1.5 %; Table 3.1 frequencies 0.6 %, mode shapes 0.002;
 eq. 6.1-6.4 0.3 %; condition numbers 1 %; Appendix C second-mode errors of
 14-23 % at theta_L2 = 0 and small elsewhere.  Two printed values are treated
 as misprints, each with its own independent check.
@@ -55,8 +57,9 @@ def test_table_3_1(key):
 def test_table_3_1_sign_misprint_evidence():
     # With the thesis's own K_b (eq. 6.1) the printed reduced modes 1 and 2 at -15 deg
     # must be K-orthogonal; as printed they are not, with x_S0 of mode 2 flipped they are.
-    K = np.array([[1.648e5, 2.148e4, -9.960e3], [2.148e4, 3.296e3, -1.701e3],
-                  [-9.960e3, -1.701e3, 1.001e3]])
+    k = thesis.EQ_6_1_6_2[-15]
+    K = np.array([[k["k_xx"], k["k_xy"], k["k_xtheta"]], [k["k_xy"], k["k_yy"], k["k_ytheta"]],
+                  [k["k_xtheta"], k["k_ytheta"], k["k_thetatheta"]]])
     p1 = np.array(thesis.TABLE_3_1[(-15, 1, "reduced")][1:])
     p2 = np.array(thesis.TABLE_3_1[(-15, 2, "reduced")][1:])
     cos = lambda a, b: a @ K @ b / np.sqrt((a @ K @ a) * (b @ K @ b))
