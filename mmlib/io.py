@@ -27,6 +27,7 @@ from contextlib import suppress
 from pathlib import Path
 from typing import IO, Any
 
+import numpy as np
 import pandas as pd
 
 __all__ = [
@@ -197,8 +198,6 @@ def write_text_atomic(text: str, path: str | os.PathLike[str]) -> Path:
 
 def _json_default(obj: Any) -> Any:
     """Convert NumPy scalars and arrays, paths and sets for :mod:`json`."""
-    import numpy as np
-
     if isinstance(obj, np.generic):
         return obj.item()
     if isinstance(obj, np.ndarray):

@@ -51,6 +51,7 @@ _INLINE = "module://matplotlib_inline.backend_inline"
 def _jupyter_shell() -> Any | None:
     """Return the running IPython kernel shell, or None outside a kernel."""
     try:
+        # optional dependency: IPython exists only where a notebook kernel can run
         from IPython import get_ipython  # type: ignore[import-not-found]
     except ImportError:
         return None

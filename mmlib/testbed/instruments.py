@@ -29,6 +29,7 @@ from dataclasses import dataclass, asdict
 
 import numpy as np
 import scipy.linalg as sla
+from scipy.signal import firwin
 
 __all__ = ["Instruments", "quantise", "rate_filter_taps", "discretise", "ENCODER_PPR"]
 
@@ -105,8 +106,6 @@ def quantise(angle: np.ndarray, quantum: np.ndarray) -> np.ndarray:
 
 def rate_filter_taps(inst: Instruments) -> np.ndarray:
     """FIR taps of the joint-rate filter (unit DC gain), newest sample first."""
-    from scipy.signal import firwin
-
     if inst.fir_order == 0:
         return np.ones(1)
     taps = firwin(inst.fir_order + 1, inst.fir_cutoff_hz, fs=inst.control_rate_hz)

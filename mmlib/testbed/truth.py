@@ -76,6 +76,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field, asdict
 
 import numpy as np
+import scipy.linalg as sla
 
 from ..models import (LAURA_SARA_COORDINATES, SARA_JOINTS, LauraSaraParameters,
                       laura_sara_angles, laura_sara_frames)
@@ -507,8 +508,6 @@ def truth_frequencies(config_angles, *, params: TruthParameters | None = None,
         ``(P_L1, P_L2)``; default the design's compliant gains 8000 / 4000 Nm/rad.
     n : int
     """
-    import scipy.linalg as sla
-
     tp = params if params is not None else TruthParameters.calibrated()
     pg = laura_gains or (tp.design.shoulder.P_compliant, tp.design.elbow.P_compliant)
     plant = truth_model(config_angles[0], config_angles[1], sara="locked", params=tp)
