@@ -21,6 +21,10 @@ fit-impact RECORD... [--gauges S1,S3] [--modes N] [--json] [--plot] [--out PATH]
 kappa RECORD... [--t-start S] [--json]
     Experimental kappa of deployment records (link strain energy from the
     gauges, fitted with the compendium's window ``KAPPA_WINDOW``).
+advise FILE [--method im|pped|all] [--grid DEG] [--macro JOINT=DEG] [--out DIR] [--json]
+    For a manipulator description file (:mod:`mmlib.manipulator`): locked
+    modes, gains, eigenvalue kappa over the micro joint grid, the three maps,
+    their picks and regret, the attainable bound where available.
 
 Adding a subcommand
 -------------------
@@ -380,6 +384,65 @@ def _run_kappa(args: argparse.Namespace) -> int:
     return 1 if failed else 0
 
 
+def _add_advise(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser(
+        "advise",
+        help="where to put the micro-manipulator and which gains to use, for a description file",
+        description=(
+            "Read a manipulator description (TOML, see mmlib.manipulator; the thesis's "
+            "manipulators are in mmlib/manipulators/) and report the locked modes, the gains, "
+            "the eigenvalue kappa over the micro joint grid, the three prediction maps, each "
+            "map's pick with its regret, the kappa-best configurations and the attainable "
+            "bound where available."),
+    )
+    p.add_argument("file", metavar="FILE", help="manipulator description (.toml)")
+    p.add_argument("--method", choices=("im", "pped", "all"), default="all",
+                   help="gain method (default all: the file's [design] methods)")
+    p.add_argument("--grid", type=float, default=15.0, metavar="DEG",
+                   help="grid step of the micro joints with a range (default 15 deg)")
+    p.add_argument("--macro", action="append", default=[], metavar="JOINT=DEG",
+                   help="change a macro joint angle of the file (repeatable), e.g. L2=45")
+    p.add_argument("--out", metavar="DIR",
+                   help="write tidy CSVs and PNGs (kappa surface, maps) to DIR")
+    p.add_argument("--json", action="store_true", help="print a JSON summary instead of text")
+    p.set_defaults(func=_run_advise)
+
+
+def _run_advise(args: argparse.Namespace) -> int:
+    import json
+    import math
+
+    from . import advise, manipulator
+
+    try:
+        desc = manipulator.load(args.file)
+        macro = {}
+        for item in args.macro:
+            name, sep, val = item.partition("=")
+            try:
+                macro[name.strip()] = float(val)
+            except ValueError:
+                sep = ""
+            if not sep or not math.isfinite(macro.get(name.strip(), math.nan)):
+                raise CLIError(f"--macro {item!r}: expected JOINT=DEG, e.g. L2=45", 2)
+        if macro:
+            desc = desc.with_macro(**macro)
+        methods = None if args.method == "all" else (args.method,)
+        adv = advise.advise(desc, methods=methods, step_deg=args.grid)
+    except (manipulator.DescriptionError, ValueError) as exc:
+        raise CLIError(str(exc), 2) from None
+    files = advise.write(adv, args.out) if args.out else []
+    if args.json:
+        out = advise.summary(adv)
+        out["files"] = [str(f) for f in files]
+        print(json.dumps(out, indent=1, allow_nan=False))
+    else:
+        print(advise.report(adv))
+        for f in files:
+            print(f"wrote {f}")
+    return 0
+
+
 #: Functions that each add one subcommand, in the order shown by ``--help``.
 SUBCOMMANDS: list[Callable[[argparse._SubParsersAction], None]] = [
     _add_tables,
@@ -387,6 +450,7 @@ SUBCOMMANDS: list[Callable[[argparse._SubParsersAction], None]] = [
     _add_testbed,
     _add_fit_impact,
     _add_kappa,
+    _add_advise,
 ]
 
 

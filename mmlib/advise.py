@@ -1,0 +1,600 @@
+"""Where to put the micro-manipulator, and which gains to use: the thesis's second objective.
+
+For a manipulator read from a description file (:mod:`mmlib.manipulator`),
+:func:`advise` answers the question of thesis Chapter 1 ("where should the
+micro-manipulator be configured for the best active damping, with which
+gains") with the thesis's own tools, over a grid of the micro joint angles:
+
+* the locked modes (micro-manipulator locked, §2.4.3) at the nominal
+  configuration and the first two locked frequencies at every grid point;
+* the gains of each method at every configuration: Impedance Matching
+  (eq. 3.32 or eq. 3.33-3.39, tuned to the locked frequencies, §3.4.2) and
+  P-PED (§3.3.2-3.3.4: Guyan reduction of the macro-manipulator and the micro
+  base onto the base, principal directions, Appendix B optimum, the virtual
+  manipulator of eq. 3.8-3.11);
+* the eigenvalue κ of each method (the closed-loop pole carrying the locked
+  first mode, eq. 4.17-4.18, :func:`mmlib.kappa.kappa_from_poles`);
+* the three prediction maps (CM, ADM, MIM, §4.1-4.3);
+* each map's pick (its maximum) with the κ it would give and its *regret*
+  (best κ on the grid minus κ at the pick), and the κ-best configurations;
+* the attainable bound where one is supplied (the ``bound`` hook; none is
+  built in: the report prints ``bound: not available``).
+
+Configurations the method cannot trust are flagged, never silently used:
+``im_no_real_gains`` (eq. 3.37 has no real solution), ``unstable`` (a
+closed-loop pole in the right half plane), ``no_dominant_pole`` (no
+oscillatory pole carries the locked first mode).  A micro-manipulator heavier
+than the macro-manipulator is reported as a warning (Impedance Matching
+assumes "a micro-manipulator which is much smaller than the
+macro-manipulator", §3.4.1).
+
+References
+----------
+Van Vliet (1997), §3.3.2-3.3.4, §3.4.1-3.4.2, §4.1-4.4, Chapter 5 (the maps
+judged against κ), §6.2.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable, Mapping, Sequence
+
+import numpy as np
+import pandas as pd
+
+from . import kappa, maps
+from .gains import (GainSet, closed_loop, im_gains_diagonal, im_gains_full,
+                    im_tuning_frequencies, pped_design, pped_design_axially_rigid,
+                    virtual_jacobian, virtual_link_lengths)
+from .manipulator import Description
+from .modal import guyan_model, modes
+from .progress import Progress
+
+__all__ = [
+    "METHODS",
+    "FLAGS",
+    "UNSTABLE_RTOL",
+    "BoundHook",
+    "Advice",
+    "grid_axes",
+    "design_gains",
+    "configuration_kappa",
+    "advise",
+    "report",
+    "summary",
+    "write",
+]
+
+#: Gain methods ``advise`` knows: Impedance Matching and P-PED (Chapter 3).
+METHODS = ("im", "pped")
+#: Per-configuration flags (``flag`` column; ``ok`` where none applies).
+FLAGS = ("ok", "im_no_real_gains", "unstable", "no_dominant_pole")
+#: ``bound(description, kappa_table) -> dict | None``: the attainable-κ hook.  The
+#: dict carries ``kappa_per_s`` (1/s) and ``label`` (what the bound is), and may carry
+#: ``note``; ``None`` means not available.  No bound is built into this module.
+BoundHook = Callable[[Description, pd.DataFrame], "dict | None"]
+
+
+# --------------------------------------------------------------------------
+# grid and gains
+# --------------------------------------------------------------------------
+def grid_axes(desc: Description, step_deg: float = 15.0) -> dict[str, np.ndarray]:
+    """Grid angles (deg) of each micro joint whose range has non-zero width.
+
+    ``low, low + step, ...`` up to ``high``; a full-circle range drops ``high``
+    (it is ``low`` again), as the thesis's 15 deg OLS grid (-180..165, §5.2.1).
+
+    Raises
+    ------
+    ValueError
+        For a non-positive step, or more than two joints to grid (the maps
+        and the κ surface are at most two-dimensional; give the others a
+        zero-width ``range_deg``).
+    """
+    if not (math.isfinite(step_deg) and step_deg > 0):
+        raise ValueError(f"grid step must be a positive number of degrees, got {step_deg!r}")
+    joints = desc.grid_joints
+    if len(joints) > 2:
+        names = ", ".join(j.name for j in joints)
+        raise ValueError(f"{desc.file}: [micro.joint] key 'range_deg': {len(joints)} joints "
+                         f"({names}) have a range; advise grids at most two (give the others "
+                         f"range_deg = [a, a])")
+    out = {}
+    for j in joints:
+        lo, hi = j.range_deg
+        a = np.arange(lo, hi + 1e-9, step_deg)
+        if hi - lo >= 360.0 - 1e-9 and a.size > 1 and abs(a[-1] - lo - 360.0) < 1e-9:
+            a = a[:-1]
+        out[j.name] = a
+    return out
+
+
+@dataclass
+class _Fixed:
+    """Quantities that do not depend on the micro configuration (computed once)."""
+
+    base_M: np.ndarray | None = None
+    base_K: np.ndarray | None = None
+    y_index: int = 0
+    Lv: np.ndarray | None = None
+    m_r: float = 0.0
+    base_angle_deg: float = 0.0
+
+
+def _fixed(desc: Description) -> _Fixed:
+    f = _Fixed()
+    jt = desc.joints
+    f.Lv = virtual_link_lengths([j.mass_kg for j in jt], [j.r_cg_m for j in jt],
+                                [j.length_m for j in jt])
+    f.m_r = desc.micro_mass_kg
+    if "pped" in desc.design.methods:
+        base = desc.model(micro="base")
+        qb = desc.base_coordinates
+        if base.names != qb:  # macro coordinates beyond the base: Guyan (§3.3.4)
+            base = guyan_model(base, qb)
+        f.base_M, f.base_K = base.M, base.K
+        f.y_index = base.index(f"y_{desc.base.name}")[0]
+        if not desc.axially_rigid:
+            f.base_angle_deg = math.degrees(desc.model(micro="base").frames[desc.base.name].angle)
+    return f
+
+
+def design_gains(desc: Description, method: str, micro_deg: Mapping[str, float] | None = None, *,
+                 full=None, locked=None, fixed: _Fixed | None = None) -> GainSet:
+    """Gains of ``method`` at a micro configuration, with the model they act on.
+
+    Parameters
+    ----------
+    desc : Description
+    method : {"im", "pped"}
+        ``"im"``: :attr:`Design.im_matrices` ``"diagonal"`` tunes the first
+        two micro joints to the first two locked frequencies (eq. 3.33-3.39)
+        and locks the others; ``"full"`` tunes all joints to the first
+        (eq. 3.32); both reduce the frequencies by ``im_reduction`` (§3.4.2).
+        ``"pped"``: base model (macro plus micro base body) Guyan-reduced onto
+        the base, decoupled, Appendix B per direction (variant ``"both"``, or
+        ``"A"`` / ``"B"`` behind an axially rigid link), eq. 3.24 and 3.20
+        through the virtual manipulator (eq. 3.8-3.11).
+    micro_deg : mapping, optional
+        Micro joint angles by name (deg).
+    full, locked, fixed
+        Models and fixed quantities already built (speed only).
+
+    Returns
+    -------
+    GainSet
+        ``model`` the complete model, micro-manipulator free.
+
+    Raises
+    ------
+    ValueError
+        For an unknown method, or where diagonal IM has no real solution
+        (eq. 3.37).
+
+    References
+    ----------
+    Van Vliet (1997), §3.3.2-3.3.4, §3.4.1-3.4.2, eq. 3.20-3.39.
+    """
+    d = desc.design
+    if method not in METHODS:
+        raise ValueError(f"method must be one of {', '.join(map(repr, METHODS))}, got {method!r}")
+    full = desc.model(micro_deg) if full is None else full
+    q = desc.micro_coordinates
+    if method == "im":
+        locked = desc.model(micro_deg, micro="locked") if locked is None else locked
+        if d.im_matrices == "diagonal":
+            w = im_tuning_frequencies(locked, 2, reduction=d.im_reduction)
+            act = q[:2]
+            idx = full.index(act)
+            P, D = im_gains_diagonal(full.M[np.ix_(idx, idx)], w[0], w[1], d.im_zeta)
+            return GainSet("im", act, P, D, q[2:], dict(omega_tuned=w), model=full)
+        w = im_tuning_frequencies(locked, 1, reduction=d.im_reduction)
+        idx = full.index(q)
+        P, D = im_gains_full(full.M[np.ix_(idx, idx)], w[0], d.im_zeta)
+        return GainSet("im", list(q), P, D, [], dict(omega_tuned=w), model=full)
+    f = _fixed(desc) if fixed is None else fixed
+    J = virtual_jacobian(f.Lv, desc.micro_angles(micro_deg), base_angle=f.base_angle_deg,
+                         degrees=True)
+    diag = d.pped_matrices == "diagonal"
+    if desc.axially_rigid:
+        des = pped_design_axially_rigid(f.base_M, f.base_K, f.m_r, J, y_index=f.y_index,
+                                        variant=d.pped_variant, diagonal=diag)
+    else:
+        des = pped_design(f.base_M, f.base_K, f.m_r, J, variant="both", diagonal=diag)
+    return GainSet("pped", list(q), des.P, des.D, [], dict(design=des), model=full)
+
+
+#: A closed loop is ``unstable`` when a pole's real part exceeds this fraction of the
+#: largest pole magnitude.  Full P-PED gains of rank two on three joints (eq. 3.20) leave a
+#: joint direction without stiffness or damping: a double zero pole that rounding splits
+#: into ``+-1e-8``-sized real poles, which is not an instability.
+UNSTABLE_RTOL = 1e-6
+
+
+def configuration_kappa(gs: GainSet) -> dict:
+    """Eigenvalue κ of one gain set (eq. 4.17-4.18), with its flag.
+
+    Returns
+    -------
+    dict
+        ``kappa_per_s`` (the pole carrying the locked first mode), ``freq_hz``
+        and ``zeta`` of that pole, ``stable``, ``flag`` (``"ok"``,
+        ``"unstable"`` or ``"no_dominant_pole"``).
+    """
+    m = gs.plant()
+    cl = closed_loop(m.M, m.K, gs.P, gs.D, m.index(gs.joints))
+    stable = bool(cl.poles.real.max() <= UNSTABLE_RTOL * np.abs(cl.poles).max())
+    try:
+        pk = kappa.kappa_from_poles(cl, m.M, m.K)
+    except ValueError:
+        return dict(kappa_per_s=np.nan, freq_hz=np.nan, zeta=np.nan, stable=stable,
+                    flag="no_dominant_pole")
+    return dict(kappa_per_s=pk.kappa, freq_hz=pk.freq_hz, zeta=pk.zeta, stable=stable,
+                flag="ok" if stable else "unstable")
+
+
+# --------------------------------------------------------------------------
+# the advice
+# --------------------------------------------------------------------------
+@dataclass
+class Advice:
+    """What :func:`advise` found (tidy tables; angles in degrees).
+
+    Attributes
+    ----------
+    description : Description
+    methods : tuple of str
+    grid_joints : list of str
+        Names of the gridded micro joints (column ``<name>_deg`` in the tables).
+    locked_modes : DataFrame
+        ``mode, freq_hz`` and the mode shape at the base coordinates, micro
+        locked at the nominal configuration.
+    kappa : DataFrame
+        Per configuration and method: joint angles, ``method, kappa_per_s,
+        freq_hz, zeta, stable, flag``, the locked ``mode1_hz, mode2_hz``.
+    gains : DataFrame
+        Per configuration and method: ``joint_row, joint_col, P_Nm_per_rad,
+        D_Nms_per_rad`` (non-zero entries; empty where flagged).
+    maps : DataFrame
+        Per configuration: ``cm, adm, mim`` and normalised ``*_norm``.
+    picks : DataFrame
+        Per map and method: the map's pick, κ there, the best κ, ``regret_per_s``.
+    best : DataFrame
+        Per method the three κ-best configurations.
+    bound : dict or None
+        From the ``bound`` hook; ``None``: not available.
+    warnings : list of str
+    """
+
+    description: Description
+    methods: tuple
+    grid_joints: list
+    locked_modes: pd.DataFrame
+    kappa: pd.DataFrame
+    gains: pd.DataFrame
+    maps: pd.DataFrame
+    picks: pd.DataFrame
+    best: pd.DataFrame
+    bound: dict | None = None
+    warnings: list = field(default_factory=list)
+
+    @property
+    def angle_columns(self) -> list[str]:
+        return [f"{n}_deg" for n in self.grid_joints]
+
+
+def _warnings(desc: Description) -> list[str]:
+    out = []
+    macro = desc.macro_mass_kg + desc.base.mass_kg
+    if desc.micro_mass_kg > macro:
+        out.append(f"micro-manipulator links ({desc.micro_mass_kg:.3g} kg) are heavier than the "
+                   f"macro-manipulator and micro base ({macro:.3g} kg): Impedance Matching "
+                   "assumes a micro-manipulator much smaller than the macro-manipulator "
+                   "(§3.4.1); treat its gains and κ with care")
+    return out
+
+
+def advise(desc: Description, *, methods: Sequence[str] | None = None, step_deg: float = 15.0,
+           axes: Mapping[str, Sequence[float]] | None = None, bound: BoundHook | None = None,
+           n_modes: int = 4, top: int = 3, progress=None) -> Advice:
+    """Locked modes, gains, κ, maps, picks and regret over the micro joint grid.
+
+    Parameters
+    ----------
+    desc : Description
+        From :func:`mmlib.manipulator.load`; the macro configuration is the
+        file's (see :meth:`Description.with_macro`).
+    methods : sequence of {"im", "pped"}, optional
+        Default the file's ``[design] methods``.
+    step_deg : float
+        Grid step (:func:`grid_axes`).
+    axes : mapping, optional
+        Explicit grid angles (deg) per gridded joint name, instead of ``step_deg``.
+    bound : callable, optional
+        The attainable-bound hook (:data:`BoundHook`); called once with the
+        description and the κ table.  Not given (the default): ``bound`` is
+        ``None`` and the report says ``bound: not available``.
+    n_modes : int
+        Locked modes reported.
+    top : int
+        κ-best configurations kept per method.
+    progress : file-like or False, optional
+        Progress lines (:class:`mmlib.progress.Progress`; default the terminal).
+
+    Returns
+    -------
+    Advice
+
+    References
+    ----------
+    Van Vliet (1997), §3.3-3.4 (gains), §4.1-4.4 (maps, κ), Chapters 5-6.
+    """
+    methods = tuple(desc.design.methods if methods is None else methods)
+    for m in methods:
+        if m not in METHODS:
+            raise ValueError(f"method must be one of {', '.join(map(repr, METHODS))}, got {m!r}")
+    if axes is None:
+        ax = grid_axes(desc, step_deg)
+    else:
+        ax = {k: np.asarray(v, float) for k, v in axes.items()}
+        names = [j.name for j in desc.grid_joints]
+        if sorted(ax) != sorted(names):
+            raise ValueError(f"axes must give exactly the gridded joints {names}, got {list(ax)}")
+    gnames = [j.name for j in desc.grid_joints]
+    configs = [dict()]
+    for n in gnames:
+        configs = [dict(c, **{n: float(a)}) for c in configs for a in ax[n]]
+    for c in configs:
+        desc.micro_angles(c)  # range check (raises naming the joint)
+
+    # nominal locked modes
+    nominal = desc.model(micro="locked")
+    mr = modes(nominal)
+    qb = desc.base_coordinates
+    lm = []
+    for k in range(min(n_modes, len(mr.freq_hz))):
+        shape = mr.shape(k, qb, sign=f"y_{desc.base.name}")
+        lm.append(dict(mode=k + 1, freq_hz=float(mr.freq_hz[k]),
+                       **{f"shape_{c}": float(v) for c, v in zip(qb, shape)}))
+
+    fixed = _fixed(desc)
+    map_q = desc.map_coordinates
+    drop_for_maps = [q for q in desc.micro_coordinates if q not in map_q]
+    krows, grows, mrows = [], [], []
+    bar = Progress(f"advise {desc.name}", len(configs), stream=progress)
+    for c in configs:
+        ang = {f"{n}_deg": c[n] for n in gnames}
+        full = desc.model(c)
+        locked = desc.model(c, micro="locked")
+        f_locked = modes(locked).freq_hz
+        lock_cols = dict(mode1_hz=float(f_locked[0]),
+                         mode2_hz=float(f_locked[1]) if len(f_locked) > 1 else np.nan)
+        for meth in methods:
+            try:
+                gs = design_gains(desc, meth, c, full=full, locked=locked, fixed=fixed)
+            except ValueError:
+                krows.append(dict(ang, method=meth, kappa_per_s=np.nan, freq_hz=np.nan,
+                                  zeta=np.nan, stable=False, flag="im_no_real_gains",
+                                  **lock_cols))
+                continue
+            krows.append(dict(ang, method=meth, **configuration_kappa(gs), **lock_cols))
+            for i, a in enumerate(gs.joints):
+                for j, b in enumerate(gs.joints):
+                    if gs.P[i, j] != 0 or gs.D[i, j] != 0:
+                        grows.append(dict(ang, method=meth, joint_row=a, joint_col=b,
+                                          P_Nm_per_rad=float(gs.P[i, j]),
+                                          D_Nms_per_rad=float(gs.D[i, j])))
+        mm = full.drop(drop_for_maps) if drop_for_maps else full
+        mrows.append(dict(ang, **maps.prediction_maps(mm, map_q, qb, norm_coords=qb)))
+        bar.step()
+    kt = pd.DataFrame(krows)
+    mt = pd.DataFrame(mrows)
+    for c in ("cm", "adm", "mim"):
+        mt[c + "_norm"] = maps.normalise(mt[c].to_numpy())
+    gt = pd.DataFrame(grows, columns=[f"{n}_deg" for n in gnames]
+                      + ["method", "joint_row", "joint_col", "P_Nm_per_rad", "D_Nms_per_rad"])
+    cols = [f"{n}_deg" for n in gnames]
+    picks, best = _picks(kt, mt, cols, methods, top)
+    out = Advice(desc, methods, gnames, pd.DataFrame(lm), kt, gt, mt, picks, best,
+                 warnings=_warnings(desc))
+    if bound is not None:
+        out.bound = bound(desc, kt)
+    return out
+
+
+def _picks(kt: pd.DataFrame, mt: pd.DataFrame, cols: list[str], methods, top: int):
+    picks, best = [], []
+    for meth in methods:
+        km = kt[(kt.method == meth) & (kt.flag == "ok")]
+        if km.empty:
+            continue
+        kbest = float(km.kappa_per_s.max())
+        for r, (_, row) in enumerate(km.nlargest(top, "kappa_per_s").iterrows()):
+            best.append(dict({c: row[c] for c in cols}, method=meth, rank=r + 1,
+                             kappa_per_s=float(row.kappa_per_s)))
+        for mp in ("cm", "adm", "mim"):
+            ranked = mt.sort_values(mp, ascending=False, kind="stable")
+            pick = ranked.iloc[0]
+            sel = np.ones(len(kt), bool)
+            for c in cols:
+                sel &= np.isclose(kt[c].to_numpy(float), float(pick[c]))
+            at = kt[sel & (kt.method == meth).to_numpy()]
+            k_at = float(at.kappa_per_s.iloc[0]) if len(at) else np.nan
+            flag = str(at.flag.iloc[0]) if len(at) else "missing"
+            picks.append(dict({c: float(pick[c]) for c in cols}, map=mp, method=meth,
+                              kappa_per_s=k_at, flag=flag, kappa_best_per_s=kbest,
+                              regret_per_s=kbest - k_at))
+    return pd.DataFrame(picks), pd.DataFrame(best)
+
+
+# --------------------------------------------------------------------------
+# output
+# --------------------------------------------------------------------------
+def _where(row, cols) -> str:
+    if not cols:
+        return "nominal"
+    return ", ".join(f"{c[:-4]} {row[c]:g}" for c in cols) + " deg"
+
+
+def _num(v):
+    v = float(v)
+    return None if not math.isfinite(v) else v
+
+
+def summary(adv: Advice) -> dict:
+    """The report's facts as plain data (``--json``)."""
+    d = adv.description
+    cols = adv.angle_columns
+    kt = adv.kappa
+    counts = {m: {f: int(((kt.method == m) & (kt.flag == f)).sum()) for f in FLAGS}
+              for m in adv.methods}
+    nominal = {}
+    for m in adv.methods:
+        try:
+            g = design_gains(d, m)
+            nominal[m] = dict(joints=list(g.joints), P_Nm_per_rad=g.P.tolist(),
+                              D_Nms_per_rad=g.D.tolist())
+        except ValueError as exc:
+            nominal[m] = dict(error=str(exc))
+    return dict(
+        manipulator=d.name, file=d.file, methods=list(adv.methods),
+        coordinates=d.coordinates(), base=d.base_coordinates, micro=d.micro_coordinates,
+        grid={n: sorted(set(kt[f"{n}_deg"].tolist())) for n in adv.grid_joints},
+        configurations=int(len(adv.maps)),
+        locked_modes=[{k: _num(v) if k != "mode" else int(v) for k, v in r.items()}
+                      for r in adv.locked_modes.to_dict("records")],
+        nominal_gains=nominal,
+        flags=counts,
+        best=[{k: (_num(v) if k not in ("method",) else v) for k, v in r.items()}
+              for r in adv.best.to_dict("records")],
+        picks=[{k: (_num(v) if k not in ("map", "method", "flag") else v) for k, v in r.items()}
+               for r in adv.picks.to_dict("records")],
+        recommendation=_recommendation(adv, cols),
+        bound=adv.bound,
+        warnings=list(adv.warnings),
+    )
+
+
+def _recommendation(adv: Advice, cols) -> dict | None:
+    b = adv.best
+    if b.empty:
+        return None
+    r = b.sort_values("kappa_per_s", ascending=False).iloc[0]
+    return dict({c: float(r[c]) for c in cols}, method=str(r.method),
+                kappa_per_s=float(r.kappa_per_s))
+
+
+def report(adv: Advice) -> str:
+    """A short printed report: modes, nominal gains, κ, maps' picks, recommendation, bound."""
+    s = summary(adv)
+    d = adv.description
+    cols = adv.angle_columns
+    lines = [f"{d.name} ({d.file}): {len(s['coordinates'])} coordinates, micro joints "
+             f"{', '.join(j.name for j in d.joints)}"]
+    for w in adv.warnings:
+        lines.append(f"warning: {w}")
+    lines.append("locked modes (micro locked, nominal): " + ", ".join(
+        f"{r['mode']}: {r['freq_hz']:.3f} Hz" for r in s["locked_modes"]))
+    for m, g in s["nominal_gains"].items():
+        if "error" in g:
+            lines.append(f"gains {m} at nominal: none ({g['error']})")
+            continue
+        P = np.diag(g["P_Nm_per_rad"])
+        D = np.diag(g["D_Nms_per_rad"])
+        lines.append(f"gains {m} at nominal: diag P = "
+                     + " ".join(f"{x:.4g}" for x in P) + " Nm/rad, diag D = "
+                     + " ".join(f"{x:.4g}" for x in D) + " Nms/rad")
+    grid = ", ".join(f"{n} {len(v)} angles" for n, v in s["grid"].items()) or "nominal only"
+    lines.append(f"grid: {grid} ({s['configurations']} configurations)")
+    kt = adv.kappa
+    for m in adv.methods:
+        km = kt[(kt.method == m) & (kt.flag == "ok")].kappa_per_s
+        flagged = {f: n for f, n in s["flags"][m].items() if f != "ok" and n}
+        fl = ("; flagged " + ", ".join(f"{n} {f}" for f, n in flagged.items())) if flagged else ""
+        if km.empty:
+            lines.append(f"kappa {m}: no configuration usable{fl}")
+        else:
+            lines.append(f"kappa {m}: min {km.min():.3f}, mean {km.mean():.3f}, "
+                         f"max {km.max():.3f} 1/s{fl}")
+    for m in adv.methods:
+        bm = adv.best[adv.best.method == m] if not adv.best.empty else adv.best
+        if len(bm):
+            lines.append(f"best {m}: " + "; ".join(
+                f"{_where(r, cols)} kappa {r.kappa_per_s:.3f}" for _, r in bm.iterrows()))
+    if not adv.picks.empty:
+        for mp in ("cm", "adm", "mim"):
+            pm = adv.picks[adv.picks["map"] == mp]
+            r0 = pm.iloc[0]
+            lines.append(f"{mp} pick {_where(r0, cols)}: " + ", ".join(
+                f"{r.method} kappa {r.kappa_per_s:.3f} (regret {r.regret_per_s:.3f})"
+                for _, r in pm.iterrows()))
+    rec = s["recommendation"]
+    if rec is None:
+        lines.append("recommendation: none (every configuration flagged)")
+    else:
+        lines.append(f"recommendation: {_where(rec, cols)} with {rec['method']} "
+                     f"(kappa {rec['kappa_per_s']:.3f} 1/s)")
+    if adv.bound is None:
+        lines.append("bound: not available")
+    else:
+        lines.append(f"bound: {adv.bound.get('label', 'attainable')} kappa "
+                     f"{adv.bound['kappa_per_s']:.3f} 1/s")
+    return "\n".join(lines)
+
+
+def write(adv: Advice, out: Path | str) -> list[Path]:
+    """Tidy CSVs and PNGs (κ surface or curve per method, the three maps) into ``out``.
+
+    Returns the files written: ``kappa.csv``, ``gains.csv``, ``maps.csv``,
+    ``picks.csv``, ``best.csv``, ``locked_modes.csv``, ``kappa.png``, ``maps.png``.
+    """
+    import matplotlib
+    import matplotlib.pyplot as plt
+
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    files = []
+    for nm in ("kappa", "gains", "maps", "picks", "best", "locked_modes"):
+        p = out / f"{nm}.csv"
+        getattr(adv, nm).to_csv(p, index=False)
+        files.append(p)
+    cols = adv.angle_columns
+    if cols:
+        with matplotlib.rc_context({"figure.dpi": 100}):
+            for name, panels in (("kappa", [(_TITLES[m], adv.kappa[adv.kappa.method == m],
+                                             "kappa_per_s")
+                                            for m in adv.methods]),
+                                 ("maps", [(mp.upper(), adv.maps, mp + "_norm")
+                                           for mp in ("cm", "adm", "mim")])):
+                fig, axs = plt.subplots(1, len(panels), figsize=(4.2 * len(panels), 3.6),
+                                        squeeze=False)
+                for ax, (title, df, col) in zip(axs[0], panels):
+                    _panel(ax, df, cols, col, title)
+                fig.suptitle(f"{adv.description.name}: "
+                             + ("eigenvalue kappa (1/s)" if name == "kappa"
+                                else "normalised prediction maps"))
+                fig.tight_layout()
+                p = out / f"{name}.png"
+                fig.savefig(p)
+                plt.close(fig)
+                files.append(p)
+    return files
+
+
+_TITLES = {"im": "Impedance Matching", "pped": "P-PED"}
+
+
+def _panel(ax, df, cols, col, title):
+    if len(cols) == 1:
+        s = df.sort_values(cols[0])
+        ax.plot(s[cols[0]], s[col], "o-", ms=3)
+        ax.set_xlabel(cols[0].replace("_deg", " (deg)"))
+    else:
+        piv = df.pivot_table(index=cols[1], columns=cols[0], values=col)
+        im = ax.pcolormesh(piv.columns, piv.index, piv.to_numpy(), shading="nearest")
+        ax.figure.colorbar(im, ax=ax)
+        ax.set_xlabel(cols[0].replace("_deg", " (deg)"))
+        ax.set_ylabel(cols[1].replace("_deg", " (deg)"))
+    ax.set_title(title)
