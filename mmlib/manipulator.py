@@ -705,6 +705,10 @@ def _parse(data: Mapping, file: str) -> Description:
                 t.fail("type", "two links in a row: put a joint between them")
             chain.append(_link(t, nm))
         elif kind == "harmonic_drive":
+            if t.has("P_Nm_per_rad") and t.get("P_Nm_per_rad") == 0:
+                t.fail("P_Nm_per_rad", "singular stiffness: with P = 0 nothing holds the rotor "
+                       "to the input (eq. 2.3), so the joint turns freely; give the servo's "
+                       "proportional gain")
             chain.append(HarmonicDrive(
                 nm, t.get("gear_ratio", positive=True), t.get("k_g_Nm_per_rad", positive=True),
                 t.get("P_Nm_per_rad", nonneg=True), t.get("I_input_kgm2", 0.0, nonneg=True),
@@ -828,11 +832,10 @@ def _check_stiffness(desc: Description) -> None:
     w, v = np.linalg.eigh(m.K)
     scale = max(np.abs(m.K).max(), 1e-300)
     if w[0] <= 1e-12 * scale:
-        k = int(np.argmax(np.abs(v[:, 0])))
+        top = [m.names[k] for k in np.argsort(-np.abs(v[:, 0]))[:3]]
         raise DescriptionError(
-            f"{desc.file}: [macro.chain]: singular stiffness: with the micro joints locked, "
-            f"coordinate {m.names[k]!r} moves without strain (a joint without P or k, or a "
-            f"rotor with P = 0)")
+            f"{desc.file}: [macro.chain]: singular stiffness: with the micro joints locked, a "
+            f"motion of {', '.join(top)} (largest parts) stores no strain energy")
     wm = np.linalg.eigvalsh(m.M)
     if wm[0] <= 1e-12 * max(np.abs(m.M).max(), 1e-300):
         raise DescriptionError(
