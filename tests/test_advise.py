@@ -1,0 +1,251 @@
+"""``advise`` (mmlib.advise, python -m mmlib advise): issue 15's "Done when".
+
+* on ``laura_sara.toml`` the locked frequencies are Table 2.6's compliant-joint values (the
+  thesis's printed numbers within the scorecard's frequency tolerance, and the design model's
+  ``table_2_6`` to rounding) and the IM κ at the experiments' 45 deg grid is the design
+  model's (``dominant_mode_change.kappa_eig``), P-PED the recipe's;
+* on ``ols.toml`` κ is that of ``fig_5_8_to_5_10`` (P-PED_A full, P-PED_B, IM diagonal);
+* on the VS files κ is that of the VS study;
+* odd descriptions are flagged per configuration or warned about, never a traceback;
+* the attainable bound is a hook ("bound: not available" without it).
+
+The references come from mmlib.models / mmlib.recipes / mmlib.performance, a separate code
+path from the description files.
+"""
+
+from __future__ import annotations
+
+import json
+from functools import lru_cache
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from mmlib import advise as av, cli, manipulator as mp, performance as pf, recipes, thesis
+from mmlib.paths import TABLES
+from mmlib.results.scorecard import agrees
+
+G45 = np.arange(-180.0, 180.0 - 1e-9, 45.0)
+
+
+def _derived(name):
+    return pd.read_csv(TABLES / f"{name}.csv")
+
+
+@lru_cache(maxsize=None)
+def _laura(tL2):
+    d = mp.load(mp.thesis_file("laura_sara")).with_macro(L2=tL2)
+    return av.advise(d, axes=dict(S1=G45, S2=G45), progress=False)
+
+
+@lru_cache(maxsize=None)
+def _ols(variant="A"):
+    d = mp.load(mp.thesis_file("ols"))
+    if variant != "A":
+        from dataclasses import replace
+        d = replace(d, design=replace(d.design, pped_variant=variant))
+    return av.advise(d, axes=dict(S1=G45, S2=G45), progress=False)
+
+
+# --------------------------------------------------------------------------
+# LAURA-SARA
+# --------------------------------------------------------------------------
+@pytest.mark.parametrize("cfg", sorted(thesis.IMPACT_CONFIGS))
+def test_laura_sara_locked_frequencies_are_table_2_6(cfg):
+    tL2, tS1 = thesis.IMPACT_CONFIGS[cfg]
+    d = mp.load(mp.thesis_file("laura_sara")).with_macro(L2=tL2)
+    a = av.advise(d, axes=dict(S1=[tS1], S2=[0.0]), progress=False)
+    row = a.kappa.iloc[0]
+    t26 = _derived("table_2_6").set_index(["config", "mode"])
+    for mode in (1, 2):
+        f = float(row[f"mode{mode}_hz"])
+        assert agrees(thesis.TABLE_2_6[(cfg, mode)]["compliant"], f, "frequency")
+        assert f == pytest.approx(t26.loc[(cfg, mode), "compliant_hz"], rel=1e-9)
+
+
+def test_cli_prints_table_2_6_config_iii(capsys):
+    """Configuration III (theta_L2 = 45, SARA straight): the nominal locked modes."""
+    rc = cli.main(["advise", str(mp.thesis_file("laura_sara")), "--macro", "L2=45",
+                   "--grid", "90", "--json"])
+    out = json.loads(capsys.readouterr().out)
+    assert rc == 0
+    f = [m["freq_hz"] for m in out["locked_modes"][:2]]
+    for mode in (1, 2):
+        assert agrees(thesis.TABLE_2_6[("III", mode)]["compliant"], f[mode - 1], "frequency")
+    assert out["bound"] is None
+
+
+@pytest.mark.parametrize("tL2", [-15.0, 60.0])
+def test_laura_sara_im_kappa_is_the_design_models(tL2):
+    a = _laura(tL2)
+    ref = _derived("dominant_mode_change")
+    ref = ref[ref.laura2_deg == tL2]
+    k = a.kappa[a.kappa.method == "im"].merge(
+        ref, left_on=["S1_deg", "S2_deg"], right_on=["theta_s1_deg", "theta_s2_deg"])
+    assert len(k) == len(G45) ** 2
+    ok = k.kappa_eig.notna()
+    assert (k.flag[ok] == "ok").all() and (k.flag[~ok] == "im_no_real_gains").all()
+    np.testing.assert_allclose(k.kappa_per_s[ok], k.kappa_eig[ok], rtol=1e-7, atol=1e-9)
+
+
+@pytest.mark.parametrize("s1,s2", [(0.0, 0.0), (45.0, -135.0), (-90.0, 90.0)])
+def test_laura_sara_pped_kappa_is_the_recipes(s1, s2):
+    a = _laura(60.0)
+    g = recipes.laura_sara_gains("pped", 60.0, s1, s2, 0.0)
+    ref = pf.case_kappa(g, ["x_S0", "y_S0", "theta_S0"], time_history=False)["kappa_per_s"]
+    row = a.kappa[(a.kappa.method == "pped") & (a.kappa.S1_deg == s1) & (a.kappa.S2_deg == s2)]
+    assert float(row.kappa_per_s.iloc[0]) == pytest.approx(ref, rel=1e-7, abs=1e-9)
+
+
+def test_laura_sara_maps_are_figures_6_7_to_6_9():
+    a = _laura(-15.0)
+    ref = _derived("prediction_maps")
+    ref = ref[ref.laura2_deg == -15.0]
+    j = a.maps.merge(ref, left_on=["S1_deg", "S2_deg"], right_on=["theta_s1_deg", "theta_s2_deg"])
+    assert len(j) == 16  # the table's 30 deg grid meets the 45 deg grid at multiples of 90
+    for m in ("cm", "adm", "mim"):
+        np.testing.assert_allclose(j[m + "_x"], j[m + "_y"], rtol=1e-8)
+
+
+def test_picks_and_regret_are_consistent():
+    a = _laura(-15.0)
+    for _, p in a.picks.iterrows():
+        km = a.kappa[(a.kappa.method == p.method) & (a.kappa.flag == "ok")]
+        assert p.kappa_best_per_s == pytest.approx(km.kappa_per_s.max())
+        assert p.regret_per_s == pytest.approx(p.kappa_best_per_s - p.kappa_per_s)
+        assert p.regret_per_s >= -1e-12
+        best_map = a.maps[p["map"]].max()
+        at = a.maps[(a.maps.S1_deg == p.S1_deg) & (a.maps.S2_deg == p.S2_deg)]
+        assert float(at[p["map"]].iloc[0]) == best_map
+    b = a.best[a.best.method == "im"]
+    assert list(b["rank"]) == [1, 2, 3]
+    assert b.kappa_per_s.is_monotonic_decreasing
+
+
+# --------------------------------------------------------------------------
+# OLS and VS
+# --------------------------------------------------------------------------
+@pytest.mark.parametrize("variant,method,ref_method", [("A", "pped", "pped_a"),
+                                                       ("B", "pped", "pped_b"),
+                                                       ("A", "im", "im")])
+def test_ols_kappa_is_fig_5_8_to_5_10(variant, method, ref_method):
+    a = _ols(variant)
+    ref = _derived("fig_5_8_to_5_10")
+    ref = ref[ref.method == ref_method]
+    k = a.kappa[a.kappa.method == method].merge(
+        ref, left_on=["S1_deg", "S2_deg"], right_on=["theta_s1_deg", "theta_s2_deg"])
+    assert len(k) == len(G45) ** 2
+    np.testing.assert_allclose(k.kappa_per_s_x, k.kappa_per_s_y, rtol=1e-7, atol=1e-9)
+
+
+def test_ols_pped_zero_poles_are_not_instability():
+    """Full P-PED on three joints with a rank-two J (eq. 3.20) leaves a zero pole pair."""
+    a = _ols("A")
+    assert (a.kappa.flag == "ok").all()
+
+
+@pytest.mark.parametrize("system", ["VS1", "VS2", "VS3", "VS4"])
+def test_vs_kappa_is_the_vs_study(system):
+    th = np.arange(-180.0, 180.0, 30.0)
+    a = av.advise(mp.load(mp.thesis_file(system.lower())), axes=dict(r=th), progress=False)
+    ref = pf.vs_study([system], th, ("pped_a", "im"), time_history=False, progress=False)
+    for m, rm in (("pped", "pped_a"), ("im", "im")):
+        np.testing.assert_allclose(a.kappa[a.kappa.method == m].kappa_per_s.to_numpy(),
+                                   ref[ref.method == rm].kappa_per_s.to_numpy(),
+                                   rtol=1e-7, atol=1e-9)
+
+
+# --------------------------------------------------------------------------
+# odd descriptions (item 5), the bound seam, outputs
+# --------------------------------------------------------------------------
+CLOSE_MODES = """\
+[manipulator]
+name = "close modes"
+[macro]
+chain = [{ type = "link", name = "beam", length_m = 1.0, EI_Nm2 = 1000.0, EA_N = 1000.0,
+           mass_per_length_kg_m = 0.0 }]
+[micro]
+base = { name = "B", mass_kg = 2.0, I_cg_kgm2 = 0.05 }
+joint = [
+  { name = "W1", length_m = 0.3, mass_kg = 1.2, r_cg_m = 0.15, I_cg_kgm2 = 0.009 },
+  { name = "W2", length_m = 0.2, mass_kg = 0.6, r_cg_m = 0.10, I_cg_kgm2 = 0.002 },
+]
+"""
+
+
+def test_no_real_im_gains_is_a_per_configuration_flag(tmp_path, capsys):
+    """An axial mode as low as the bending mode: eq. 3.37 fails where the joints couple."""
+    f = tmp_path / "close.toml"
+    f.write_text(CLOSE_MODES.replace("EA_N = 1000.0,\n          ", "EA_N = 1000.0, "))
+    rc = cli.main(["advise", str(f), "--grid", "30", "--method", "im", "--json"])
+    cap = capsys.readouterr()
+    assert rc == 0 and "Traceback" not in cap.err
+    out = json.loads(cap.out)
+    n = out["flags"]["im"]
+    assert n["im_no_real_gains"] > 0 and n["ok"] > 0
+    assert n["im_no_real_gains"] + n["ok"] == out["configurations"]
+    a = av.advise(mp.load(f), step_deg=30, methods=["im"], progress=False)
+    bad = a.kappa[a.kappa.flag == "im_no_real_gains"]
+    assert bad.kappa_per_s.isna().all()
+    assert not ((a.gains.S1_deg if "S1_deg" in a.gains else a.gains.W1_deg).empty)
+    # flagged configurations are never picked as best
+    assert set(zip(a.best.W1_deg, a.best.W2_deg)).isdisjoint(zip(bad.W1_deg, bad.W2_deg))
+    assert f"flagged {n['im_no_real_gains']} im_no_real_gains" in av.report(a)
+
+
+def test_micro_heavier_than_macro_is_warned(tmp_path, capsys):
+    f = tmp_path / "heavy.toml"
+    f.write_text(CLOSE_MODES.replace("EA_N = 1000.0,\n          ", "EA_N = 1.0e7, ")
+                 .replace("mass_kg = 1.2", "mass_kg = 12.0"))
+    rc = cli.main(["advise", str(f), "--grid", "90"])
+    out = capsys.readouterr().out
+    assert rc == 0
+    assert "warning: micro-manipulator links (12.6 kg) are heavier than" in out
+    rc = cli.main(["advise", str(f), "--grid", "90", "--json"])
+    assert any("heavier" in w for w in json.loads(capsys.readouterr().out)["warnings"])
+
+
+def test_bound_hook_seam():
+    d = mp.load(mp.thesis_file("vs1"))
+    a = av.advise(d, axes=dict(r=[0.0, 90.0]), progress=False)
+    assert a.bound is None and av.report(a).splitlines()[-1] == "bound: not available"
+    seen = {}
+
+    def hook(desc, table):
+        seen["n"] = len(table)
+        return dict(kappa_per_s=9.5, label="test bound")
+
+    b = av.advise(d, axes=dict(r=[0.0, 90.0]), bound=hook, progress=False)
+    assert seen["n"] == 4  # two angles x two methods
+    assert av.report(b).splitlines()[-1] == "bound: test bound kappa 9.500 1/s"
+    assert av.summary(b)["bound"]["kappa_per_s"] == 9.5
+
+
+def test_out_dir_and_json_carry_the_report(tmp_path, capsys):
+    out = tmp_path / "adv"
+    rc = cli.main(["advise", str(mp.thesis_file("vs2")), "--grid", "30", "--out", str(out)])
+    text = capsys.readouterr().out
+    assert rc == 0
+    for nm in ("kappa.csv", "gains.csv", "maps.csv", "picks.csv", "best.csv",
+               "locked_modes.csv", "kappa.png", "maps.png"):
+        assert (out / nm).stat().st_size > 0
+    k = pd.read_csv(out / "kappa.csv")
+    assert {"r_deg", "method", "kappa_per_s", "flag", "mode1_hz"} <= set(k.columns)
+    rc = cli.main(["advise", str(mp.thesis_file("vs2")), "--grid", "30", "--json"])
+    js = json.loads(capsys.readouterr().out)
+    rec = js["recommendation"]
+    assert f"recommendation: r {rec['r_deg']:g} deg with {rec['method']} " \
+           f"(kappa {rec['kappa_per_s']:.3f} 1/s)" in text
+    for m in js["locked_modes"]:
+        assert f"{m['mode']}: {m['freq_hz']:.3f} Hz" in text
+
+
+def test_cli_usage_errors(capsys):
+    f = str(mp.thesis_file("vs1"))
+    assert cli.main(["advise", f, "--grid", "-5"]) == 2
+    assert cli.main(["advise", f, "--macro", "L2"]) == 2
+    assert cli.main(["advise", f, "--macro", "Q=3"]) == 2
+    err = capsys.readouterr().err
+    assert "Traceback" not in err and err.count("error: ") == 3
+    assert "no macro joint 'Q'" in err
