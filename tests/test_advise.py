@@ -188,7 +188,8 @@ def test_no_real_im_gains_is_a_per_configuration_flag(tmp_path, capsys):
     a = av.advise(mp.load(f), step_deg=30, methods=["im"], progress=False)
     bad = a.kappa[a.kappa.flag == "im_no_real_gains"]
     assert bad.kappa_per_s.isna().all()
-    assert not ((a.gains.S1_deg if "S1_deg" in a.gains else a.gains.W1_deg).empty)
+    assert len(a.gains) > 0  # gains of the usable configurations, none of the flagged ones
+    assert set(zip(bad.W1_deg, bad.W2_deg)).isdisjoint(zip(a.gains.W1_deg, a.gains.W2_deg))
     # flagged configurations are never picked as best
     assert set(zip(a.best.W1_deg, a.best.W2_deg)).isdisjoint(zip(bad.W1_deg, bad.W2_deg))
     assert f"flagged {n['im_no_real_gains']} im_no_real_gains" in av.report(a)

@@ -1,0 +1,56 @@
+"""The README's own-manipulator example runs and prints what the README says (issue 15).
+
+The description file, the command and the printed output are read from README.md (the
+blocks after the ``<!-- advise-example: ... -->`` markers), so a change of the library that
+changes what the example prints fails here until the README is updated.
+"""
+
+from __future__ import annotations
+
+import re
+import shlex
+
+from mmlib import cli
+from mmlib.paths import ROOT
+
+
+def _blocks() -> dict[str, tuple[str, str]]:
+    text = (ROOT / "README.md").read_text(encoding="utf-8")
+    pat = re.compile(r"<!-- advise-example: (\w+)([^>]*?) -->\s*```\w*\n(.*?)```", re.S)
+    return {m.group(1): (m.group(2).strip(), m.group(3)) for m in pat.finditer(text)}
+
+
+def test_readme_has_the_three_blocks():
+    b = _blocks()
+    assert set(b) == {"file", "command", "output"}
+    assert len(b["file"][1].strip().splitlines()) <= 20
+
+
+def test_readme_example_prints_what_the_readme_says(tmp_path, monkeypatch, capsys):
+    b = _blocks()
+    name, toml = b["file"]
+    (tmp_path / name).write_text(toml, encoding="utf-8")
+    line = b["command"][1].strip()
+    assert line.startswith("$ python -m mmlib ")
+    argv = shlex.split(line[len("$ python -m mmlib "):])
+    monkeypatch.chdir(tmp_path)
+    rc = cli.main(argv)
+    out = capsys.readouterr().out
+    assert rc == 0
+    assert out.strip().splitlines() == b["output"][1].strip().splitlines()
+
+
+def test_readme_example_output_says_what_the_issue_asks():
+    """Modes, gains, a κ map and a recommendation (issue 15, "Done when")."""
+    out = _blocks()["output"][1]
+    for what in ("locked modes", "gains pped", "gains im", "kappa im", "kappa pped",
+                 "cm pick", "adm pick", "mim pick", "recommendation:", "bound: not available"):
+        assert what in out, what
+
+
+def test_thesis_files_named_in_readme_exist():
+    from mmlib.manipulator import MANIPULATORS_DIR
+    text = (ROOT / "README.md").read_text(encoding="utf-8")
+    for name in ("laura_sara", "ols", "vs1", "vs2", "vs3", "vs4"):
+        assert (MANIPULATORS_DIR / f"{name}.toml").is_file()
+    assert "mmlib/manipulators/" in text
