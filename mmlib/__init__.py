@@ -26,6 +26,9 @@ Modules (by topic, in the style of python-control):
   :mod:`mmlib.stats` -- prediction maps, the damping measure, exact linear
   responses, r2 (Ch. 4).
 - :mod:`mmlib.performance` -- the Chapter 5 studies.
+- :mod:`mmlib.manipulator`, :mod:`mmlib.advise` -- your own manipulator as a
+  TOML description (the thesis's in ``mmlib/manipulators/``), and where to
+  put its micro-manipulator with which gains (``python -m mmlib advise``).
 - :mod:`mmlib.data`, :mod:`mmlib.fitting`, :mod:`mmlib.impact`,
   :mod:`mmlib.strain`, :mod:`mmlib.experiment` -- records, eq. 2.5 fits of
   impact records, strain energy from gauges, experimental kappa (Ch. 2, 6).

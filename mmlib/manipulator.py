@@ -599,7 +599,10 @@ class Description:
             if micro != "base":
                 asm.add_body(fr, j.mass_kg, j.r_cg_m, j.I_cg_kgm2)
             parent, offset = fr, j.length_m
+        micro_frames = {j.name for j in self.joints}
         for body in self.bodies:
+            if micro == "base" and body.frame in micro_frames:
+                continue  # the base model carries no micro links (§3.3.4)
             asm.add_body(asm.frames[body.frame], body.mass_kg, body.r_cg_m, body.I_cg_kgm2,
                          r_cg_lateral=body.r_cg_lateral_m)
         model = asm.model(manipulator=self.name, micro=micro,

@@ -250,3 +250,27 @@ def test_cli_usage_errors(capsys):
     err = capsys.readouterr().err
     assert "Traceback" not in err and err.count("error: ") == 3
     assert "no macro joint 'Q'" in err
+
+
+def test_three_gridded_joints_are_refused_naming_the_key(tmp_path, capsys):
+    text = mp.thesis_file("laura_sara").read_text().replace("range_deg = [0.0, 0.0]",
+                                                           "range_deg = [-90.0, 90.0]")
+    f = tmp_path / "ls3.toml"
+    f.write_text(text)
+    rc = cli.main(["advise", str(f), "--grid", "90"])
+    err = capsys.readouterr().err
+    assert rc == 2 and err.count("\n") == 1
+    assert "ls3.toml" in err and "[micro.joint] key 'range_deg'" in err and "S1, S2, S3" in err
+
+
+def test_no_gridded_joint_is_the_nominal_configuration_only():
+    from dataclasses import replace
+    d = mp.load(mp.thesis_file("vs3"))
+    d = replace(d, joints=tuple(replace(j, range_deg=(30.0, 30.0), angle_deg=30.0)
+                                for j in d.joints))
+    a = av.advise(d, progress=False)
+    assert len(a.maps) == 1 and a.grid_joints == []
+    ref = pf.vs_study(["VS3"], [30.0], ("im",), time_history=False, progress=False)
+    k = a.kappa[a.kappa.method == "im"].kappa_per_s.iloc[0]
+    assert k == pytest.approx(ref.kappa_per_s.iloc[0], rel=1e-7)
+    assert "recommendation: nominal with" in av.report(a)
