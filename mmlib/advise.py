@@ -467,6 +467,8 @@ def summary(adv: Advice) -> dict:
                       for r in adv.locked_modes.to_dict("records")],
         nominal_gains=nominal,
         flags=counts,
+        kappa_stats={m: _stats(kt[(kt.method == m) & (kt.flag == "ok")].kappa_per_s)
+                     for m in adv.methods},
         best=[{k: (_num(v) if k not in ("method",) else v) for k, v in r.items()}
               for r in adv.best.to_dict("records")],
         picks=[{k: (_num(v) if k not in ("map", "method", "flag") else v) for k, v in r.items()}
@@ -475,6 +477,13 @@ def summary(adv: Advice) -> dict:
         bound=adv.bound,
         warnings=list(adv.warnings),
     )
+
+
+def _stats(k: pd.Series) -> dict | None:
+    """``min, mean, max`` (1/s) of the usable configurations' κ; ``None`` if there are none."""
+    if k.empty:
+        return None
+    return dict(min_per_s=float(k.min()), mean_per_s=float(k.mean()), max_per_s=float(k.max()))
 
 
 def _recommendation(adv: Advice, cols) -> dict | None:
@@ -508,16 +517,15 @@ def report(adv: Advice) -> str:
                      + " ".join(f"{x:.4g}" for x in D) + " Nms/rad")
     grid = ", ".join(f"{n} {len(v)} angles" for n, v in s["grid"].items()) or "nominal only"
     lines.append(f"grid: {grid} ({s['configurations']} configurations)")
-    kt = adv.kappa
     for m in adv.methods:
-        km = kt[(kt.method == m) & (kt.flag == "ok")].kappa_per_s
+        st = s["kappa_stats"][m]
         flagged = {f: n for f, n in s["flags"][m].items() if f != "ok" and n}
         fl = ("; flagged " + ", ".join(f"{n} {f}" for f, n in flagged.items())) if flagged else ""
-        if km.empty:
+        if st is None:
             lines.append(f"kappa {m}: no configuration usable{fl}")
         else:
-            lines.append(f"kappa {m}: min {km.min():.3f}, mean {km.mean():.3f}, "
-                         f"max {km.max():.3f} 1/s{fl}")
+            lines.append(f"kappa {m}: min {st['min_per_s']:.3f}, mean {st['mean_per_s']:.3f}, "
+                         f"max {st['max_per_s']:.3f} 1/s{fl}")
     for m in adv.methods:
         bm = adv.best[adv.best.method == m] if not adv.best.empty else adv.best
         if len(bm):

@@ -240,6 +240,11 @@ def test_out_dir_and_json_carry_the_report(tmp_path, capsys):
            f"(kappa {rec['kappa_per_s']:.3f} 1/s)" in text
     for m in js["locked_modes"]:
         assert f"{m['mode']}: {m['freq_hz']:.3f} Hz" in text
+    for m, st in js["kappa_stats"].items():
+        assert (f"kappa {m}: min {st['min_per_s']:.3f}, mean {st['mean_per_s']:.3f}, "
+                f"max {st['max_per_s']:.3f} 1/s") in text
+    for b in js["best"]:
+        assert f"r {b['r_deg']:g} deg kappa {b['kappa_per_s']:.3f}" in text
 
 
 def test_cli_usage_errors(capsys):

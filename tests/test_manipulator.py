@@ -179,3 +179,32 @@ def test_cli_missing_file_is_one_line(tmp_path, capsys):
     rc = cli.main(["advise", str(tmp_path / "nope.toml")])
     err = capsys.readouterr().err
     assert rc == 1 and err.startswith("error: ") and "nope.toml" in err
+
+
+# --------------------------------------------------------------------------
+# the format expresses the thesis's alternatives too (item 2)
+# --------------------------------------------------------------------------
+def test_rigid_joints_are_a_large_P():
+    """Table 2.6 "rigid": P = 1e9 (§2.3.1) written in the file."""
+    text = (mp.thesis_file("laura_sara").read_text()
+            .replace("P_Nm_per_rad = 8000.0", "P_Nm_per_rad = 1.0e9")
+            .replace("P_Nm_per_rad = 4000.0", "P_Nm_per_rad = 1.0e9"))
+    d = mp.loads(text, "rigid.toml").with_macro(L2=45.0)
+    _same(d.model(dict(S1=180.0), micro="locked"),
+          models.laura_sara(45.0, 180.0, joints="rigid", sara="locked"))
+
+
+def test_vs_variants_rim_joint_strong_bending_axial_link():
+    from dataclasses import replace
+    base = models.VS_SYSTEMS["VS2"]
+    text = mp.thesis_file("vs2").read_text()
+    rim = mp.loads(text.replace("joint_offset_m = 0.0", "joint_offset_m = 0.1"), "rim.toml")
+    _same(rim.model(dict(r=60.0)),
+          models.vs_manipulator(replace(base, joint_position="rim"), 60.0))
+    strong = mp.loads(text.replace("width_m = 0.10", "width_m = 0.01")
+                      .replace("thickness_m = 0.01", "thickness_m = 0.10"), "strong.toml")
+    _same(strong.model(dict(r=60.0)),
+          models.vs_manipulator(replace(base, bending="strong"), 60.0))
+    axial = mp.loads(text.replace("axially_rigid = true", "axially_rigid = false")
+                     .replace('variant = "A"', 'variant = "both"'), "axial.toml")
+    _same(axial.model(dict(r=60.0)), models.vs_manipulator("VS2", 60.0, axially_rigid=False))
