@@ -495,6 +495,12 @@ def _recommendation(adv: Advice, cols) -> dict | None:
                 kappa_per_s=float(r.kappa_per_s))
 
 
+def _k(x) -> str:
+    """Three decimals (κ, Hz), without a ``-0.000`` for a rounding-level negative value."""
+    t = f"{float(x):.3f}"
+    return "0.000" if t == "-0.000" else t
+
+
 def report(adv: Advice) -> str:
     """A short printed report: modes, nominal gains, κ, maps' picks, recommendation, bound."""
     s = summary(adv)
@@ -505,7 +511,7 @@ def report(adv: Advice) -> str:
     for w in adv.warnings:
         lines.append(f"warning: {w}")
     lines.append("locked modes (micro locked, nominal): " + ", ".join(
-        f"{r['mode']}: {r['freq_hz']:.3f} Hz" for r in s["locked_modes"]))
+        f"{r['mode']}: {_k(r['freq_hz'])} Hz" for r in s["locked_modes"]))
     for m, g in s["nominal_gains"].items():
         if "error" in g:
             lines.append(f"gains {m} at nominal: none ({g['error']})")
@@ -524,31 +530,31 @@ def report(adv: Advice) -> str:
         if st is None:
             lines.append(f"kappa {m}: no configuration usable{fl}")
         else:
-            lines.append(f"kappa {m}: min {st['min_per_s']:.3f}, mean {st['mean_per_s']:.3f}, "
-                         f"max {st['max_per_s']:.3f} 1/s{fl}")
+            lines.append(f"kappa {m}: min {_k(st['min_per_s'])}, mean {_k(st['mean_per_s'])}, "
+                         f"max {_k(st['max_per_s'])} 1/s{fl}")
     for m in adv.methods:
         bm = adv.best[adv.best.method == m] if not adv.best.empty else adv.best
         if len(bm):
             lines.append(f"best {m}: " + "; ".join(
-                f"{_where(r, cols)} kappa {r.kappa_per_s:.3f}" for _, r in bm.iterrows()))
+                f"{_where(r, cols)} kappa {_k(r.kappa_per_s)}" for _, r in bm.iterrows()))
     if not adv.picks.empty:
         for mp in ("cm", "adm", "mim"):
             pm = adv.picks[adv.picks["map"] == mp]
             r0 = pm.iloc[0]
             lines.append(f"{mp} pick {_where(r0, cols)}: " + ", ".join(
-                f"{r.method} kappa {r.kappa_per_s:.3f} (regret {r.regret_per_s:.3f})"
+                f"{r.method} kappa {_k(r.kappa_per_s)} (regret {_k(r.regret_per_s)})"
                 for _, r in pm.iterrows()))
     rec = s["recommendation"]
     if rec is None:
         lines.append("recommendation: none (every configuration flagged)")
     else:
         lines.append(f"recommendation: {_where(rec, cols)} with {rec['method']} "
-                     f"(kappa {rec['kappa_per_s']:.3f} 1/s)")
+                     f"(kappa {_k(rec['kappa_per_s'])} 1/s)")
     if adv.bound is None:
         lines.append("bound: not available")
     else:
         lines.append(f"bound: {adv.bound.get('label', 'attainable')} kappa "
-                     f"{adv.bound['kappa_per_s']:.3f} 1/s")
+                     f"{_k(adv.bound['kappa_per_s'])} 1/s")
     return "\n".join(lines)
 
 
