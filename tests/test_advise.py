@@ -279,3 +279,16 @@ def test_no_gridded_joint_is_the_nominal_configuration_only():
     k = a.kappa[a.kappa.method == "im"].kappa_per_s.iloc[0]
     assert k == pytest.approx(ref.kappa_per_s.iloc[0], rel=1e-7)
     assert "recommendation: nominal with" in av.report(a)
+
+
+def test_kappa_and_maps_do_not_depend_on_the_global_axes():
+    """Rotating the whole arm (global X along the forearm instead of the ground frame) changes
+    the base coordinates' axes, not the physics: κ of both methods and the maps are invariant
+    (P-PED's virtual Jacobian must be expressed in the base coordinates' axes, eq. 3.11)."""
+    from test_manipulator import ARM
+    a = av.advise(mp.loads(ARM, "a.toml"), step_deg=60, progress=False)
+    rot = ARM.replace('name = "arm"', 'name = "arm"\nreference_link = "fore"')
+    b = av.advise(mp.loads(rot, "b.toml"), step_deg=60, progress=False)
+    np.testing.assert_allclose(b.kappa.kappa_per_s, a.kappa.kappa_per_s, rtol=1e-8, atol=1e-9)
+    for m in ("cm", "adm", "mim"):
+        np.testing.assert_allclose(b.maps[m], a.maps[m], rtol=1e-7)
