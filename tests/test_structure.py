@@ -146,3 +146,13 @@ def test_no_private_cross_module_imports(mod):
             continue
         private = [n for n in names if n.startswith("_") and not n.startswith("__")]
         assert not private, f"{mod}:{line} imports private {private} from {target}"
+
+
+def test_every_subpackage_is_installed():
+    """pyproject.toml lists every package, so a non-editable install is complete."""
+    import tomllib
+
+    conf = tomllib.loads((PKG.parent / "pyproject.toml").read_text())
+    listed = set(conf["tool"]["setuptools"]["packages"])
+    found = {_module_name(p) for p in PKG.rglob("__init__.py")}
+    assert found <= listed, sorted(found - listed)
