@@ -59,10 +59,85 @@ def test_bound_gets_rounding_only():
 def test_qualitative_misprint_error_finding():
     q = claim("q", "s", "-", 1.0, 3.0, kind="qualitative", holds=False)
     assert q["verdict"] == "differs" and math.isnan(q["rel_diff"])
+    # a qualitative claim has no printed number: the thesis column is empty
+    assert math.isnan(q["thesis"]) and q["reproduced"] == 3.0
     assert claim("m", "s", "Hz", 4.01, 4.07, quantity="frequency",
                  misprint=True)["verdict"] == "thesis misprint"
     assert claim("e", "s", "-", 1.0, 1.3, kind="bound", error=True)["verdict"] == "thesis error"
     assert claim("x", "s", "-", np.nan, 0.9, kind="finding")["verdict"] == "finding"
+
+
+def test_evidence_kinds_relabel_agreement_only():
+    ok = dict(quantity="frequency")
+    assert claim("f", "s", "Hz", 0.43, 0.43, evidence="by construction", **ok)["verdict"] == \
+        "by construction"
+    # a by-construction check that fails is a plain difference: the code is wrong
+    assert claim("f", "s", "Hz", 0.43, 0.60, evidence="by construction", **ok)["verdict"] == \
+        "differs"
+    assert claim("f", "s", "Hz", 0.43, 0.43, evidence="test bed", **ok)["verdict"] == \
+        "test bed agrees"
+    assert claim("f", "s", "Hz", 0.43, 0.60, evidence="test bed", **ok)["verdict"] == \
+        "test bed differs"
+    assert claim("m", "s", "Hz", 4.01, 4.07, misprint=True, evidence="test bed",
+                 **ok)["verdict"] == "thesis misprint"
+    with pytest.raises(ValueError, match="unknown evidence"):
+        claim("f", "s", "Hz", 0.43, 0.43, evidence="lab", **ok)
+
+
+def test_group_evidence_keeps_row_evidence():
+    def rows():
+        return [claim("a", "s", "Hz", 0.43, 0.43, quantity="frequency"),
+                claim("b", "s", "Hz", 0.43, 0.60, quantity="frequency"),
+                claim("c", "s", "Hz", 0.43, 0.43, quantity="frequency",
+                      evidence="by construction")]
+    saved = dict(scorecard._GROUPS)
+    try:
+        wrapped = scorecard.claims_group("test.bed", evidence="test bed")(rows)
+        assert [r["verdict"] for r in wrapped()] == ["test bed agrees", "test bed differs",
+                                                     "by construction"]
+        assert list(scorecard.claims("test.bed").verdict) == [r["verdict"] for r in wrapped()]
+    finally:
+        scorecard._GROUPS.clear()
+        scorecard._GROUPS.update(saved)
+
+
+def test_display_reads_qualitative_claims_as_words():
+    import pandas as pd
+    sc = pd.DataFrame([claim("q", "s", "deg", 1.0, 60.0, kind="qualitative", holds=True,
+                             note="|theta_r| of the peak"),
+                       claim("r", "s", "-", 1.0, 0.71, kind="qualitative", holds=False,
+                             evidence="test bed"),
+                       claim("f", "s", "Hz", 0.43, 0.4301, quantity="frequency")])
+    d = scorecard.display(sc)
+    assert list(d.reproduced) == ["holds: 60 deg", "does not hold: 0.71", "0.4301 Hz"]
+    assert list(d.thesis) == ["states it", "states it", "0.43 Hz"]
+    assert d.note.iloc[0] == "|theta_r| of the peak"
+
+
+def test_headline_and_markdown_count_every_row():
+    import pandas as pd
+    sc = pd.DataFrame([claim("a", "Table 2.6", "Hz", 0.43, 0.43, quantity="frequency"),
+                       claim("b", "§6.2", "Hz", 0.43, 0.43, quantity="frequency",
+                             evidence="test bed"),
+                       claim("c", "eq. 5.2", "Hz", 0.43, 0.43, quantity="frequency",
+                             evidence="by construction"),
+                       claim("d", "App. B.3", "Hz", 0.43, 0.6, quantity="frequency")])
+    h = scorecard.headline(sc)
+    assert h["claims"] == 4 and h["independent reproductions"] == 1
+    assert h["test bed agrees"] == h["by construction"] == h["differs"] == 1
+    md = scorecard.markdown(sc)
+    assert "**1 of 4 claims reproduced independently**" in md
+    for head in ("## reproduced (1)", "## test bed agrees (1)", "### Chapter 6", "### Appendix B"):
+        assert head in md
+    assert md.count("\n| ") == 4 + 4  # four rows, four table headers
+
+
+@pytest.mark.parametrize("source, chapter", [
+    ("Table 2.6", "Chapter 2"), ("eq. 3.25", "Chapter 3"), ("§5.1.3", "Chapter 5"),
+    ("§4.4, §5.1.2", "Chapter 4"), ("App. B.1/B.3", "Appendix B"), ("eq. B.2", "Appendix B"),
+    ("§C.2.1", "Appendix C"), ("§2.4.2, Figure 2.9", "Chapter 2"), ("nowhere", "other")])
+def test_chapter_of_a_source(source, chapter):
+    assert scorecard.chapter(source) == chapter
 
 
 def test_claim_refuses_what_the_policy_cannot_judge():
@@ -100,8 +175,12 @@ def conclusions():
 
 def test_conclusions_table_shape(conclusions):
     assert list(conclusions.columns) == ["conclusion", "evidence", "supported"]
-    assert len(conclusions) == 12
-    assert set(conclusions.supported) <= {"yes", "partly", "no"}
+    assert len(conclusions) == 13
+    assert set(conclusions.supported) <= {"yes", "partly", "no"} | set(ch7.TEST_BED)
+    # the experimental conclusions (§6.2-6.3) are judged on the test bed only, never "no"
+    lab = conclusions[conclusions.conclusion.str.contains("LAURA-SARA")]
+    assert len(lab) == 3 and set(lab.supported) <= set(ch7.TEST_BED)
+    assert conclusions.supported.isin(ch7.TEST_BED).sum() == 4  # and the "either map" one
 
 
 def test_conclusion_1_quotes_table_2_6(conclusions):
@@ -110,7 +189,13 @@ def test_conclusion_1_quotes_table_2_6(conclusions):
     # reproduce Table 2.6 within its rounding (0.005 Hz on ~0.5-3.8 Hz: <= 1.1 points).
     t26 = ch2.table_2_6()
     avg = t26.groupby("mode").compliant_error_vs_thesis_pct.mean()
-    text = conclusions.evidence.iloc[0]
+    # judged twice: on the thesis's own printed averages (7.2 / 7.8 %: under 8 %) ...
+    printed = [float(x) for x in re.findall(r"(\d+\.\d) %", conclusions.evidence.iloc[0])]
+    assert printed == [thesis.TABLE_2_6_TEXT["avg_err_mode1"],
+                       thesis.TABLE_2_6_TEXT["avg_err_mode2"]]
+    assert conclusions.supported.iloc[0] == "yes"
+    # ... and on ours
+    text = conclusions.evidence.iloc[1]
     quoted = [float(x) for x in re.findall(r"(\d+\.\d) %", text)]
     assert quoted == [round(avg[1], 1), round(avg[2], 1)]
     for q, printed in zip(quoted, (thesis.TABLE_2_6_TEXT["avg_err_mode1"],
@@ -118,7 +203,7 @@ def test_conclusion_1_quotes_table_2_6(conclusions):
         assert abs(q - printed) <= 1.1
     expected = ("yes" if max(quoted) < thesis.MODEL_ERROR_BOUND_PCT else
                 "partly" if min(quoted) < thesis.MODEL_ERROR_BOUND_PCT else "no")
-    assert conclusions.supported.iloc[0] == expected
+    assert conclusions.supported.iloc[1] == expected
 
 
 def test_conclusions_agree_with_the_scorecard(conclusions):
@@ -126,4 +211,4 @@ def test_conclusions_agree_with_the_scorecard(conclusions):
     poor = sc.loc["P-PED 'in general very poor' (mean P-PED kappa below half of IM's at both "
                   "LAURA angles)", "verdict"]
     row = conclusions[conclusions.conclusion.str.startswith("On LAURA-SARA, P-PED")].iloc[0]
-    assert (row.supported == "yes") == (poor == "reproduced")
+    assert (row.supported == ch7.TEST_BED[0]) == (poor == "test bed agrees")

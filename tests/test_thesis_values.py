@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from mmlib import thesis
-from mmlib.results import appc, ch2, ch3, ch6, summary
+from mmlib.results import appc, ch2, ch3, ch6, scorecard, summary
 from mmlib.testing import assert_abs_close, assert_rel_close
 
 
@@ -108,8 +108,7 @@ def test_scorecard_all_reproduced_or_explained():
     sc = summary.scorecard()
     assert list(sc.columns) == ["claim", "source", "unit", "thesis", "reproduced", "rel_diff",
                                 "verdict", "note"]
-    assert set(sc.verdict) <= {"reproduced", "thesis misprint", "thesis error", "differs",
-                               "finding"}
+    assert set(sc.verdict) <= set(scorecard.VERDICTS)
     # Findings that differ from the thesis, each explained in a notebook; a change that makes
     # another claim differ (or one of these agree) must be looked at, so the list is exact.
     known = {
@@ -126,6 +125,11 @@ def test_scorecard_all_reproduced_or_explained():
         "VS2: peak mode-shape error",
         # notebook 05: P-PED_A peak on OLS 13 % above the printed 1.08 1/s
         "OLS pped_a: peak kappa (full matrices)",
+    }
+    assert set(sc.loc[sc.verdict == "differs", "claim"]) == known
+    # Measured on the synthetic records of the virtual test bed: differences from the
+    # laboratory's numbers, each explained in a notebook (exact list, as above).
+    test_bed = {
         # notebook 02: the synthetic gauges are cleaner than the laboratory's (r2 ~0.997)
         "r2 of the eq. 2.5 fit, Figure 2.9 (IV, S3)",
         "median r2 of the eq. 2.5 fits, all configurations and gauges",
@@ -141,7 +145,17 @@ def test_scorecard_all_reproduced_or_explained():
         # the bound 'a peak r2 of only 0.07' against the test bed's P-PED records
         "r2 of any map against P-PED at most 0.07",
     }
-    assert set(sc.loc[sc.verdict == "differs", "claim"]) == known
+    assert set(sc.loc[sc.verdict == "test bed differs", "claim"]) == test_bed
+    # Agreement by construction: the Table 2.5 / Figure 2.9 fits of records from a test bed
+    # calibrated to Table 2.5, eq. 5.2 evaluated by the code that implements it, and the
+    # kappa floor the test bed's damping was calibrated to (exact list of sources).
+    bc = sc[sc.verdict == "by construction"]
+    assert sorted(bc.source.value_counts().items()) == sorted([
+        ("eq. 5.2", 8), ("§2.4.2", 2), ("§6.2", 1), ("Table 2.5", 8)])
+    # every claim whose note says it was measured on synthetic records is marked as such
+    synthetic = sc[sc.note.fillna("").str.contains("synthetic|virtual test bed")]
+    assert len(synthetic) >= 20
+    assert not synthetic.verdict.isin(["reproduced", "differs"]).any()
     # Table 2.6 II mode 2 rigid; x_S0 of Table 3.1 mode 2 at -15 deg (complete and reduced);
     # the signs of eq. B.2
     assert sorted(sc.loc[sc.verdict == "thesis misprint", "source"]) == [

@@ -141,9 +141,13 @@ def table_2_6() -> pd.DataFrame:
     return _table_2_6().copy()
 
 
-@claims_group("ch2.table_2_5")
+@claims_group("ch2.table_2_5", evidence="test bed")
 def table_2_5_claims() -> list[dict]:
-    """Scorecard rows of §2.4.2 (Table 2.5, Figure 2.9, the damping bounds)."""
+    """Scorecard rows of §2.4.2 (Table 2.5, Figure 2.9, the damping bounds).
+
+    All measured on the virtual test bed's records (evidence ``test bed``); the
+    frequencies agree by construction (the truth model was calibrated to them).
+    """
     t = _table_2_5()
     avg = t[t.gauge == "avg"].set_index("config")
     synth = ("records from the virtual test bed, whose truth model (couplers, SARA mass model) "
@@ -155,14 +159,14 @@ def table_2_5_claims() -> list[dict]:
             out.append(claim(f"Table 2.5 {cfg} avg mode {m} frequency", "Table 2.5", "Hz",
                              thesis.TABLE_2_5_AVG_HZ[cfg][m - 1],
                              float(avg.loc[cfg, f"mode{m}_hz"]), quantity="frequency",
-                             note=synth))
+                             note=synth, evidence="by construction"))
     f29 = thesis.FIGURE_2_9
     fc, fg = f29["config"], f29["gauge"]
     row = t[(t.config == fc) & (t.gauge == fg)].iloc[0]
     for m in (1, 2):
         out.append(claim(f"Figure 2.9 ({fc}, {fg}) mode {m} frequency", "§2.4.2", "Hz",
                          f29[f"mode{m}_hz"], float(row[f"mode{m}_hz"]), quantity="frequency",
-                         note=synth))
+                         note=synth, evidence="by construction"))
     cleaner = ("the synthetic gauges are cleaner than the laboratory's (2 microstrain white "
                "noise, no unmodelled dynamics beyond a weak third mode near 8 Hz), so r2 is "
                "higher")

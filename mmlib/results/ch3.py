@@ -227,5 +227,7 @@ def appendix_b_claims() -> list[dict]:
             out.append(claim(f"eq. 5.2 p_{var[-1].upper()} ({name}, theta_r = {th:g} deg)",
                              "eq. 5.2", "Nm/rad", 0.25 * opt.k_r * p.L_r**2 * factor,
                              float(g.P[0, 0]), quantity="identity", resolution=0.0,
-                             note="thesis value = eq. 5.2 evaluated with the App. B k_ry"))
+                             evidence="by construction",
+                             note="not a printed value: 'thesis' is eq. 5.2 evaluated with the "
+                             "App. B k_ry, 'reproduced' the gain the code builds; checks the code"))
     return out

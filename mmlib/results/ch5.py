@@ -169,9 +169,9 @@ def chapter5_claims() -> list[dict]:
     near60 = k[(np.abs(np.abs(th) - 60) <= 15)].max()
     peak_at = np.abs(th[np.argmax(k)])
     out.append(claim("VS2 IM: local minimum at theta_r = 0, peak performance near +-60 deg",
-                     "§5.1.2", "-", 1.0, peak_at, kind="qualitative",
+                     "§5.1.2", "deg", 1.0, peak_at, kind="qualitative",
                      holds=bool(at0 < near60 and 30 <= peak_at <= 90),
-                     note="reproduced value: |theta_r| of the IM peak (deg)",
+                     note="reproduced value: |theta_r| of the IM peak",
                      why="'near +-60 deg' read as a peak within 30-90 deg"))
     for s in ("VS1", "VS3", "VS4"):
         th, k = _curve(vs, s, "im")
@@ -181,8 +181,8 @@ def chapter5_claims() -> list[dict]:
         near150 = k[np.abs(np.abs(th) - 150) < 1e-9].max()
         holds = best == 0 and at90 < 0.1 * k.max() and at180 > near150
         out.append(claim(f"{s} IM: best at 0 deg, near zero at +-90 deg, local maximum at 180 deg",
-                         "§5.1.2", "-", 1.0, best, kind="qualitative", holds=bool(holds),
-                         note="reproduced value: |theta_r| of the IM peak (deg)",
+                         "§5.1.2", "deg", 1.0, best, kind="qualitative", holds=bool(holds),
+                         note="reproduced value: |theta_r| of the IM peak",
                          why="'near zero' read as below 10 % of the peak"))
     r2 = fig_5_5()
     adm_im = r2[(r2["map"] == "adm") & (r2.method == "im")].r2

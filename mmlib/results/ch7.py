@@ -2,7 +2,13 @@
 
 Every row states one conclusion of the thesis, the evidence computed here
 (quoted from the other derived tables, never retyped) and whether it supports
-the conclusion: ``"yes"``, ``"partly"`` or ``"no"``.
+the conclusion.  A conclusion about the models and simulations is judged
+``"yes"``, ``"partly"`` or ``"no"``.  A conclusion about the laboratory
+experiments (§6.2-6.3) can only be compared with the virtual test bed's
+synthetic records, which cannot refute a laboratory observation: it reads
+``"consistent with the test bed"``, ``"partly consistent with the test bed"`` or
+``"not consistent with the test bed"`` (:data:`TEST_BED`).  Conclusion 1 is
+judged twice, on the thesis's own printed errors and on this compendium's model.
 
 References
 ----------
@@ -19,7 +25,7 @@ from ..stats import r2
 from . import ch2, ch3, ch5, ch6
 from .registry import register
 
-__all__ = ["conclusions", "TRUNCATION"]
+__all__ = ["conclusions", "TEST_BED", "TRUNCATION"]
 
 #: "Truncated" central performance (§5.2.2): the ADM and MIM predict their peak at the
 #: straight-out configuration (0, 0); IM performance there below this share of its maximum
@@ -27,8 +33,18 @@ __all__ = ["conclusions", "TRUNCATION"]
 TRUNCATION = 0.95
 
 
+#: The verdicts on a conclusion about the laboratory experiments, judged on test-bed records.
+TEST_BED = ("consistent with the test bed", "partly consistent with the test bed",
+            "not consistent with the test bed")
+
+
 def _row(conclusion, evidence, supported):
     return dict(conclusion=conclusion, evidence=evidence, supported=supported)
+
+
+def _bed(ok: bool | None) -> str:
+    """A test-bed verdict: True consistent, False not consistent, None partly."""
+    return TEST_BED[1] if ok is None else TEST_BED[0] if ok else TEST_BED[2]
 
 
 @register("conclusions", description="Chapter 7: each conclusion of the thesis and whether this "
@@ -39,10 +55,19 @@ def conclusions() -> pd.DataFrame:
     t26 = ch2.table_2_6()
     avg = t26.groupby("mode").compliant_error_vs_thesis_pct.mean()
     bound = thesis.MODEL_ERROR_BOUND_PCT
-    out.append(_row("The model's average frequency errors for the first two modes were under 8 %.",
+
+    def under(a, b):
+        return "yes" if max(a, b) < bound else ("partly" if min(a, b) < bound else "no")
+
+    t1, t2 = thesis.TABLE_2_6_TEXT["avg_err_mode1"], thesis.TABLE_2_6_TEXT["avg_err_mode2"]
+    out.append(_row("The model's average frequency errors for the first two modes were under 8 % "
+                    "(judged on the thesis's own printed errors).",
+                    f"Table 2.6 as printed: {t1:.1f} % (mode 1), {t2:.1f} % (mode 2)",
+                    under(t1, t2)))
+    out.append(_row("The model's average frequency errors for the first two modes were under 8 % "
+                    "(judged on this compendium's model).",
                     f"compliant model vs the printed Table 2.5 averages: {avg[1]:.1f} % (mode 1), "
-                    f"{avg[2]:.1f} % (mode 2)",
-                    "yes" if avg.max() < bound else ("partly" if avg.min() < bound else "no")))
+                    f"{avg[2]:.1f} % (mode 2)", under(avg[1], avg[2])))
     ab = ch3.appendix_b()
     under = ab[ab.m_r < 4 * ab.m_b]
     rel = float(np.maximum(np.abs(under.k_r_numeric / under.k_r_analytic - 1),
@@ -97,7 +122,7 @@ def conclusions() -> pd.DataFrame:
     out.append(_row("On LAURA-SARA, P-PED performed very poorly and IM significantly better.",
                     "mean measured kappa (test-bed records) P-PED / IM: "
                     + ", ".join(f"{a:g} deg {r.pped:.3f} / {r.im:.3f} 1/s" for a, r in km.iterrows()),
-                    "yes" if (km.pped < 0.5 * km.im).all() else "no"))
+                    _bed(bool((km.pped < 0.5 * km.im).all()))))
     kim = k[k.method == "im"]
     c0 = kim[(kim.theta_s1_deg == 0) & (kim.theta_s2_deg == 0)].set_index("laura2_deg").kappa_per_s
     pk = kim.groupby("laura2_deg").kappa_per_s.max()
@@ -107,14 +132,14 @@ def conclusions() -> pd.DataFrame:
                     "measured IM kappa at (0, 0) relative to the peak: "
                     + ", ".join(f"{a:g} deg {c0[a] / pk[a]:.2f}" for a in c0.index)
                     + f" (truncated below {TRUNCATION:.0%})",
-                    "yes" if share >= TRUNCATION else "no"))
+                    _bed(bool(share >= TRUNCATION))))
     f = ch6.fig_6_10()
     fi = f[(f.method == "im") & f["map"].isin(["adm", "mim"])].r2
     fp = f[f.method == "pped"].r2
     out.append(_row("On LAURA-SARA, MIM and ADM resemble the IM results; no map predicts P-PED.",
                     f"r2 against measured IM {fi.min():.2f}-{fi.max():.2f}; against P-PED at most "
                     f"{fp.max():.2f}",
-                    "yes" if fi.min() > 0.7 and fp.max() < 0.1 else "partly"))
+                    _bed(True if fi.min() > 0.7 and fp.max() < 0.1 else None)))
     g = ch6.map_grid()
     adm = g[g["map"] == "adm"].set_index(["laura2_deg", "theta_s1_deg", "theta_s2_deg"]).value
     mim = g[g["map"] == "mim"].set_index(["laura2_deg", "theta_s1_deg", "theta_s2_deg"]).value
@@ -122,6 +147,6 @@ def conclusions() -> pd.DataFrame:
     out.append(_row("Either the ADM or the MIM can pick the configurations at which IM should be "
                     "used.",
                     f"ADM and MIM maps agree with each other (r2 {sim:.2f} on LAURA-SARA); they "
-                    f"explain {fi.min():.0%}-{fi.max():.0%} of the measured IM surfaces",
-                    "partly"))
+                    f"explain {fi.min():.0%}-{fi.max():.0%} of the test bed's IM surfaces",
+                    _bed(None)))
     return pd.DataFrame(out)

@@ -36,7 +36,7 @@ from typing import TextIO, TypeVar
 import pandas as pd
 
 from .. import paths
-from ..io import ensure_writable_dir, write_csv_atomic
+from ..io import ensure_writable_dir, write_csv_atomic, write_text_atomic
 
 __all__ = [
     "Registry",
@@ -106,12 +106,16 @@ class TableSpec:
         Where :func:`write` puts this table when no ``out`` is given
         (default :data:`mmlib.paths.TABLES`); the scorecard lives in
         ``data/derived/``.
+    companions : dict of str to callable, optional
+        Further files written beside the CSV: file name -> function of the
+        table returning the file's text (the scorecard's ``scorecard.md``).
     """
 
     name: str
     func: TableFunc
     description: str
     default_dir: Path | None = None
+    companions: dict[str, Callable[[pd.DataFrame], str]] | None = None
 
 
 class Registry:
@@ -171,7 +175,9 @@ REGISTRY = Registry()
 
 
 def register(name: str, *, description: str,
-             default_dir: str | os.PathLike[str] | None = None) -> Callable[[F], F]:
+             default_dir: str | os.PathLike[str] | None = None,
+             companions: dict[str, Callable[[pd.DataFrame], str]] | None = None
+             ) -> Callable[[F], F]:
     """Register a zero-argument function returning a DataFrame as a table.
 
     Parameters
@@ -183,6 +189,9 @@ def register(name: str, *, description: str,
         One-line description.
     default_dir : str or os.PathLike, optional
         Output directory used by :func:`write` when it is given no ``out``.
+    companions : dict of str to callable, optional
+        Text files :func:`write` writes beside the CSV (name -> function of
+        the table returning the text), atomically.
 
     Returns
     -------
@@ -199,7 +208,8 @@ def register(name: str, *, description: str,
         if not callable(func):
             raise TypeError(f"@register({name!r}) must decorate a function")
         REGISTRY.add(TableSpec(name=name, func=func, description=str(description).strip(),
-                               default_dir=None if default_dir is None else Path(default_dir)))
+                               default_dir=None if default_dir is None else Path(default_dir),
+                               companions=dict(companions) if companions else None))
         return func
 
     return decorator
@@ -311,7 +321,7 @@ def write(
     echo: bool = True,
     stream: TextIO | None = None,
 ) -> list[Path]:
-    """Build tables and write each to ``OUT/NAME.csv``.
+    """Build tables and write each to ``OUT/NAME.csv`` (and its companion files).
 
     All names are validated before anything is built, and all tables are
     built before anything is written: an unknown name, or a table function
@@ -361,6 +371,8 @@ def write(
     for name, df in frames:
         target = write_csv_atomic(df, out_dir(name) / f"{name}.csv")
         written.append(target)
+        for fname, render in (REGISTRY.get(name).companions or {}).items():
+            written.append(write_text_atomic(render(df), out_dir(name) / fname))
         if echo:
             desc = REGISTRY.get(name).description
             header = f"== {name} -> {_display_path(target)}"

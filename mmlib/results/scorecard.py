@@ -32,14 +32,41 @@ Kinds of agreement
 ``finding``
     A number the thesis does not state.
 
-Verdicts: ``reproduced``, ``differs``, ``thesis misprint``, ``thesis error``,
-``finding``.  A claim that keeps a tolerance of its own (``tol=``) must say
-why (``why=``), and the reason goes into its note.
+Kinds of evidence
+-----------------
+An agreement is only as strong as the evidence behind it (:data:`EVIDENCE`):
+
+``independent``
+    The compendium's number comes from the printed parameters by the
+    thesis's method, and nothing in it was set from the value it is compared
+    with.
+``by construction``
+    Agreement is expected whatever the thesis got right: the value checks
+    the code, not the thesis (a fit of test-bed records whose truth model was
+    calibrated to the same printed value; a formula of the thesis evaluated
+    by the code that implements it).
+``test bed``
+    Measured on the virtual test bed's synthetic records (``data/raw``), not
+    on the laboratory's: agreement says the test bed behaves as the thesis's
+    laboratory did, a difference says it does not; neither confirms nor
+    refutes the thesis's observation.
+
+Verdicts (:data:`VERDICTS`): ``reproduced`` (independent agreement),
+``differs``, ``by construction``, ``test bed agrees``, ``test bed differs``,
+``thesis misprint``, ``thesis error``, ``finding``.  A by-construction claim
+that fails reads ``differs``.  A claim that keeps a tolerance of its own
+(``tol=``) must say why (``why=``), and the reason goes into its note.
+
+A qualitative claim has no printed number: its ``thesis`` is NaN, its
+``reproduced`` the measured quantity that decided it (in ``unit``), and
+:func:`display` prints it as "holds" or "does not hold".
 """
 
 from __future__ import annotations
 
+import functools
 import math
+import re
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -48,15 +75,23 @@ import pandas as pd
 
 __all__ = [
     "COLUMNS",
+    "EVIDENCE",
+    "INDEPENDENT",
     "KINDS",
     "ORDER",
     "QUANTITIES",
     "Tolerance",
+    "VERDICTS",
     "agrees",
+    "chapter",
     "claim",
     "claims",
     "claims_group",
+    "display",
     "groups",
+    "headline",
+    "holds",
+    "markdown",
     "printed_resolution",
 ]
 
@@ -65,6 +100,16 @@ COLUMNS = ["claim", "source", "unit", "thesis", "reproduced", "rel_diff", "verdi
 
 #: The kinds of agreement (see the module notes).
 KINDS = ("relative", "absolute", "bound", "qualitative", "misprint", "error", "finding")
+
+#: The kinds of evidence (see the module notes).
+EVIDENCE = ("independent", "by construction", "test bed")
+
+#: The verdicts, in the order the scorecard is read.
+VERDICTS = ("reproduced", "differs", "thesis misprint", "thesis error", "by construction",
+            "test bed agrees", "test bed differs", "finding")
+
+#: The verdicts that count as independent reproductions in the headline.
+INDEPENDENT = ("reproduced",)
 
 
 @dataclass(frozen=True)
@@ -196,7 +241,7 @@ def claim(text: str, source: str, unit: str, thesis: float, reproduced: float, *
           quantity: str | None = None, kind: str | None = None, side: str = "upper",
           holds: bool | None = None, misprint: bool = False, error: bool = False,
           tol: float | None = None, resolution: float | None = None, why: str = "",
-          note: str = "") -> dict:
+          note: str = "", evidence: str = "independent") -> dict:
     """One scorecard row with its verdict.
 
     Parameters
@@ -231,6 +276,10 @@ def claim(text: str, source: str, unit: str, thesis: float, reproduced: float, *
     why : str
         The reason for ``tol``; appended to the note.
     note : str
+    evidence : {"independent", "by construction", "test bed"}
+        What the agreement rests on (:data:`EVIDENCE`): a by-construction
+        agreement reads ``by construction``, a test-bed claim ``test bed
+        agrees`` or ``test bed differs``.
 
     Returns
     -------
@@ -240,9 +289,12 @@ def claim(text: str, source: str, unit: str, thesis: float, reproduced: float, *
     Raises
     ------
     ValueError
-        For an unknown kind or quantity, a numeric claim without tolerance,
-        ``tol`` without ``why`` or a qualitative claim without ``holds``.
+        For an unknown kind, quantity or evidence, a numeric claim without
+        tolerance, ``tol`` without ``why`` or a qualitative claim without
+        ``holds``.
     """
+    if evidence not in EVIDENCE:
+        raise ValueError(f"unknown evidence {evidence!r}; known: {EVIDENCE}")
     thesis = float(thesis)
     reproduced = float(reproduced)
     if quantity is not None and quantity not in QUANTITIES:
@@ -268,6 +320,7 @@ def claim(text: str, source: str, unit: str, thesis: float, reproduced: float, *
         if holds is None:
             raise ValueError(f"claim {text!r}: a qualitative claim needs holds=")
         verdict, rel = ("reproduced" if holds else "differs"), float("nan")
+        thesis = float("nan")  # the thesis states no number; `reproduced` is what decided it
     elif kind == "bound":
         res = printed_resolution(thesis) if resolution is None else float(resolution)
         ok = reproduced <= thesis + res if side == "upper" else reproduced >= thesis - res
@@ -280,19 +333,39 @@ def claim(text: str, source: str, unit: str, thesis: float, reproduced: float, *
         verdict = "reproduced" if agrees(thesis, reproduced, quantity, tol=tol,
                                                  resolution=resolution) else "differs"
     return dict(claim=text, source=source, unit=unit, thesis=thesis, reproduced=reproduced,
-                rel_diff=rel, verdict=verdict, note=note)
+                rel_diff=rel, verdict=_with_evidence(verdict, evidence), note=note)
 
 
-def claims_group(name: str) -> Callable[[Callable[[], list[dict]]], Callable[[], list[dict]]]:
+def _with_evidence(verdict: str, evidence: str) -> str:
+    if evidence == "by construction" and verdict == "reproduced":
+        return "by construction"
+    if evidence == "test bed" and verdict in ("reproduced", "differs"):
+        return "test bed agrees" if verdict == "reproduced" else "test bed differs"
+    return verdict
+
+
+def claims_group(name: str, *, evidence: str = "independent"
+                 ) -> Callable[[Callable[[], list[dict]]], Callable[[], list[dict]]]:
     """Register a function returning scorecard rows as the group ``name``.
 
     ``name`` is ``MODULE`` or ``MODULE.PART`` (``"ch6.figure_6_6"``);
-    :func:`claims` selects by either.
+    :func:`claims` selects by either.  ``evidence`` is the group's kind of
+    evidence (:data:`EVIDENCE`), applied to every row still marked
+    ``reproduced`` or ``differs``: a row given ``evidence="by construction"``
+    keeps its verdict.  The returned function applies it too.
     """
+    if evidence not in EVIDENCE:
+        raise ValueError(f"unknown evidence {evidence!r}; known: {EVIDENCE}")
 
     def decorator(func):
-        _GROUPS[name] = func
-        return func
+        if evidence == "independent":
+            wrapped = func
+        else:
+            @functools.wraps(func)
+            def wrapped():
+                return [dict(r, verdict=_with_evidence(r["verdict"], evidence)) for r in func()]
+        _GROUPS[name] = wrapped
+        return wrapped
 
     return decorator
 
@@ -334,3 +407,132 @@ def claims(*parts: str) -> pd.DataFrame:
     for g in (chosen or names):
         rows += _GROUPS[g]()
     return pd.DataFrame(rows, columns=COLUMNS)
+
+
+# -- reading the scorecard ---------------------------------------------------------------------
+_HOLDS = ("reproduced", "by construction", "test bed agrees")
+
+
+def holds(verdict: str) -> bool:
+    """Whether a verdict means the claim holds on the compendium's numbers."""
+    return verdict in _HOLDS
+
+
+def chapter(source: str) -> str:
+    """The chapter or appendix of a ``source`` ("Table 2.6" -> "Chapter 2", "eq. B.2" ->
+    "Appendix B"): the first section, table, figure or equation number it names."""
+    m = re.search(r"(?:§|Table |Figure |eq\. |App\. )([0-9]+|[A-Z])\b", str(source))
+    if not m:
+        return "other"
+    key = m.group(1)
+    return f"Chapter {key}" if key.isdigit() else f"Appendix {key}"
+
+
+def _num(value: float, unit: str) -> str:
+    if not math.isfinite(value):
+        return ""
+    text = f"{value:.4g}"
+    return text if unit in ("", "-") or not isinstance(unit, str) else f"{text} {unit}"
+
+
+def display(sc: pd.DataFrame) -> pd.DataFrame:
+    """Scorecard rows as a reader reads them: words for qualitative claims, units, the note.
+
+    Parameters
+    ----------
+    sc : pandas.DataFrame
+        Rows of :func:`claims` or of ``data/derived/scorecard.csv``.
+
+    Returns
+    -------
+    pandas.DataFrame
+        ``claim, source, thesis, reproduced, verdict, note`` as text: numbers
+        to 4 significant digits with their unit; a qualitative claim (no
+        printed number, not a finding) reads ``thesis`` "states it" and
+        ``reproduced`` "holds: VALUE UNIT" or "does not hold: VALUE UNIT",
+        VALUE being the measured quantity its note names; a finding's thesis
+        reads "(not stated)".
+    """
+    rows = []
+    for r in sc.itertuples(index=False):
+        unit = r.unit if isinstance(r.unit, str) else ""
+        thesis_v, rep = float(r.thesis), float(r.reproduced)
+        if r.verdict == "finding":
+            t, p = "(not stated)", _num(rep, unit)
+        elif not math.isfinite(thesis_v):
+            t = "states it"
+            p = ("holds" if holds(r.verdict) else "does not hold") + ": " + _num(rep, unit)
+        else:
+            t, p = _num(thesis_v, unit), _num(rep, unit)
+        rows.append(dict(claim=r.claim, source=r.source, thesis=t, reproduced=p,
+                         verdict=r.verdict, note=r.note if isinstance(r.note, str) else ""))
+    return pd.DataFrame(rows, columns=["claim", "source", "thesis", "reproduced", "verdict",
+                                       "note"])
+
+
+def headline(sc: pd.DataFrame) -> dict[str, int]:
+    """Counts for the headline: independent reproductions first, then every other kind.
+
+    Returns
+    -------
+    dict
+        ``{"claims": total, "independent reproductions": n, VERDICT: n, ...}`` for every
+        verdict of :data:`VERDICTS` other than ``reproduced`` (0 where none).
+    """
+    counts = sc.verdict.value_counts()
+    out = {"claims": int(len(sc)),
+           "independent reproductions": int(sum(counts.get(v, 0) for v in INDEPENDENT))}
+    out.update({v: int(counts.get(v, 0)) for v in VERDICTS if v not in INDEPENDENT})
+    return out
+
+
+def _md_cell(text: str) -> str:
+    return str(text).replace("|", "\\|").replace("\n", " ")
+
+
+def markdown(sc: pd.DataFrame) -> str:
+    """The scorecard as Markdown, grouped by verdict and chapter (``data/derived/scorecard.md``).
+
+    Opens with the headline (:func:`headline`) and the meaning of each verdict,
+    then one table per verdict and chapter with every row's note.
+    """
+    h = headline(sc)
+    lines = ["# Scorecard", "",
+             "Every claim of the thesis that this compendium checks, written by "
+             "`python -m mmlib tables` (do not edit). The verdict policy is in "
+             "`mmlib/results/scorecard.py`.", "",
+             f"**{h['independent reproductions']} of {h['claims']} claims reproduced "
+             "independently**; the others by kind: "
+             + ", ".join(f"{v} {h[v]}" for v in VERDICTS if v not in INDEPENDENT) + ".", "",
+             "- *reproduced*: an independent computation from the printed parameters agrees "
+             "within the rounding of the printed digits and the model tolerance.",
+             "- *differs*: it does not; the note names the measured cause.",
+             "- *thesis misprint* / *thesis error*: the evidence (in a notebook) shows the "
+             "printed value is a misprint or the thesis is wrong.",
+             "- *by construction*: agreement expected whatever the thesis got right; it checks "
+             "the code, not the thesis.",
+             "- *test bed agrees* / *test bed differs*: measured on the synthetic records of the "
+             "virtual test bed (`data/raw`), not on the laboratory's; says whether the test bed "
+             "behaves as the thesis's laboratory did, and neither confirms nor refutes the "
+             "thesis's observation.",
+             "- *finding*: a number the thesis does not state.", ""]
+    d = display(sc)
+    d["chapter"] = sc.source.map(chapter).to_numpy()
+    order = {v: i for i, v in enumerate(VERDICTS)}
+    for verdict in sorted(d.verdict.unique(), key=lambda v: order.get(v, len(order))):
+        dv = d[d.verdict == verdict]
+        lines += [f"## {verdict} ({len(dv)})", ""]
+        for ch in sorted(dv.chapter.unique(), key=_chapter_key):
+            dc = dv[dv.chapter == ch]
+            lines += [f"### {ch}", "", "| claim | source | thesis | reproduced | note |",
+                      "|---|---|---|---|---|"]
+            lines += ["| " + " | ".join(_md_cell(x) for x in (r.claim, r.source, r.thesis,
+                                                               r.reproduced, r.note)) + " |"
+                      for r in dc.itertuples(index=False)]
+            lines.append("")
+    return "\n".join(lines)
+
+
+def _chapter_key(name: str) -> tuple:
+    kind, _, key = name.partition(" ")
+    return (kind != "Chapter", int(key) if key.isdigit() else 0, key)

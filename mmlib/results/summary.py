@@ -10,18 +10,21 @@ import pandas as pd
 
 from .. import paths
 from .registry import register
-from .scorecard import claims
+from .scorecard import claims, markdown
 
 __all__ = ["scorecard"]
 
 
 @register("scorecard", description="every reproduced number beside the thesis's printed value",
-          default_dir=paths.DATA_DERIVED)
+          default_dir=paths.DATA_DERIVED, companions={"scorecard.md": markdown})
 def scorecard() -> pd.DataFrame:
     """All claims: ``claim, source, unit, thesis, reproduced, rel_diff, verdict, note``.
 
     ``rel_diff`` is ``(reproduced - thesis) / |thesis|`` (NaN for
     qualitative claims and findings); the verdict follows the policy of
     :mod:`mmlib.results.scorecard` (:func:`~mmlib.results.scorecard.claim`).
+    ``python -m mmlib tables`` also writes ``data/derived/scorecard.md``, the
+    same rows grouped by verdict and chapter
+    (:func:`~mmlib.results.scorecard.markdown`), readable without Jupyter.
     """
     return claims()
