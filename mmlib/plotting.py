@@ -16,7 +16,8 @@ from . import paths
 from .io import write_bytes_atomic
 from .structures import LinearModel
 
-__all__ = ["arm_polyline", "plot_arm", "plot_surface", "grid_to_matrix", "savefig", "figure_2_9"]
+__all__ = ["arm_polyline", "plot_arm", "plot_surface", "grid_to_matrix", "grid_heatmap", "savefig",
+           "figure_2_9"]
 
 
 def _hermite(x, L):
@@ -134,6 +135,109 @@ def plot_surface(ax, X, Y, Z, *, zlabel="", title="", cmap="viridis", ticks=(-18
     if title:
         ax.set_title(title)
     return ax
+
+
+def grid_heatmap(ax, df, z: str, *, x: str = "theta_s1_deg", y: str = "theta_s2_deg",
+                 step: float = 45.0, lo: float = -180.0, norm=None, cmap="viridis",
+                 fmt: str = "{:.2f}", missing: str = "none", title: str = "", fontsize=7,
+                 outline=None, outline_label: str = ""):
+    """A coarse configuration grid as a heat map, every grid point annotated with its value.
+
+    For the 45 deg experiment grids of Chapter 6 (Figures 6.4-6.6), where a
+    3-D surface through 8 x 8 points hides the data: each configuration is one
+    cell centred on its (θ̄_S1, θ̄_S2), marked with a dot and labelled with
+    its value; a configuration without a value (no gains, no accepted fit) is
+    hatched and labelled ``missing``.
+
+    Parameters
+    ----------
+    ax : matplotlib Axes (2-D)
+    df : pandas.DataFrame
+        Tidy rows with columns ``x``, ``y`` and ``z``; NaN ``z`` counts as missing.
+    z : str
+        The column drawn.
+    x, y : str
+        The grid columns (degrees).
+    step, lo : float
+        The grid spacing and first point: the grid is ``lo, lo + step, ...``
+        below ``lo + 360``; points absent from ``df`` are missing.
+    norm : matplotlib.colors.Normalize, optional
+        The colour scale; pass the same one to panels that must be compared
+        (default: the range of this panel).
+    cmap : str
+    fmt : str
+        Format of the annotations.
+    missing : str
+        The label of a missing configuration.
+    title : str
+    fontsize : float
+        Of the annotations.
+    outline : callable, optional
+        ``outline(value) -> bool``: cells for which it holds get a black frame
+        (a reference value of the thesis, such as its 5 % bound).
+    outline_label : str
+        Legend label of the framed cells.
+
+    Returns
+    -------
+    matplotlib.collections.QuadMesh
+        For a colour bar (``fig.colorbar(mesh, ax=...)``).
+    """
+    import matplotlib.colors as mcolors
+
+    pts = lo + step * np.arange(int(round(360.0 / step)))
+    tab = df.pivot_table(index=y, columns=x, values=z).reindex(index=pts, columns=pts)
+    Z = np.ma.masked_invalid(tab.to_numpy(float))
+    if norm is None:
+        norm = mcolors.Normalize(float(Z.min()), float(Z.max()))
+    edges = np.append(pts, pts[-1] + step) - step / 2
+    mesh = ax.pcolormesh(edges, edges, Z, cmap=cmap, norm=norm, edgecolors="w", linewidth=0.5)
+    cm = mesh.get_cmap()
+    for i, yy in enumerate(pts):
+        for j, xx in enumerate(pts):
+            if Z.mask is not np.ma.nomask and Z.mask[i, j]:
+                ax.add_patch(_hatched(xx - step / 2, yy - step / 2, step))
+                ax.text(xx, yy, missing, ha="center", va="center", fontsize=fontsize,
+                        color="0.2")
+                continue
+            v = float(Z[i, j])
+            r, g, b, _ = cm(norm(v))
+            ink = "k" if 0.299 * r + 0.587 * g + 0.114 * b > 0.5 else "w"
+            ax.plot(xx, yy + 0.22 * step, ".", color=ink, ms=2.5)
+            ax.text(xx, yy - 0.08 * step, fmt.format(v), ha="center", va="center",
+                    fontsize=fontsize, color=ink)
+            if outline is not None and outline(v):
+                from matplotlib.patches import Rectangle
+                ax.add_patch(Rectangle((xx - 0.45 * step, yy - 0.45 * step), 0.9 * step,
+                                       0.9 * step, fill=False, edgecolor="k", linewidth=1.6,
+                                       label=outline_label if (i, j) == _first(Z, outline) else None))
+    ticks = pts[::2] if len(pts) > 8 else pts
+    ax.set_xticks(ticks)
+    ax.set_yticks(ticks)
+    ax.set_xlim(edges[0], edges[-1])
+    ax.set_ylim(edges[0], edges[-1])
+    ax.set_aspect("equal")
+    ax.grid(False)
+    ax.set_xlabel(r"$\bar\theta_{S1}$ (deg)")
+    ax.set_ylabel(r"$\bar\theta_{S2}$ (deg)")
+    if title:
+        ax.set_title(title)
+    return mesh
+
+
+def _first(Z, pred):
+    for i in range(Z.shape[0]):
+        for j in range(Z.shape[1]):
+            if not np.ma.is_masked(Z[i, j]) and pred(float(Z[i, j])):
+                return i, j
+    return None
+
+
+def _hatched(x0, y0, size):
+    from matplotlib.patches import Rectangle
+
+    return Rectangle((x0, y0), size, size, facecolor="0.92", edgecolor="0.45", hatch="///",
+                     linewidth=0.0)
 
 
 def savefig(fig, name: str, *, directory=None, dpi: int = 120):

@@ -93,6 +93,7 @@ __all__ = [
     "holds",
     "markdown",
     "printed_resolution",
+    "table",
 ]
 
 #: Column order of the scorecard.
@@ -468,6 +469,44 @@ def display(sc: pd.DataFrame) -> pd.DataFrame:
                          verdict=r.verdict, note=r.note if isinstance(r.note, str) else ""))
     return pd.DataFrame(rows, columns=["claim", "source", "thesis", "reproduced", "verdict",
                                        "note"])
+
+
+def table(sc: pd.DataFrame, *, source: bool = False, widths: tuple[int, int] = (46, 60)) -> str:
+    """Scorecard rows as a plain-text table with every note, for a notebook or a terminal.
+
+    The rows of :func:`display`, the claim and the note wrapped to ``widths``
+    characters, one blank-free block per claim.
+
+    Parameters
+    ----------
+    sc : pandas.DataFrame
+        Rows of :func:`claims` or of ``data/derived/scorecard.csv``.
+    source : bool
+        Add the source column.
+    widths : (int, int)
+        Widths of the claim and note columns.
+
+    Returns
+    -------
+    str
+    """
+    import textwrap
+
+    d = display(sc)
+    cols = ["claim"] + (["source"] if source else []) + ["thesis", "reproduced", "verdict", "note"]
+    wrap = {"claim": widths[0], "note": widths[1]}
+    cells = [[textwrap.wrap(str(r[c]), wrap[c]) or [""] if c in wrap else [str(r[c])]
+              for c in cols] for _, r in d.iterrows()]
+    w = [max([len(c)] + [len(line) for row in cells for line in row[i]])
+         for i, c in enumerate(cols)]
+    w[-1] = min(w[-1], widths[1])
+    out = ["  ".join(c.ljust(w[i]) for i, c in enumerate(cols)).rstrip(),
+           "  ".join("-" * w[i] for i in range(len(cols)))]
+    for row in cells:
+        for k in range(max(len(c) for c in row)):
+            out.append("  ".join((c[k] if k < len(c) else "").ljust(w[i])
+                                 for i, c in enumerate(row)).rstrip())
+    return "\n".join(out)
 
 
 def headline(sc: pd.DataFrame) -> dict[str, int]:
