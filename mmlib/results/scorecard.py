@@ -447,8 +447,9 @@ def display(sc: pd.DataFrame) -> pd.DataFrame:
     Returns
     -------
     pandas.DataFrame
-        ``claim, source, thesis, reproduced, verdict, note`` as text: numbers
-        to 4 significant digits with their unit; a qualitative claim (no
+        ``claim, source, thesis, reproduced, rel_diff, verdict, note`` as
+        text: numbers to 4 significant digits with their unit, ``rel_diff`` in
+        per cent (empty where there is none); a qualitative claim (no
         printed number, not a finding) reads ``thesis`` "states it" and
         ``reproduced`` "holds: VALUE UNIT" or "does not hold: VALUE UNIT",
         VALUE being the measured quantity its note names; a finding's thesis
@@ -465,10 +466,12 @@ def display(sc: pd.DataFrame) -> pd.DataFrame:
             p = ("holds" if holds(r.verdict) else "does not hold") + ": " + _num(rep, unit)
         else:
             t, p = _num(thesis_v, unit), _num(rep, unit)
+        rel = float(r.rel_diff)
         rows.append(dict(claim=r.claim, source=r.source, thesis=t, reproduced=p,
+                         rel_diff=f"{rel:+.2%}" if math.isfinite(rel) else "",
                          verdict=r.verdict, note=r.note if isinstance(r.note, str) else ""))
-    return pd.DataFrame(rows, columns=["claim", "source", "thesis", "reproduced", "verdict",
-                                       "note"])
+    return pd.DataFrame(rows, columns=["claim", "source", "thesis", "reproduced", "rel_diff",
+                                       "verdict", "note"])
 
 
 def table(sc: pd.DataFrame, *, source: bool = False, widths: tuple[int, int] = (46, 60)) -> str:
@@ -493,7 +496,8 @@ def table(sc: pd.DataFrame, *, source: bool = False, widths: tuple[int, int] = (
     import textwrap
 
     d = display(sc)
-    cols = ["claim"] + (["source"] if source else []) + ["thesis", "reproduced", "verdict", "note"]
+    cols = (["claim"] + (["source"] if source else [])
+            + ["thesis", "reproduced", "rel_diff", "verdict", "note"])
     wrap = {"claim": widths[0], "note": widths[1]}
     cells = [[textwrap.wrap(str(r[c]), wrap[c]) or [""] if c in wrap else [str(r[c])]
               for c in cols] for _, r in d.iterrows()]
@@ -529,14 +533,16 @@ def _md_cell(text: str) -> str:
     return str(text).replace("|", "\\|").replace("\n", " ")
 
 
-def markdown(sc: pd.DataFrame) -> str:
+def markdown(sc: pd.DataFrame, *, level: int = 1) -> str:
     """The scorecard as Markdown, grouped by verdict and chapter (``data/derived/scorecard.md``).
 
     Opens with the headline (:func:`headline`) and the meaning of each verdict,
-    then one table per verdict and chapter with every row's note.
+    then one table per verdict and chapter with every row's note.  ``level``
+    is the heading level of the title (verdicts one below, chapters two below).
     """
     h = headline(sc)
-    lines = ["# Scorecard", "",
+    hd = "#" * level
+    lines = [f"{hd} Scorecard", "",
              "Every claim of the thesis that this compendium checks, written by "
              "`python -m mmlib tables` (do not edit). The verdict policy is in "
              "`mmlib/results/scorecard.py`.", "",
@@ -560,13 +566,15 @@ def markdown(sc: pd.DataFrame) -> str:
     order = {v: i for i, v in enumerate(VERDICTS)}
     for verdict in sorted(d.verdict.unique(), key=lambda v: order.get(v, len(order))):
         dv = d[d.verdict == verdict]
-        lines += [f"## {verdict} ({len(dv)})", ""]
+        lines += [f"{hd}# {verdict} ({len(dv)})", ""]
         for ch in sorted(dv.chapter.unique(), key=_chapter_key):
             dc = dv[dv.chapter == ch]
-            lines += [f"### {ch}", "", "| claim | source | thesis | reproduced | note |",
-                      "|---|---|---|---|---|"]
+            lines += [f"{hd}## {ch}", "",
+                      "| claim | source | thesis | reproduced | rel_diff | note |",
+                      "|---|---|---|---|---|---|"]
             lines += ["| " + " | ".join(_md_cell(x) for x in (r.claim, r.source, r.thesis,
-                                                               r.reproduced, r.note)) + " |"
+                                                               r.reproduced, r.rel_diff,
+                                                               r.note)) + " |"
                       for r in dc.itertuples(index=False)]
             lines.append("")
     return "\n".join(lines)
