@@ -204,7 +204,13 @@ def grid_heatmap(ax, df, z: str, *, x: str = "theta_s1_deg", y: str = "theta_s2_
             r, g, b, _ = cm(norm(v))
             ink = "k" if 0.299 * r + 0.587 * g + 0.114 * b > 0.5 else "w"
             ax.plot(xx, yy + 0.22 * step, ".", color=ink, ms=2.5)
-            ax.text(xx, yy - 0.08 * step, fmt.format(v), ha="center", va="center",
+            txt = fmt.format(v)
+            try:
+                if float(txt) == 0.0:  # no "-0" for a small negative value
+                    txt = fmt.format(0.0)
+            except ValueError:
+                pass
+            ax.text(xx, yy - 0.08 * step, txt, ha="center", va="center",
                     fontsize=fontsize, color=ink)
             if outline is not None and outline(v):
                 from matplotlib.patches import Rectangle
