@@ -258,3 +258,25 @@ def test_gzip_output_is_deterministic():
     a = records._csv_bytes(df)
     assert a == records._csv_bytes(df)
     assert gzip.decompress(a).decode() == "time_s,S1_microstrain\n0.00,1.23\n0.01,0.00\n"
+
+
+# -- the two-gauge strain-energy reconstruction (notebook 06) against the truth ----------------
+def test_gauge_energy_exact_for_one_element_links():
+    # With one beam element per link the curvature is linear along the link, which is what the
+    # two-gauge reconstruction assumes: it must return the links' strain energy (up to their
+    # small axial share, which the gauges do not see).
+    tp = TruthParameters.calibrated(n_elements=1)
+    c = experiments.strain_energy_check(60.0, -45.0, -90.0, "im", params=tp, duration=10.0)
+    r = c.ratio[c.t >= 1.0]
+    assert np.all(np.abs(r - 1.0) < 1e-3)
+    assert c.kappa_gauges == pytest.approx(c.kappa_truth, rel=1e-4)
+
+
+def test_gauge_energy_close_on_the_truth_model():
+    # The calibrated truth model has 8 elements per link: the reconstruction is an
+    # approximation, but with one dominant mode the gauges see a fixed share of the energy,
+    # so the fitted kappa barely moves (the claim notebook 06 relies on).
+    c = experiments.strain_energy_check(60.0, -45.0, -90.0, "im", duration=10.0)
+    r = c.ratio[c.t >= 1.0]
+    assert np.median(np.abs(r - 1.0)) < 0.02
+    assert c.kappa_gauges == pytest.approx(c.kappa_truth, rel=0.01)

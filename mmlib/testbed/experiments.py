@@ -51,7 +51,7 @@ __all__ = [
     "SEED", "DEPLOYMENT_END_S", "IMPACT_DURATION_S", "TABLE_6_1", "GRID_DEG",
     "ImpactPulse", "StiffPD", "Spec", "impact_specs", "deployment_specs", "all_specs",
     "gains_exist",
-    "simulate", "Record",
+    "simulate", "Record", "StrainEnergyCheck", "strain_energy_check",
 ]
 
 #: Base seed of every record's noise generator.
@@ -442,3 +442,119 @@ def simulate(specs: list[Spec], *, params: TruthParameters | None = None,
                     generator="numpy.random.default_rng([base, record])"))
         records.append(Record(s, pd.DataFrame(cols), meta))
     return records
+
+
+# --------------------------------------------------------------------------
+# the two-gauge strain-energy reconstruction against the truth
+# --------------------------------------------------------------------------
+@dataclass(frozen=True)
+class StrainEnergyCheck:
+    """The gauge reconstruction of the link strain energy on one truth-model response.
+
+    Attributes
+    ----------
+    t : ndarray
+        Time after the switch (s).
+    V_truth : ndarray
+        Strain energy of the truth model's link elements, ``0.5 q^T K_links q`` (J).
+    V_gauges : ndarray
+        The same from the four noiseless gauge strains by
+        :func:`mmlib.strain.gauge_strain_energy` (one element per link), as
+        notebook 06 reconstructs it from a record (J).
+    kappa_truth, kappa_gauges : float
+        κ (1/s) fitted to each with the compendium's window (``KAPPA_WINDOW``).
+    """
+
+    t: np.ndarray
+    V_truth: np.ndarray
+    V_gauges: np.ndarray
+    kappa_truth: float
+    kappa_gauges: float
+
+    @property
+    def ratio(self) -> np.ndarray:
+        """``V_gauges / V_truth`` at every sample."""
+        return self.V_gauges / self.V_truth
+
+
+def strain_energy_check(theta_L2: float, theta_S1: float, theta_S2: float, method: str = "im",
+                        *, params: TruthParameters | None = None,
+                        stiff: StiffPD | None = None, duration: float = DEPLOYMENT_END_S,
+                        rate_hz: float = 100.0) -> StrainEnergyCheck:
+    """Measure the two-gauge strain-energy reconstruction against the truth model (§6.2).
+
+    The truth plant at the deployment configuration, released at the switch
+    from the static deflection the LAURA deployment leaves under the stiff
+    SARA gains (Table 6.1), with the record's damping gains as continuous PD
+    (no quantisation, noise, rate filter or torque limit: the check isolates
+    the reconstruction).  Both strain energies are sampled at ``rate_hz``
+    and κ is fitted to each as :func:`mmlib.experiment.experiment_kappa` does.
+
+    Parameters
+    ----------
+    theta_L2, theta_S1, theta_S2 : float
+        Configuration (deg), a point of the experiment grid.
+    method : {"pped", "im"}
+    params : TruthParameters, optional
+    stiff : StiffPD, optional
+    duration : float
+        Length after the switch (s).
+    rate_hz : float
+
+    Returns
+    -------
+    StrainEnergyCheck
+    """
+    from scipy.linalg import expm
+
+    from ..experiment import KAPPA_WINDOW
+    from ..kappa import fit_decay
+    from ..models import FlexibleLink
+    from ..strain import gauge_strain_energy
+
+    tp = params if params is not None else TruthParameters.calibrated()
+    stiff = stiff or StiffPD()
+    spec = Spec("check", "deployment", 0, theta_L2, theta_S1, theta_S2, 0.0, method=method)
+    g = _deployment_gains(spec, stiff)
+    plant = truth_model(theta_L2, theta_S1, theta_S2, 0.0, sara="full", params=tp)
+    n = plant.n
+    B, E = plant.B, plant.E
+    K_stiff = plant.stiffness_with_gains({"L1": LAURA_GAINS[0], "L2": LAURA_GAINS[1]})
+    K_stiff = K_stiff + B[:, 2:5] @ g["stiff_P"] @ E[2:5]
+    L1s, L1f, L2s, L2f = TABLE_6_1[int(theta_L2)]
+    dev0 = np.radians([L1s - L1f, L2s - L2f])
+    q0 = np.linalg.solve(K_stiff, B[:, :2] @ (np.array(LAURA_GAINS) * dev0))
+    # after the switch: LAURA at its final reference, SARA with the damping gains
+    Kc = plant.stiffness_with_gains({"L1": LAURA_GAINS[0], "L2": LAURA_GAINS[1]})
+    Kc = Kc + B[:, 2:5] @ g["P"] @ E[2:5]
+    Cc = plant.C + B[:, 2:5] @ g["D"] @ E[2:5]
+    Minv = np.linalg.inv(plant.M)
+    A = np.block([[np.zeros((n, n)), np.eye(n)], [-Minv @ Kc, -Minv @ Cc]])
+    dt = 1.0 / rate_hz
+    Phi = expm(A * dt)
+    steps = int(round(duration * rate_hz)) + 1
+    X = np.empty((steps, 2 * n))
+    X[0] = np.concatenate([q0, np.zeros(n)])
+    for k in range(1, steps):
+        X[k] = Phi @ X[k - 1]
+    q = X[:, :n]
+    t = np.arange(steps) * dt
+    Kl = plant.info["K_links"]
+    V_truth = 0.5 * np.einsum("ti,ij,tj->t", q, Kl, q)
+    eps = q @ plant.G.T  # microstrain, S1-S4
+    fl = FlexibleLink("link", 0.0, 0.0)
+    gauges = {gname: dict(link=1 if i < 2 else 2, position_m=tp.gauge_positions[i],
+                          half_thickness_m=fl.thickness / 2)
+              for i, gname in enumerate(GAUGES)}
+    V_g = gauge_strain_energy({gname: eps[:, i] for i, gname in enumerate(GAUGES)}, gauges,
+                              fl.E * fl.I, fl.length)
+
+    def kappa_of(V):
+        w = KAPPA_WINDOW
+        t0 = w.t_start
+        if w.peak_search > 0:
+            sel = (t >= t0) & (t <= t0 + w.peak_search)
+            t0 = float(t[sel][np.argmax(V[sel])])
+        return fit_decay(t, V, t_start=t0, method=w.method, offset=w.offset).kappa
+
+    return StrainEnergyCheck(t, V_truth, V_g, kappa_of(V_truth), kappa_of(V_g))

@@ -291,6 +291,9 @@ class TruthPlant:
         SARA base displacement ``[x_S0, y_S0, theta_S0]`` (m, m, rad).
     actuators, encoders : list of str
     info : dict
+        Configuration, ``n_elements`` and ``K_links``, the stiffness of the two
+        links' beam elements alone (``0.5 q^T K_links q`` is their strain energy,
+        bending and axial; couplers and joints excluded).
     """
 
     names: list
@@ -389,6 +392,7 @@ def truth_model(theta_L2: float = 0.0, theta_S1: float = 0.0, theta_S2: float = 
     names = list(LAURA_SARA_COORDINATES) + extra
     asm = Assembly(names)
     Kstruct = np.zeros((asm.n, asm.n))  # link and coupler stiffness (structural damping)
+    Klinks = np.zeros((asm.n, asm.n))  # the links' beam elements only (their strain energy)
 
     gp = tp.gauge_positions
     link_gauges = {"link1": [("S1", gp[0]), ("S2", gp[1])],
@@ -428,6 +432,7 @@ def truth_model(theta_L2: float = 0.0, theta_S1: float = 0.0, theta_S2: float = 
             Ks = T.T @ Ke @ T
             asm.K += Ks
             Kstruct[:] += Ks
+            Klinks[:] += Ks
             asm.M += T.T @ Me @ T
         sign = 1.0 if tp.gauge_face == "+y" else -1.0
         for g, sg in link_gauges[name]:
@@ -488,8 +493,9 @@ def truth_model(theta_L2: float = 0.0, theta_S1: float = 0.0, theta_S2: float = 
         B = B[:, :2]
         E = E[:2]
     ix = np.ix_(keep, keep)
+    Kl = 0.5 * (Klinks + Klinks.T)
     info = dict(theta_L2_deg=np.degrees(tL2), theta_S_deg=tuple(np.degrees([t1, t2, t3])),
-                sara=sara, n_elements=n_el)
+                sara=sara, n_elements=n_el, K_links=Kl[ix])
     return TruthPlant([names[i] for i in keep], M[ix], C[ix], K[ix], B[keep], E[:, keep],
                       G[:, keep], F_elbow[keep], base[:, keep], actuators, encoders, info)
 
