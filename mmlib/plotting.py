@@ -292,7 +292,8 @@ def figure_2_9(fits: list[GaugeFit], *, title: str | None = None):
     axes[0, 0].legend(loc="lower right", bbox_to_anchor=(1.0, 1.0), ncol=2, fontsize=8)
     axes[-1, 0].set_xlabel("time after impact (s)")
     rec = fits[0].record if fits else ""
-    fig.suptitle(title or f"{rec}: strain gauge data and decaying sinusoid fit (cf. Figure 2.9)",
+    fig.suptitle(title or f"{rec}: strain gauge data and decaying sinusoid fit (cf. Figure 2.9; "
+                          "synthetic record)",
                  fontsize=10)
     fig.tight_layout()
     return fig
