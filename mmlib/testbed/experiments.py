@@ -40,8 +40,12 @@ from dataclasses import dataclass, asdict, field
 
 import numpy as np
 import pandas as pd
+from scipy.linalg import expm
 
-from ..models import SARA_JOINTS
+from ..experiment import KAPPA_WINDOW
+from ..kappa import fit_decay
+from ..models import SARA_JOINTS, FlexibleLink
+from ..strain import gauge_strain_energy
 from ..recipes import IM_REDUCTION, IM_ZETA, laura_sara_gains
 from ..thesis import IMPACT_CONFIGS
 from .instruments import Instruments, discretise, quantise, rate_filter_taps
@@ -505,13 +509,6 @@ def strain_energy_check(theta_L2: float, theta_S1: float, theta_S2: float, metho
     -------
     StrainEnergyCheck
     """
-    from scipy.linalg import expm
-
-    from ..experiment import KAPPA_WINDOW
-    from ..kappa import fit_decay
-    from ..models import FlexibleLink
-    from ..strain import gauge_strain_energy
-
     tp = params if params is not None else TruthParameters.calibrated()
     stiff = stiff or StiffPD()
     spec = Spec("check", "deployment", 0, theta_L2, theta_S1, theta_S2, 0.0, method=method)
