@@ -213,10 +213,9 @@ def grid_heatmap(ax, df, z: str, *, x: str = "theta_s1_deg", y: str = "theta_s2_
             ax.text(xx, yy - 0.08 * step, txt, ha="center", va="center",
                     fontsize=fontsize, color=ink)
             if outline is not None and outline(v):
-                from matplotlib.patches import Rectangle
-                ax.add_patch(Rectangle((xx - 0.45 * step, yy - 0.45 * step), 0.9 * step,
-                                       0.9 * step, fill=False, edgecolor="k", linewidth=1.6,
-                                       label=outline_label if (i, j) == _first(Z, outline) else None))
+                first = (i, j) == _first(Z, outline)
+                ax.add_patch(_frame(xx - 0.45 * step, yy - 0.45 * step, 0.9 * step,
+                                    outline_label if first else None))
     ticks = pts[::2] if len(pts) > 8 else pts
     ax.set_xticks(ticks)
     ax.set_yticks(ticks)
@@ -237,6 +236,12 @@ def _first(Z, pred):
             if not np.ma.is_masked(Z[i, j]) and pred(float(Z[i, j])):
                 return i, j
     return None
+
+
+def _frame(x0, y0, size, label):
+    from matplotlib.patches import Rectangle
+
+    return Rectangle((x0, y0), size, size, fill=False, edgecolor="k", linewidth=1.6, label=label)
 
 
 def _hatched(x0, y0, size):

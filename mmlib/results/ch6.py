@@ -230,7 +230,8 @@ def experiment_claims() -> list[dict]:
     lo, hi = thesis.CH6_KAPPA_RANGE
     out = [
         claim("kappa range: lowest measured", "§6.2", "1/s", lo, float(ok.kappa_per_s.min()),
-              quantity="kappa", evidence="by construction", note=_SYNTH + "the test bed's structural damping was calibrated "
+              quantity="kappa", evidence="by construction",
+              note=_SYNTH + "the test bed's structural damping was calibrated "
               "to about 0.04 1/s with SARA locked"),
         claim("kappa range: highest measured", "§6.2", "1/s", hi, float(ok.kappa_per_s.max()),
               quantity="kappa", note=_SYNTH.rstrip("; ")),
