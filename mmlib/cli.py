@@ -179,15 +179,24 @@ def _run_testbed(args: argparse.Namespace) -> int:
     for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
         os.environ.setdefault(var, "1")
     from .paths import DATA_RAW
-    from .testbed.records import RecordError, regenerate
+    from .testbed.records import RecordError, Terminated, regenerate, terminate_on_sigterm
 
     if args.jobs < 1:
         raise CLIError("--jobs must be at least 1", exit_code=2)
     target = args.out or DATA_RAW
+    terminate_on_sigterm()  # SIGTERM cleans up like Ctrl-C: workers stopped, staging removed
     try:
         problems = regenerate(target, write=args.write, pattern=args.only, jobs=args.jobs)
     except RecordError as exc:
         raise CLIError(str(exc), exit_code=1) from exc
+    except Terminated:
+        print("terminated: workers stopped, staging folder removed, "
+              f"{target} untouched", file=sys.stderr)
+        return 143
+    except KeyboardInterrupt:
+        print("interrupted: workers stopped, staging folder removed, "
+              f"{target} untouched", file=sys.stderr)
+        return 130
     for p in problems:
         print(f"MISMATCH {p}")
     return 1 if problems else 0

@@ -41,15 +41,17 @@ from ..recipes import IM_REDUCTION, IM_ZETA
 from .experiments import (DEPLOY_TIMES, DEPLOYMENT_END_S, IMPACT_DURATION_S, LAURA_GAINS,
                           LAURA_TORQUE_LIMITS, TABLE_6_1, ImpactPulse, Record, StiffPD, Spec,
                           all_specs, simulate)
+from ..models import FlexibleLink
 from .instruments import Instruments
 from .truth import GAUGES, TruthParameters
 
 __all__ = ["TESTBED_VERSION", "MANIFEST", "REQUIRED_META", "record_path", "write_record",
            "read_record", "sha256_file", "write_manifest", "check_manifest",
-           "generate", "regenerate", "RecordError", "FLOAT_FORMATS"]
+           "generate", "regenerate", "RecordError", "FLOAT_FORMATS", "Terminated",
+           "terminate_on_sigterm"]
 
 #: Version of the test bed; changes whenever the records would change.
-TESTBED_VERSION = "1.1.0"
+TESTBED_VERSION = "1.2.0"
 #: Manifest file name.
 MANIFEST = "MANIFEST.sha256"
 #: Sidecar fields every record must have.
@@ -114,8 +116,12 @@ def _sidecar(rec: Record, *, params: TruthParameters, inst: Instruments, pulse: 
     g = rec.meta["gains"]
     tp_d = params.describe()
     gauge_pos = {}
+    # the design model's link (the analysis reads EI and the flexible length from here)
+    fl = FlexibleLink("link", 0.0, 0.0)
+    links = [dict(name=f"link{i}", flexible_length_m=fl.length, EI_Nm2=fl.E * fl.I)
+             for i in (1, 2)]
     for i, gname in enumerate(GAUGES):
-        link = 1 if i < 2 else 2
+        link = "link1" if i < 2 else "link2"
         gauge_pos[gname] = dict(link=link, position_m=params.gauge_positions[i],
                                 measured_from="proximal end of the 0.500 m flexible length "
                                               "(after the Table 2.2 extension)",
@@ -137,6 +143,8 @@ def _sidecar(rec: Record, *, params: TruthParameters, inst: Instruments, pulse: 
         gauge_sample_rate_hz=inst.control_rate_hz,
         gauge_average_samples=inst.decimation,
         data_file=data_file,
+        event_time_s=0.0,
+        links=links,
         channels=[_channel_info(c) for c in rec.data.columns],
         gauge_positions=gauge_pos,
         instruments=inst.describe(),
@@ -322,6 +330,83 @@ def check_manifest(root: str | os.PathLike, manifest: str | os.PathLike | None =
 # --------------------------------------------------------------------------
 # generation
 # --------------------------------------------------------------------------
+class Terminated(KeyboardInterrupt):
+    """Raised in the main process on SIGTERM (see :func:`terminate_on_sigterm`)."""
+
+
+def terminate_on_sigterm() -> None:
+    """SIGTERM raises :class:`Terminated`, SIGINT ``KeyboardInterrupt`` (main thread only).
+
+    Both unwind through the ``except BaseException`` cleanups of :func:`generate`
+    (workers terminated) and :func:`regenerate` (staging folder removed).
+    """
+    import signal
+    import threading
+
+    if threading.current_thread() is not threading.main_thread():
+        return
+
+    def _raise(signum, frame):
+        raise Terminated(signum)
+
+    signal.signal(signal.SIGTERM, _raise)
+    # a process started in the background of a script inherits SIGINT ignored: restore
+    # Python's Ctrl-C (KeyboardInterrupt) so that SIGINT to the process group stops the run
+    signal.signal(signal.SIGINT, signal.default_int_handler)
+
+
+def _worker_init(parent_pid: int) -> None:
+    """Worker start-up: leave Ctrl-C to the parent, and exit if the parent dies.
+
+    SIGINT reaches the whole process group; the parent alone handles it (it
+    stops the workers and removes the staging folder).  A watchdog thread ends
+    the worker when it is re-parented (parent killed with SIGKILL), so no
+    orphan keeps simulating.
+    """
+    import signal
+    import threading
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+
+    def _watch():
+        while True:
+            if os.getppid() != parent_pid:
+                os._exit(1)
+            time.sleep(0.5)
+
+    threading.Thread(target=_watch, daemon=True).start()
+
+
+def _stop_pool(ex: ProcessPoolExecutor) -> None:
+    """Terminate the workers of a pool now (not after their current batch)."""
+    procs = list(getattr(ex, "_processes", {}).values())
+    for p in procs:
+        p.terminate()
+    ex.shutdown(wait=False, cancel_futures=True)
+    for p in procs:
+        p.join(timeout=5)
+
+
+def _remove_stale_staging(parent: Path, say) -> None:
+    """Remove ``.raw-new-PID-*`` / ``.raw-old-PID`` folders of processes no longer running."""
+    for d in sorted(parent.glob(".raw-new-*")) + sorted(parent.glob(".raw-old-*")):
+        if not d.is_dir():
+            continue
+        parts = d.name.split("-")
+        pid = int(parts[2]) if len(parts) > 2 and parts[2].isdigit() else None
+        if pid is not None and pid != os.getpid():
+            try:
+                os.kill(pid, 0)
+                continue  # a live run owns it
+            except ProcessLookupError:
+                pass
+            except PermissionError:
+                continue
+        shutil.rmtree(d, ignore_errors=True)
+        say(f"removed stale staging folder {d} (left by an interrupted run)")
+
+
 def _settings():
     return dict(params=TruthParameters.calibrated(), inst=Instruments(), pulse=ImpactPulse(),
                 stiff=StiffPD())
@@ -366,11 +451,17 @@ def generate(root: str | os.PathLike, specs: list[Spec] | None = None, *, jobs: 
     say(f"test bed {TESTBED_VERSION}: {len(specs)} records in {len(tasks)} batches, "
         f"{jobs} process(es)")
     if jobs > 1 and len(tasks) > 1:
-        with ProcessPoolExecutor(max_workers=jobs) as ex:
+        ex = ProcessPoolExecutor(max_workers=jobs, initializer=_worker_init,
+                                 initargs=(os.getpid(),))
+        try:
             for i, files in enumerate(ex.map(_generate_group, tasks), 1):
                 written += [Path(f) for f in files]
                 say(f"batch {i}/{len(tasks)} done ({len(files) // 2} records, "
                     f"{time.time() - t0:.0f} s)")
+        except BaseException:  # Ctrl-C, SIGTERM (Terminated) or a worker's error
+            _stop_pool(ex)
+            raise
+        ex.shutdown()
     else:
         for i, t in enumerate(tasks, 1):
             written += [Path(f) for f in _generate_group(t)]
@@ -406,7 +497,8 @@ def regenerate(target: str | os.PathLike, *, write: bool = False, pattern: str |
         if pattern:
             raise RecordError("--write regenerates every record; do not combine with --only")
         target.parent.mkdir(parents=True, exist_ok=True)
-        scratch = Path(tempfile.mkdtemp(prefix=".raw-new-", dir=target.parent))
+        _remove_stale_staging(target.parent, say)
+        scratch = Path(tempfile.mkdtemp(prefix=f".raw-new-{os.getpid()}-", dir=target.parent))
         try:
             generate(scratch, jobs=jobs, progress=progress)
             write_manifest(scratch)
