@@ -21,7 +21,7 @@ from typing import Sequence
 
 import numpy as np
 
-__all__ = ["check_series", "check_coordinate_names"]
+__all__ = ["check_series", "check_clipped", "check_coordinate_names"]
 
 
 def check_series(t, y, *, what: str = "V"):
@@ -66,6 +66,41 @@ def check_series(t, y, *, what: str = "V"):
     if t.size > 1 and np.any(np.diff(t) <= 0):
         raise ValueError("t must be strictly increasing")
     return t, y
+
+
+def check_clipped(y, run: int | None, *, what: str = "record") -> None:
+    """Refuse a saturated signal: its maximum or minimum held ``run`` samples in a row.
+
+    Parameters
+    ----------
+    y : array_like
+        Samples (a gauge strain, eq. 2.5 or §4.4).
+    run : int or None
+        Longest allowed run at an extreme is ``run - 1``; None disables the check.
+    what : str
+        Name of the signal in the message.
+
+    Raises
+    ------
+    ValueError
+        ``"<what> is clipped: ..."``: a saturated gauge cannot be fitted by eq.
+        2.5, nor does its square give the strain energy of eq. 4.18.
+    """
+    y = np.asarray(y, dtype=float)
+    if run is None or y.size < run:
+        return
+    for ext, label in ((y.max(), "maximum"), (y.min(), "minimum")):
+        at = (y == ext).astype(np.int8)
+        # longest run of consecutive samples at the extreme
+        if at.sum() < run:
+            continue
+        edges = np.diff(np.concatenate([[0], at, [0]]))
+        starts, ends = np.flatnonzero(edges == 1), np.flatnonzero(edges == -1)
+        longest = int((ends - starts).max())
+        if longest >= run:
+            raise ValueError(f"{what} is clipped: its {label} {ext:g} is held for {longest} "
+                             f"consecutive samples (clip_run = {run}); a saturated signal "
+                             "cannot be fitted")
 
 
 def check_coordinate_names(model, names: str | Sequence[str], what: str) -> list[str]:

@@ -23,11 +23,20 @@ Checks
 * the CSV header equals the names of ``channels``, in order; the first
   column is ``time_s``; every name ends with ``_UNIT`` where ``UNIT`` is the
   channel's ``unit``;
+* units: ``µε`` and ``°`` are accepted for ``microstrain`` and ``deg``
+  (:data:`UNIT_ALIASES`) and the channels renamed to the written form;
+* ``event_time_s`` (optional, default 0) is a finite number; ``links``
+  (optional) lists ``{"name", "flexible_length_m", "EI_Nm2"}``; every entry of
+  ``gauge_positions`` has ``link``, ``position_m`` and ``half_thickness_m``,
+  and with ``links`` its link exists and its position lies on the flexible
+  length;
 * every sample is a finite number;
 * ``time_s`` is strictly increasing with steps of ``1 / sampling_rate_hz``
   (each step within :data:`STEP_RTOL`, the mean rate within
   :data:`RATE_RTOL`);
-* the SHA-256 of both files equals the manifest entry.
+* the SHA-256 of both files equals the manifest entry (``data/raw/MANIFEST.sha256``;
+  ``data/raw/laboratory/MANIFEST.sha256`` for records under
+  ``data/raw/laboratory``, see ``data/raw/README.md``).
 """
 
 from __future__ import annotations
@@ -58,6 +67,10 @@ __all__ = [
     "list_records",
     "read_manifest",
     "sha256_file",
+    "UNIT_ALIASES",
+    "LABORATORY_DIR",
+    "require_kind",
+    "event_time",
 ]
 
 #: Sidecar fields every record must have (data/raw/README.md, "Schema").
@@ -74,6 +87,13 @@ MANIFEST_NAME = "MANIFEST.sha256"
 STEP_RTOL = 0.05
 #: Tolerance of the mean sampling rate ``(n - 1) / (t[-1] - t[0])``.
 RATE_RTOL = 1e-3
+
+#: Units accepted on input and the one the records are written (and analysed) with:
+#: a channel ``S1_µε`` is read as ``S1_microstrain``, ``theta_S1_°`` as ``theta_S1_deg``.
+UNIT_ALIASES = {"µε": "microstrain", "με": "microstrain", "ue": "microstrain",
+                "°": "deg"}
+#: Sub-folder of ``data/raw`` for laboratory records, with its own ``MANIFEST.sha256``.
+LABORATORY_DIR = "laboratory"
 
 _CSV_SUFFIX = ".csv.gz"
 
@@ -140,6 +160,16 @@ class Record:
     @property
     def sampling_rate_hz(self) -> float:
         return float(self.meta["sampling_rate_hz"])
+
+    @property
+    def path(self) -> Path:
+        """The sidecar (``NAME.json``), the file named in messages about the record."""
+        return self.json_path
+
+    @property
+    def event_time_s(self) -> float:
+        """Time stamp of the event that ``time_reference`` describes (0 when absent)."""
+        return float(self.meta.get("event_time_s", 0.0))
 
     @property
     def channels(self) -> list[str]:
@@ -252,11 +282,15 @@ def _verify(files: list[Path], manifest: Path) -> None:
 
 
 def _default_manifest(json_path: Path) -> Path | None:
-    """``data/raw/MANIFEST.sha256`` when the record lies under ``data/raw``."""
+    """The manifest of a record under ``data/raw``: ``data/raw/MANIFEST.sha256``, or
+    ``data/raw/laboratory/MANIFEST.sha256`` for a record under ``data/raw/laboratory``."""
+    raw = paths.DATA_RAW.resolve()
     try:
-        json_path.resolve().relative_to(paths.DATA_RAW.resolve())
+        rel = json_path.resolve().relative_to(raw)
     except ValueError:
         return None
+    if rel.parts and rel.parts[0] == LABORATORY_DIR:
+        return raw / LABORATORY_DIR / MANIFEST_NAME
     return paths.DATA_RAW / MANIFEST_NAME
 
 
@@ -284,6 +318,9 @@ def resolve_record(spec: str | os.PathLike) -> tuple[Path, Path]:
         If no sidecar can be found.
     """
     p = Path(spec)
+    if p.is_dir():
+        raise DataError(p, "path", "is a directory; give one record as dir/NAME, "
+                        "dir/NAME.json or dir/NAME.csv.gz")
     name = p.name
     if name.endswith(_CSV_SUFFIX):
         stem = name[:-len(_CSV_SUFFIX)]
@@ -341,15 +378,126 @@ def _check_sidecar(meta: dict, json_path: Path, stem: str) -> None:
         if not isinstance(c, dict) or not {"name", "unit"} <= set(c):
             raise DataError(json_path, f"channels[{i}]", "must be an object with 'name' and "
                             "'unit' (and 'description')")
-        if not str(c["name"]).endswith("_" + str(c["unit"])):
+        if not str(c["name"]).endswith("_" + str(c["unit"])) and c["name"] != "time_s":
             raise DataError(json_path, f"channels[{i}]",
                             f"name {c['name']!r} does not end with its unit '_{c['unit']}'")
     if ch[0]["name"] != "time_s":
         raise DataError(json_path, "channels[0]",
                         f"the first channel must be 'time_s', got {ch[0]['name']!r}")
-    names = [c["name"] for c in ch]
+    names = [_normal_name(c["name"], c["unit"]) for c in ch]
     if len(set(names)) != len(names):
         raise DataError(json_path, "channels", "channel names are not unique")
+    if "event_time_s" in meta:
+        te = meta["event_time_s"]
+        if isinstance(te, bool) or not isinstance(te, (int, float)) or not np.isfinite(te):
+            raise DataError(json_path, "event_time_s", f"must be a finite number (s), got {te!r}")
+    _check_links(meta, json_path)
+    _check_gauges(meta, json_path)
+
+
+def _normal_name(name: str, unit: str) -> str:
+    """Channel name with its unit written as the records write it (``UNIT_ALIASES``)."""
+    unit = str(unit)
+    if unit in UNIT_ALIASES and str(name).endswith("_" + unit):
+        return str(name)[:-len(unit)] + UNIT_ALIASES[unit]
+    return str(name)
+
+
+def _is_number(v) -> bool:
+    return not isinstance(v, bool) and isinstance(v, (int, float)) and bool(np.isfinite(v))
+
+
+def _check_links(meta: dict, json_path: Path) -> None:
+    if "links" not in meta:
+        return
+    links = meta["links"]
+    if not isinstance(links, list) or not links:
+        raise DataError(json_path, "links", 'must be a non-empty list of {"name", '
+                        '"flexible_length_m", "EI_Nm2"}')
+    seen = set()
+    for i, lk in enumerate(links):
+        if not isinstance(lk, dict):
+            raise DataError(json_path, f"links[{i}]", "must be an object")
+        for f in ("name", "flexible_length_m", "EI_Nm2"):
+            if f not in lk:
+                raise DataError(json_path, f"links[{i}].{f}", "required field missing")
+        for f in ("flexible_length_m", "EI_Nm2"):
+            if not _is_number(lk[f]) or lk[f] <= 0:
+                raise DataError(json_path, f"links[{i}].{f}",
+                                f"must be a positive number, got {lk[f]!r}")
+        if str(lk["name"]) in seen:
+            raise DataError(json_path, f"links[{i}].name", f"{lk['name']!r} is repeated")
+        seen.add(str(lk["name"]))
+
+
+def _check_gauges(meta: dict, json_path: Path) -> None:
+    gp = meta["gauge_positions"]
+    if not isinstance(gp, dict):
+        raise DataError(json_path, "gauge_positions", "must be an object: gauge name -> "
+                        '{"link", "position_m", "half_thickness_m"}, got '
+                        f"{type(gp).__name__} {gp!r}"[:200])
+    links = None
+    if isinstance(meta.get("links"), list):
+        links = {str(lk["name"]): float(lk["flexible_length_m"]) for lk in meta["links"]}
+    for g, entry in gp.items():
+        where = f"gauge_positions.{g}"
+        if not isinstance(entry, dict):
+            raise DataError(json_path, where, "must be an object")
+        for f in ("link", "position_m", "half_thickness_m"):
+            if f not in entry:
+                raise DataError(json_path, f"{where}.{f}", "required field missing")
+        if not _is_number(entry["position_m"]) or entry["position_m"] < 0:
+            raise DataError(json_path, f"{where}.position_m",
+                            f"must be a number >= 0 (m), got {entry['position_m']!r}")
+        if not _is_number(entry["half_thickness_m"]) or entry["half_thickness_m"] <= 0:
+            raise DataError(json_path, f"{where}.half_thickness_m",
+                            f"must be a positive number (m), got {entry['half_thickness_m']!r}")
+        if links is not None:
+            name = str(entry["link"])
+            if name not in links:
+                raise DataError(json_path, f"{where}.link", f"names link {entry['link']!r}, "
+                                f"which is not in the field 'links' {sorted(links)}")
+            if entry["position_m"] > links[name] + 1e-12:
+                raise DataError(json_path, f"{where}.position_m",
+                                f"{entry['position_m']:g} m is outside the {links[name]:g} m "
+                                f"flexible length of link {name!r}")
+
+
+def require_kind(rec: "Record", kind: str, what: str) -> None:
+    """Raise :class:`DataError` (field ``kind``) unless the record is of ``kind``.
+
+    Parameters
+    ----------
+    rec : Record
+    kind : {"impact", "deployment"}
+    what : str
+        The analysis, named in the message (``"fit-impact"``, ``"kappa"``).
+    """
+    if rec.kind != kind:
+        article = "an" if kind[0] in "aeiou" else "a"
+        raise DataError(rec.json_path, "kind",
+                        f"is {rec.kind!r}: {what} needs {article} {kind!r} record")
+
+
+def event_time(rec: "Record", offset: float = 0.0) -> float:
+    """``event_time_s + offset``, checked to lie inside the record's time span.
+
+    Raises
+    ------
+    DataError
+        Field ``event_time_s``, when the time lies outside ``time_s`` (a
+        record whose time stamps do not start at the event must say where it
+        is).
+    """
+    te = rec.event_time_s
+    t = rec.t
+    if not (t[0] - 1e-9 <= te + offset < t[-1]):
+        have = "is" if "event_time_s" in rec.meta else "is absent, so"
+        raise DataError(rec.json_path, "event_time_s",
+                        f"{have} {te:g} s; with the analysis start {offset:g} s after it, "
+                        f"that lies outside time_s {t[0]:g} .. {t[-1]:g} s (give the time "
+                        "stamp of the event that time_reference describes)")
+    return te
 
 
 def _load_csv(csv_path: Path, names: list[str], json_path: Path) -> pd.DataFrame:
@@ -399,16 +547,19 @@ def _check_time(frame: pd.DataFrame, fs: float, csv_path: Path) -> None:
         i = int(np.flatnonzero(dt <= 0)[0])
         raise DataError(csv_path, "time_s", f"not strictly increasing at data row {i + 2}")
     step = 1.0 / fs
+    off = np.abs(dt / step - 1.0)
+    med = float(np.median(dt))
+    if off.max() > STEP_RTOL and abs(med / step - 1.0) <= STEP_RTOL:
+        i = int(np.argmax(off))
+        n_miss = int(round(dt[i] / step)) - 1
+        gap = f"a gap of {n_miss} missing sample(s)" if n_miss >= 1 else "a jitter"
+        raise DataError(csv_path, "time_s", f"{gap} at data row {i + 2}: step {dt[i]:.6g} s "
+                        f"from {t[i]:.6g} s to {t[i + 1]:.6g} s where 1/{fs:g} Hz = "
+                        f"{step:.6g} s (tolerance {STEP_RTOL:.0%})")
     rate = (t.size - 1) / (t[-1] - t[0])
     if abs(rate / fs - 1.0) > RATE_RTOL:
         raise DataError(csv_path, "sampling_rate_hz", f"the sidecar says {fs:g} Hz but "
                         f"time_s is sampled at {rate:.6g} Hz")
-    off = np.abs(dt / step - 1.0)
-    if off.max() > STEP_RTOL:
-        i = int(np.argmax(off))
-        raise DataError(csv_path, "sampling_rate_hz", f"time_s step {dt[i]:.6g} s at data row "
-                        f"{i + 2} differs from 1/{fs:g} Hz (a gap or a jitter beyond "
-                        f"{STEP_RTOL:.0%})")
 
 
 def read_record(path: str | os.PathLike, *, manifest: str | os.PathLike | None = None,
@@ -457,6 +608,12 @@ def read_record(path: str | os.PathLike, *, manifest: str | os.PathLike | None =
     names = [c["name"] for c in meta["channels"]]
     frame = _load_csv(csv_path, names, json_path)
     _check_time(frame, float(meta["sampling_rate_hz"]), csv_path)
+    normal = [_normal_name(c["name"], c["unit"]) for c in meta["channels"]]
+    if normal != names:  # µε / ° on input: analysed as microstrain / deg
+        frame.columns = normal
+        meta = dict(meta, channels=[dict(c, name=n, unit=UNIT_ALIASES.get(str(c["unit"]),
+                                                                          c["unit"]))
+                                    for c, n in zip(meta["channels"], normal)])
     return Record(name=stem, csv_path=csv_path, json_path=json_path, meta=meta, frame=frame,
                   verified=bool(verify))
 

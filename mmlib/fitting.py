@@ -230,20 +230,7 @@ def _check_series(t, y, *, what="y"):
 
 def _clip_check(y, run: int | None):
     """Raise if the largest or smallest value is held for ``run`` samples in a row."""
-    if run is None or y.size < run:
-        return
-    for ext, label in ((y.max(), "maximum"), (y.min(), "minimum")):
-        at = (y == ext).astype(np.int8)
-        # longest run of consecutive samples at the extreme
-        if at.sum() < run:
-            continue
-        edges = np.diff(np.concatenate([[0], at, [0]]))
-        starts, ends = np.flatnonzero(edges == 1), np.flatnonzero(edges == -1)
-        longest = int((ends - starts).max())
-        if longest >= run:
-            raise ValueError(f"record is clipped: its {label} {ext:g} is held for {longest} "
-                             f"consecutive samples (clip_run = {run}); a saturated signal "
-                             "cannot be fitted by eq. 2.5")
+    checks.check_clipped(y, run, what="record")
 
 
 # --------------------------------------------------------------------------
@@ -595,8 +582,11 @@ def fit_decaying_sinusoids(t, y, n_modes: int = 2, *, t_start: float | None = No
     _clip_check(y, clip_run)
     dt = (t[-1] - t[0]) / (t.size - 1)
     T = t.size * dt
-    pk = initial if initial is not None else dft_peaks(t, y, n_modes, fmin=fmin, fmax=fmax,
-                                                       min_peak_db=min_peak_db)
+    # with an offset term the DFT sees the record less its mean, so that the start (and
+    # hence the fit) does not depend on the size of the constant
+    y_dft = y - y.mean() if offset else y
+    pk = initial if initial is not None else dft_peaks(t, y_dft, n_modes, fmin=fmin,
+                                                       fmax=fmax, min_peak_db=min_peak_db)
     if pk.freq_hz.size != n_modes:
         raise ValueError(f"initial estimates hold {pk.freq_hz.size} peaks, {n_modes} needed")
     if pk.freq_hz.min() * T < min_cycles:
