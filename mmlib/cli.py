@@ -6,7 +6,7 @@ pandas, scipy, matplotlib or the test bed).
 
 Subcommands
 -----------
-tables [NAME ...] [--out DIR] [--list] [--quiet]
+tables [NAME ...] [--out DIR] [--list] [--quiet] [--show]
     Build derived tables and write them as CSV (default
     ``data/derived/tables/``).
 notebooks [NAME ...] [--timeout S]
@@ -15,10 +15,11 @@ testbed [--check | --write] [--only TEXT] [--jobs N]
     Regenerate the virtual test bed's records (``data/raw/``) into a scratch
     folder and compare them with ``data/raw/MANIFEST.sha256`` (default), or
     replace ``data/raw/`` with them (``--write``).
-fit-impact RECORD... [--gauges S1,S3] [--modes N] [--json] [--plot] [--out PATH]
+fit-impact RECORD... [--gauges S1,S3] [--modes N] [--band LO HI] [--no-offset] [--json]
+           [--plot] [--out PATH]
     Fit eq. 2.5 (decaying sinusoids) to the strain gauges of impact records
     and print frequencies, decay rates, damping ratios and r^2 per gauge.
-kappa RECORD... [--t-start S] [--json]
+kappa RECORD... [--t-start S] [--manifest FILE] [--json]
     Experimental kappa of deployment records (link strain energy from the
     gauges, fitted with the compendium's window ``KAPPA_WINDOW``).
 
@@ -76,7 +77,8 @@ def _add_tables(sub: argparse._SubParsersAction) -> None:
         help="build derived tables and write them as CSV",
         description=(
             "Build the registered derived tables and write each to OUT/NAME.csv "
-            "(atomically), printing every table. Without NAME, all tables are written."
+            "(atomically), printing one line per table (--show prints the tables). Without "
+            "NAME, all tables are written."
         ),
     )
     p.add_argument("names", nargs="*", metavar="NAME", help="table(s) to write (default: all)")
@@ -88,7 +90,9 @@ def _add_tables(sub: argparse._SubParsersAction) -> None:
         "the scorecard goes to data/derived)",
     )
     p.add_argument("--list", action="store_true", help="list the tables and exit")
-    p.add_argument("-q", "--quiet", action="store_true", help="do not print the tables")
+    p.add_argument("-q", "--quiet", action="store_true",
+                   help="print only the paths written (no progress lines)")
+    p.add_argument("--show", action="store_true", help="also print each table's text")
     p.set_defaults(func=_run_tables)
 
 
@@ -99,10 +103,15 @@ def _run_tables(args: argparse.Namespace) -> int:
         for name in results.available():
             print(f"{name}\t{results.describe(name)}")
         return 0
+    from .data import DataError
+
     try:
-        written = results.write(args.names or None, args.out, echo=not args.quiet)
+        written = results.write(args.names or None, args.out, echo=not args.quiet,
+                                show=args.show)
     except results.UnknownTableError as exc:
         raise CLIError(exc.message, exit_code=2) from exc
+    except DataError as exc:  # a bad record under data/raw: names the file and the field
+        raise CLIError(f"{exc} (nothing written)", exit_code=1) from exc
     if args.quiet:
         for path in written:
             print(path)
@@ -242,17 +251,25 @@ def _add_fit_impact(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--gauges", default=None, metavar="LIST",
                    help="comma-separated gauges (default: every S*_microstrain channel)")
     p.add_argument("--modes", type=int, default=2, metavar="N",
-                   help="decaying sinusoids per gauge (default: %(default)s, as eq. 2.5)")
+                   help="decaying sinusoids per gauge (default: %(default)s, as eq. 2.5; 1 or "
+                        "3+ for other rigs)")
+    p.add_argument("--band", type=float, nargs=2, default=None, metavar=("LO", "HI"),
+                   help="search band of the DFT initial estimates in Hz (default: 1/T to 95 %% "
+                        "of Nyquist)")
+    p.add_argument("--no-offset", action="store_true",
+                   help="fit the literal eq. 2.5 (no constant per gauge); by default each "
+                        "gauge's fit has a constant offset term, as real gauges carry one")
     p.add_argument("--manifest", default=None, metavar="FILE",
                    help="SHA-256 manifest to verify the records against")
     p.add_argument("--json", action="store_true",
-                   help="print one JSON list of {record, gauge, mode1_hz, mode2_hz, zeta1, "
-                        "zeta2, r2} instead of the text table")
+                   help="print one JSON list of {record, gauge, mode1_hz.., zeta1.., "
+                        "offset_microstrain, r2} instead of the text table")
     p.add_argument("--plot", action="store_true",
                    help="save a Figure 2.9-style plot (data vs fit) per record")
     p.add_argument("--out", default=None, metavar="PATH",
                    help="with --plot: a directory, or a .png file for a single record "
-                        "(default: data/derived/figures/fit_NAME.png)")
+                        "(default: build/fit-impact/fit_NAME.png in the repository, an "
+                        "untracked folder)")
     p.set_defaults(func=_run_fit_impact)
 
 
@@ -263,8 +280,19 @@ def _run_fit_impact(args: argparse.Namespace) -> int:
     from .impact import fit_impact_record
     from .plotting import figure_2_9
 
+    import math
+
+    from .paths import ROOT
+
     if args.modes < 1:
         raise CLIError("--modes must be at least 1", exit_code=2)
+    band = None
+    if args.band is not None:
+        lo, hi = args.band
+        if not (math.isfinite(lo) and math.isfinite(hi) and 0 <= lo < hi):
+            raise CLIError(f"--band LO HI needs 0 <= LO < HI (Hz), got {lo:g} {hi:g}",
+                           exit_code=2)
+        band = (lo, hi)
     gauges = None
     if args.gauges:
         gauges = [g.strip() for g in args.gauges.split(",") if g.strip()]
@@ -278,9 +306,16 @@ def _run_fit_impact(args: argparse.Namespace) -> int:
             out_file = Path(args.out)
         else:
             out_dir = Path(args.out)
+    elif args.plot:
+        out_dir = ROOT / "build" / "fit-impact"
     rows = []
+    offset = not args.no_offset
     done, failed = _per_record(args.records, lambda spec: fit_impact_record(
-        spec, gauges, n_modes=args.modes, manifest=args.manifest))
+        spec, gauges, n_modes=args.modes, manifest=args.manifest, offset=offset, band=band))
+    if done and not args.json:
+        print("eq. 2.5 " + ("with a constant offset per gauge (c)" if offset
+                            else "without offset (--no-offset)")
+              + f", {args.modes} mode(s), fit from the end of the pulse")
     for spec, fits in done:
         for gf in fits:
             f = gf.fit
@@ -289,6 +324,7 @@ def _run_fit_impact(args: argparse.Namespace) -> int:
                 row[f"mode{i + 1}_hz"] = float(f.freq_hz[i])
             for i in range(f.n_modes):
                 row[f"zeta{i + 1}"] = float(f.zeta[i])
+            row["offset_microstrain"] = float(f.offset) if offset else None
             row["r2"] = float(f.r2)
             rows.append(row)
             if not args.json:
@@ -296,7 +332,8 @@ def _run_fit_impact(args: argparse.Namespace) -> int:
                     f"f{i + 1} = {f.freq_hz[i]:.4f} +- {f.freq_stderr_hz[i]:.4f} Hz, "
                     f"k{i + 1} = {f.decay_per_s[i]:.4f} 1/s, zeta{i + 1} = {f.zeta[i]:.4f}"
                     for i in range(f.n_modes))
-                print(f"{gf.record}  {gf.gauge}  {modes}  r2 = {f.r2:.4f}")
+                c = f"  c = {f.offset:.2f} microstrain" if offset else ""
+                print(f"{gf.record}  {gf.gauge}  {modes}{c}  r2 = {f.r2:.4f}")
         if args.plot:
             import matplotlib
 
@@ -319,28 +356,56 @@ def _run_fit_impact(args: argparse.Namespace) -> int:
 
 
 # -- kappa ----------------------------------------------------------------------
+def _kappa_description() -> str:
+    from .experiment import KAPPA_WINDOW
+
+    return (
+            "Experimental kappa of deployment records (thesis 4.4, 6.2): the link strain "
+            "energy from the gauges (links and gauge positions from the sidecar; LAURA's "
+            "links when it has no 'links' field, said in the output), each gauge referenced "
+            "to its strain zero (the window mean, refined by an offset term fitted with the "
+            "decaying vibration, so a constant gauge offset does not change kappa), fitted "
+            "after the event (sidecar event_time_s, the gain switch) with "
+            "mmlib.experiment.experiment_kappa and the compendium's window KAPPA_WINDOW: "
+            f"{KAPPA_WINDOW.describe()}. Clipped, constant or non-decaying gauges and windows "
+            "too short are refused (exit status 1). RECORD is dir/NAME, dir/NAME.json or "
+            "dir/NAME.csv.gz (e.g. data/raw/deployment/deploy_L2+060_im_S1+000_S2+000), or a "
+            "bare NAME under data/raw; records are validated against the schema of "
+            "data/raw/README.md (and, under data/raw or with --manifest, against the SHA-256 "
+            "manifest).")
+
+
+class _KappaHelp(argparse.Action):
+    """``-h``: the description quotes KAPPA_WINDOW's values, imported only when asked."""
+
+    def __init__(self, option_strings, dest=argparse.SUPPRESS, default=argparse.SUPPRESS,
+                 help="show this help message and exit"):
+        super().__init__(option_strings=option_strings, dest=dest, default=default, nargs=0,
+                         help=help)
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        parser.description = _kappa_description()
+        parser.print_help()
+        parser.exit()
+
+
 def _add_kappa(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
         "kappa",
         help="experimental kappa (strain-energy decay rate) of deployment records",
-        description=(
-            "Experimental kappa of deployment records (thesis 4.4, 6.2): the link strain "
-            "energy from the four gauges, fitted after the switch to the damping gains with "
-            "mmlib.experiment.experiment_kappa and the compendium's window "
-            "mmlib.experiment.KAPPA_WINDOW (override its start with --t-start). RECORD "
-            "is dir/NAME, dir/NAME.json or dir/NAME.csv.gz (e.g. "
-            "data/raw/deployment/deploy_L2+060_im_S1+000_S2+000), or a bare NAME under "
-            "data/raw; records are validated against the schema of data/raw/README.md (and, "
-            "under data/raw, against the SHA-256 manifest)."
-        ),
+        description="Experimental kappa of deployment records (see -h).",
+        add_help=False,
     )
+    p.add_argument("-h", "--help", action=_KappaHelp)
     p.add_argument("records", nargs="+", metavar="RECORD", help="deployment record(s)")
     p.add_argument("--t-start", type=float, default=None, metavar="S",
-                   help="start of the fit window in s after the switch (default: that of "
-                        "KAPPA_WINDOW)")
+                   help="start of the fit window in s after the event (default: that of "
+                        "KAPPA_WINDOW, quoted above)")
+    p.add_argument("--manifest", default=None, metavar="FILE",
+                   help="SHA-256 manifest to verify the records against")
     p.add_argument("--json", action="store_true",
-                   help="print one JSON list of {record, kappa_per_s, kappa_stderr} (NaN as "
-                        "null) instead of the text table")
+                   help="print one JSON list of {record, kappa_per_s, kappa_stderr, r2, "
+                        "freq_hz, flag, reason, links} (NaN as null) instead of the text table")
     p.set_defaults(func=_run_kappa)
 
 
@@ -349,7 +414,7 @@ def _run_kappa(args: argparse.Namespace) -> int:
     import json
     import math
 
-    from .data import DataError, read_record
+    from .data import read_record
     from .experiment import KAPPA_WINDOW, experiment_kappa
 
     window = KAPPA_WINDOW
@@ -367,23 +432,27 @@ def _run_kappa(args: argparse.Namespace) -> int:
         return v if math.isfinite(v) else None
 
     def work(spec):
-        rec = read_record(spec)
-        if rec.kind != "deployment":
-            raise DataError(rec.json_path, "kind",
-                            f"is {rec.kind!r}; kappa needs a 'deployment' record")
+        rec = read_record(spec, manifest=args.manifest)
         return rec, experiment_kappa(rec, window)
 
     rows = []
     header_done = False
     done, failed = _per_record(args.records, work)
     for spec, (rec, r) in done:
+        links = "record" if r.links_from_record else "LAURA default (no 'links' field)"
         rows.append(dict(record=rec.name, kappa_per_s=_num(r.kappa),
-                         kappa_stderr=_num(r.stderr)))
+                         kappa_stderr=_num(r.stderr), r2=_num(r.r2), freq_hz=_num(r.freq_hz),
+                         flag=r.flag, reason=r.reason or None, links=links))
+        if r.refused:
+            failed += 1
+            print(f"error: {rec.json_path}: refused: {r.reason}", file=sys.stderr)
         if not args.json:
             if not header_done:
                 print(f"{'record':<34} {'kappa_per_s':>11} {'stderr':>9} {'r2':>7}  flag")
                 header_done = True
-            print(f"{rec.name:<34} {r.kappa:>11.4f} {r.stderr:>9.4f} {r.r2:>7.4f}  {r.flag}")
+            note = "" if r.links_from_record else "  (links: LAURA default)"
+            print(f"{rec.name:<34} {r.kappa:>11.4f} {r.stderr:>9.4f} {r.r2:>7.4f}  {r.flag}"
+                  + (f": {r.reason}" if r.reason else "") + note)
     if args.json:
         print(json.dumps(rows, indent=1, allow_nan=False))
     return 1 if failed else 0

@@ -14,7 +14,14 @@ the on-line gauge average (§2.5.2: 4000 Hz averaged to 100 Hz) no longer holds
 samples from the pulse: :func:`free_decay_start` is the first sample at or
 after ``impact.duration_s + gauge_average_samples / gauge_sample_rate_hz``
 (0.005 s + 0.010 s for the test-bed records, so the fit starts at 0.02 s);
-``t >= 0`` when a record lacks those fields.  The window ends with the
+``t >= 0`` when a record lacks those fields.  Times are counted from the
+impact, ``event_time_s`` of the sidecar (0 when absent).
+
+Offset
+------
+By default each gauge's fit has a constant term as well (``offset=True``):
+real gauges carry an offset, which the literal eq. 2.5 would absorb into the
+slowest mode and so bias ζ₁.  The window ends with the
 record (10 s, §2.4.1).
 
 References
@@ -66,7 +73,8 @@ def free_decay_start(meta: dict) -> float:
 
 
 def fit_impact_record(record: data.Record | str | os.PathLike, gauges=None, *,
-                      n_modes: int = 2, manifest=None) -> list[GaugeFit]:
+                      n_modes: int = 2, manifest=None, offset: bool = True,
+                      band: tuple[float, float] | None = None) -> list[GaugeFit]:
     """Fit eq. 2.5 to every strain gauge of an impact record.
 
     Parameters
@@ -77,34 +85,54 @@ def fit_impact_record(record: data.Record | str | os.PathLike, gauges=None, *,
     gauges : list of str, optional
         Default all ``S*_microstrain`` channels of the record.
     n_modes : int, default 2
+        Decaying sinusoids per gauge (2 as eq. 2.5; 1 or 3+ for other rigs).
     manifest : path, optional
         Passed to :func:`mmlib.data.read_record`.
+    offset : bool, default True
+        Fit a constant per gauge as well (eq. 2.5 plus ``c``): a strain gauge
+        always carries an offset (bridge balance, temperature), which eq. 2.5
+        without it would fold into the slowest mode's decay.  False is the
+        literal eq. 2.5.
+    band : (float, float), optional
+        DFT search band (Hz) for the initial estimates (default: 1/T to 95 %
+        of Nyquist).
 
     Returns
     -------
     list of GaugeFit
+        Times ``t`` from the impact (``time_s - event_time_s``).
 
     Raises
     ------
     mmlib.data.DataError
-        For a record that fails the schema or checksum checks.
+        For a record that fails the schema or checksum checks, is not an
+        impact record (field ``kind``), or whose ``event_time_s`` lies outside
+        its time stamps.
     ValueError
         From the fit, with the record and gauge prefixed to the message.
     """
     rec = record if isinstance(record, data.Record) else data.read_record(record,
                                                                           manifest=manifest)
+    data.require_kind(rec, "impact", "fit-impact")
     gauges = list(gauges) if gauges is not None else rec.gauges
     if not gauges:
-        raise ValueError(f"record {rec.name}: no strain-gauge channels (S*_microstrain)")
-    t_all = rec.t
+        raise data.DataError(rec.json_path, "channels",
+                             "no strain-gauge channels (S*_microstrain)")
     t0 = free_decay_start(rec.meta)
+    te = data.event_time(rec, t0)
+    t_all = rec.t - te
     sel = t_all >= t0 - 1e-9
     cfg = (rec.meta.get("configuration") or {}).get("config")
+    fmin, fmax = (None, None) if band is None else (float(band[0]), float(band[1]))
     out = []
     for g in gauges:
-        y = rec.channel(g)
         try:
-            f = fit_decaying_sinusoids(t_all[sel], y[sel], n_modes)
+            y = rec.channel(g)
+        except KeyError as exc:
+            raise data.DataError(rec.json_path, "channels", exc.args[0]) from None
+        try:
+            f = fit_decaying_sinusoids(t_all[sel], y[sel], n_modes, offset=offset, fmin=fmin,
+                                       fmax=fmax)
         except ValueError as exc:
             raise ValueError(f"record {rec.name}, gauge {g}: {exc}") from exc
         out.append(GaugeFit(rec.name, cfg, g, t_all, y, f))

@@ -65,7 +65,7 @@ def test_write_validates_all_names_first(demo, tmp_path):
 
 
 def test_write_all_and_echo(demo, tmp_path, capsys):
-    written = demo.write(None, tmp_path)
+    written = demo.write(None, tmp_path, show=True)
     assert [p.name for p in written] == ["demo_modes.csv", "demo_gains.csv"]
     assert (tmp_path / "demo_modes.csv").read_text() == "mode,f_hz\n1,3.5\n2,12.25\n"
     assert (tmp_path / "demo_gains.csv").read_text() == "joint,k\njoint1,0.1\n"
@@ -135,6 +135,14 @@ def test_cli_writes_csv(demo, tmp_path, capsys):
     assert pd.read_csv(tmp_path / "demo_modes.csv").shape == (2, 2)
     assert not (tmp_path / "demo_gains.csv").exists()
     assert "demo_modes" in capsys.readouterr().out
+
+
+def test_write_prints_one_line_per_table_unless_shown(demo, tmp_path, capsys):
+    demo.write(None, tmp_path)
+    cap = capsys.readouterr()
+    assert cap.out.splitlines() == [l for l in cap.out.splitlines() if l.startswith("== ")]
+    assert len(cap.out.splitlines()) == 2 and "12.25" not in cap.out
+    assert "building demo_modes (1/2)" in cap.err
 
 
 def test_cli_list_and_quiet(demo, tmp_path, capsys):

@@ -309,6 +309,7 @@ def write(
     out: str | os.PathLike[str] | None = None,
     *,
     echo: bool = True,
+    show: bool = False,
     stream: TextIO | None = None,
 ) -> list[Path]:
     """Build tables and write each to ``OUT/NAME.csv``.
@@ -327,9 +328,12 @@ def write(
         Output directory (created if needed); default
         :data:`mmlib.paths.TABLES`.
     echo : bool, default True
-        Print each table (``DataFrame.to_string``) under a header line.
+        Print one line per table: ``building NAME (i/n)`` on standard error
+        while it is built, then ``== NAME -> PATH (description)``.
+    show : bool, default False
+        Also print each table's text (``DataFrame.to_string``) under its line.
     stream : file-like, optional
-        Where to print; default :data:`sys.stdout`.
+        Where to print the written lines and tables; default :data:`sys.stdout`.
 
     Returns
     -------
@@ -356,7 +360,11 @@ def write(
     for d in dict.fromkeys(out_dir(n) for n in selected):
         ensure_writable_dir(d)  # fail before the (possibly slow) builds
 
-    frames = [(name, build(name)) for name in selected]
+    frames = []
+    for i, name in enumerate(selected, 1):
+        if echo:
+            print(f"building {name} ({i}/{len(selected)})", file=sys.stderr, flush=True)
+        frames.append((name, build(name)))
     written: list[Path] = []
     for name, df in frames:
         target = write_csv_atomic(df, out_dir(name) / f"{name}.csv")
@@ -365,8 +373,9 @@ def write(
             desc = REGISTRY.get(name).description
             header = f"== {name} -> {_display_path(target)}"
             print(header + (f"  ({desc})" if desc else ""), file=stream)
-            print(df.to_string(), file=stream)
-            print(file=stream)
+            if show:
+                print(df.to_string(), file=stream)
+                print(file=stream)
     if echo and not selected:
         print("no tables are registered", file=stream)
     return written
