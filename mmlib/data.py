@@ -378,7 +378,7 @@ def _check_sidecar(meta: dict, json_path: Path, stem: str) -> None:
         if not isinstance(c, dict) or not {"name", "unit"} <= set(c):
             raise DataError(json_path, f"channels[{i}]", "must be an object with 'name' and "
                             "'unit' (and 'description')")
-        if not str(c["name"]).endswith("_" + str(c["unit"])) and c["name"] != "time_s":
+        if not str(c["name"]).endswith("_" + str(c["unit"])):
             raise DataError(json_path, f"channels[{i}]",
                             f"name {c['name']!r} does not end with its unit '_{c['unit']}'")
     if ch[0]["name"] != "time_s":

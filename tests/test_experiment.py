@@ -40,7 +40,9 @@ def test_record_strain_energy_hand_calculation(rec0):
     assert V.shape == rec0.t.shape and np.all(V >= 0)
     gp = rec0.meta["gauge_positions"]
     assert {g: (gp[g]["link"], gp[g]["position_m"]) for g in gp} == {
-        "S1": (1, 0.1), "S2": (1, 0.4), "S3": (2, 0.1), "S4": (2, 0.4)}
+        "S1": ("link1", 0.1), "S2": ("link1", 0.4), "S3": ("link2", 0.1), "S4": ("link2", 0.4)}
+    assert {lk["name"]: (lk["flexible_length_m"], lk["EI_Nm2"])
+            for lk in rec0.meta["links"]} == {n: (L, pytest.approx(EI)) for n in ("link1", "link2")}
     assert gp["S1"]["half_thickness_m"] == pytest.approx(c)
     i = int(np.argmin(np.abs(rec0.t - 0.5)))  # a sample with the links well deflected
     total = 0.0
@@ -131,7 +133,9 @@ def test_cli_kappa_json(capsys):
     out = json.loads(capsys.readouterr().out)
     assert isinstance(out, list) and len(out) == 1
     row = out[0]
-    assert set(row) == {"record", "kappa_per_s", "kappa_stderr"}
+    assert set(row) == {"record", "kappa_per_s", "kappa_stderr", "r2", "freq_hz", "flag",
+                        "reason", "links"}
+    assert row["flag"] == "ok" and row["reason"] is None and row["links"] == "record"
     assert row["record"] == REC0
     r = experiment_kappa(read_record(DEPLOY / REC0), KAPPA_WINDOW)
     assert row["kappa_per_s"] == pytest.approx(r.kappa)

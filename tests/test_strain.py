@@ -36,7 +36,21 @@ def test_gauge_dict_interface_sums_links():
     U1 = link_strain_energy(np.array([[100e-6, 20e-6]]), [0.1, 0.4], h / 2, E * I, L)
     U2 = link_strain_energy(np.array([[50e-6, -5e-6]]), [0.1, 0.4], h / 2, E * I, L)
     assert_rel_close(U, U1 + U2, 1e-12, "sum over links")
-    with pytest.raises(ValueError, match="exactly two gauges"):
-        gauge_strain_energy({"S1": [1.0]}, {"S1": g["S1"]}, E * I, L)
+    with pytest.raises(ValueError, match="not among the links"):
+        gauge_strain_energy(s, g, links={"1": (E * I, L)})
+    with pytest.raises(ValueError, match="outside the 0.5 m flexible length"):
+        gauge_strain_energy({"S1": [1.0]}, {"S1": dict(g["S1"], position_m=0.6)}, E * I, L)
+    with pytest.raises(ValueError, match="curvature nearly vanishes"):
+        gauge_strain_energy({"S1": [1.0]}, {"S1": dict(g["S1"], position_m=0.5)}, E * I, L)
     with pytest.raises(ValueError, match="different positions"):
         link_strain_energy(np.ones((1, 2)), [0.2, 0.2], h / 2, E * I, L)
+
+
+def test_three_gauges_least_squares_linear_curvature():
+    """Three gauges on a linear curvature recover it exactly (least squares of a + b x)."""
+    a, b, c = 0.004, -0.006, h / 2
+    x = [0.1, 0.25, 0.4]
+    eps = np.array([[-c * (a + b * xi) for xi in x]])
+    U = link_strain_energy(eps, x, c, E * I, L)
+    assert_rel_close(U, 0.5 * E * I * (a * a * L + a * b * L**2 + b * b * L**3 / 3), 1e-12,
+                     "three-gauge energy")

@@ -505,6 +505,9 @@ def regenerate(target: str | os.PathLike, *, write: bool = False, pattern: str |
             readme = target / "README.md"
             if readme.exists():
                 shutil.copy2(readme, scratch / "README.md")
+            lab = target / "laboratory"  # laboratory records are kept, with their manifest
+            if lab.is_dir():
+                shutil.copytree(lab, scratch / "laboratory")
             old = None
             if target.exists():
                 old = target.with_name(f".raw-old-{os.getpid()}")
