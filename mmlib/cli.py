@@ -112,6 +112,10 @@ def _run_tables(args: argparse.Namespace) -> int:
         raise CLIError(exc.message, exit_code=2) from exc
     except DataError as exc:  # a bad record under data/raw: names the file and the field
         raise CLIError(f"{exc} (nothing written)", exit_code=1) from exc
+    except ValueError as exc:  # a record the analysis refuses (the message names it)
+        where = next((n for n in getattr(exc, "__notes__", []) if n.startswith("while")), "")
+        raise CLIError(f"{exc} ({where}; nothing written)" if where
+                       else f"{exc} (nothing written)", exit_code=1) from exc
     if args.quiet:
         for path in written:
             print(path)

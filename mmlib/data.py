@@ -46,6 +46,7 @@ import hashlib
 import io
 import json
 import os
+import zlib
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -507,7 +508,7 @@ def _load_csv(csv_path: Path, names: list[str], json_path: Path) -> pd.DataFrame
         with gzip.open(csv_path, "rb") as fh:
             raw = fh.read()
         frame = pd.read_csv(io.BytesIO(raw), sep=",", decimal=".")
-    except (OSError, EOFError, pd.errors.ParserError, pd.errors.EmptyDataError,
+    except (OSError, EOFError, zlib.error, pd.errors.ParserError, pd.errors.EmptyDataError,
             UnicodeDecodeError) as exc:
         raise DataError(csv_path, "data_file", f"cannot be read as gzip-compressed CSV "
                         f"({exc})") from exc

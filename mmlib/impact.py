@@ -143,7 +143,7 @@ def impact_records() -> dict[str, object]:
     """Sidecars of the impact records under ``data/raw``, by configuration (I-IV)."""
     out = {}
     for p in data.list_records("impact"):
-        rec_meta = data.read_record(p, verify=False).meta  # cheap: verified when fitted
+        rec_meta = data.read_record(p).meta  # validated (and checksummed) before any fit
         cfg = rec_meta["configuration"].get("config")
         if cfg is not None:
             out[cfg] = p
