@@ -141,7 +141,7 @@ def test_rejects_a_gap_in_time(tmp_path):
     stem = _copy(tmp_path)
     f = _frame(stem)
     _rewrite_csv(stem, f.drop(index=500).reset_index(drop=True))
-    _reject(stem, "time_s", "gap of 1 missing sample\(s\) at data row 501")
+    _reject(stem, "time_s", "gap of 1 missing sample(s) at data row 501")
 
 
 def test_rejects_nan_samples(tmp_path):
