@@ -379,3 +379,19 @@ def test_testbed_removes_a_stale_staging_folder(tmp_path, monkeypatch):
     said = []
     records._remove_stale_staging(tmp_path, said.append)
     assert not stale.exists() and "stale staging" in said[0]
+
+
+@pytest.mark.parametrize("signal", ["growing", "noise"])
+def test_kappa_refuses_records_that_do_not_decay(tmp_path, capsys, signal):
+    def f(df):
+        t = df.time_s.to_numpy()
+        rng = np.random.default_rng(1)
+        for g in GAUGES:
+            y = (5 * np.exp(0.1 * t) * np.cos(np.pi * t) if signal == "growing"
+                 else rng.normal(0.0, 2.0, t.size))
+            df[f"{g}_microstrain"] = np.round(y, 2)
+        return df
+    rec = _edit(_copy(tmp_path, DEPLOY, "deployment"), frame=f)
+    code, out, err = _run(capsys, "kappa", str(rec), "--json")
+    assert code == 1 and json.loads(out)[0]["flag"] == "refused"
+    _one_line_error(err, "not decaying")
