@@ -395,3 +395,35 @@ def test_kappa_refuses_records_that_do_not_decay(tmp_path, capsys, signal):
     code, out, err = _run(capsys, "kappa", str(rec), "--json")
     assert code == 1 and json.loads(out)[0]["flag"] == "refused"
     _one_line_error(err, "not decaying")
+
+
+@pytest.mark.parametrize("sig", ["SIGINT", "SIGTERM"])
+def test_testbed_write_stops_on_signal(tmp_path, sig):
+    """SIGINT / SIGTERM to the process group of ``testbed --write --jobs 2``: exit 130 / 143,
+    workers gone, no staging folder, the target untouched (here a scratch target)."""
+    import signal
+    import time
+
+    target = tmp_path / "raw"
+    target.mkdir()
+    (target / "keep.txt").write_text("old")
+    p = subprocess.Popen([sys.executable, "-m", "mmlib", "testbed", "--write", "--jobs", "2",
+                          "--out", str(target)], stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                         text=True, start_new_session=True,
+                         env=dict(os.environ, PYTHONUNBUFFERED="1"))
+    lines = []
+    for line in p.stdout:          # wait until the workers are simulating deployments
+        lines.append(line)
+        if line.startswith("batch 1/"):
+            break
+    workers = [int(x) for x in subprocess.run(["pgrep", "-P", str(p.pid)], capture_output=True,
+                                              text=True).stdout.split()]
+    os.killpg(p.pid, getattr(signal, sig))
+    rest, _ = p.communicate(timeout=120)
+    assert p.returncode == {"SIGINT": 130, "SIGTERM": 143}[sig], "".join(lines) + rest
+    assert "untouched" in rest and "Traceback" not in rest
+    assert sorted(q.name for q in tmp_path.iterdir()) == ["raw"]      # no .raw-new-*
+    assert [q.name for q in target.iterdir()] == ["keep.txt"]
+    time.sleep(1)
+    for w in workers:
+        assert not Path(f"/proc/{w}").exists() or "zombie" in Path(f"/proc/{w}/status").read_text()
