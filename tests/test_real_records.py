@@ -31,7 +31,9 @@ GAUGES = ("S1", "S2", "S3", "S4")
 
 
 def _data_state():
-    return sorted((str(p.relative_to(paths.DATA)), p.stat().st_size, p.stat().st_mtime_ns)
+    import hashlib
+
+    return sorted((str(p.relative_to(paths.DATA)), hashlib.sha256(p.read_bytes()).hexdigest())
                   for p in paths.DATA.rglob("*") if p.is_file())
 
 
