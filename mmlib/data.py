@@ -10,8 +10,8 @@ problem is a :class:`DataError` whose message names the file and the field.
 
 This module is written from the documented schema alone: it does not import
 :mod:`mmlib.testbed`, so the analysis reads the synthetic records exactly as
-it would read laboratory records (``"provenance": "laboratory"``) dropped
-into the same folder.
+it would read laboratory records (``"provenance": "laboratory"``), given by
+path or kept in ``data/raw/laboratory/`` with their own manifest.
 
 Checks
 ------
