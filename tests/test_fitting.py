@@ -236,7 +236,8 @@ def test_cli_fit_impact_json_and_plot(tmp_path, capsys):
     assert main(["fit-impact", rec, rec + ".csv.gz", "--json", "--gauges", "S3"]) == 0
     rows = json.loads(capsys.readouterr().out)
     assert len(rows) == 2
-    assert set(rows[0]) == {"record", "gauge", "mode1_hz", "mode2_hz", "zeta1", "zeta2", "r2"}
+    assert set(rows[0]) == {"record", "gauge", "mode1_hz", "mode2_hz", "zeta1", "zeta2",
+                            "offset_microstrain", "r2"}
     assert rows[0]["record"] == "impact_IV" and rows[0]["gauge"] == "S3"
     out = tmp_path / "fig29.png"
     assert main(["fit-impact", rec + ".json", "--plot", "--out", str(out)]) == 0
