@@ -55,6 +55,7 @@ __all__ = [
     "GainSet",
     "ClosedLoop",
     "closed_loop",
+    "closed_loop_matrices",
 ]
 
 
@@ -615,3 +616,44 @@ class GainSet:
         m = self.plant(model)
         return closed_loop(m.M, m.K, self.P, self.D, m.index(self.joints),
                            require_stable=require_stable)
+
+
+def closed_loop_matrices(M: np.ndarray, K: np.ndarray, P: np.ndarray, D: np.ndarray,
+                         idx: Sequence[int]) -> np.ndarray:
+    """State matrices ``A`` of :func:`closed_loop` for a stack of configurations at once.
+
+    ``A_i = [[0, I], [-M_i^-1 (K_i + P_i'), -M_i^-1 D_i']]`` with the joint
+    gains ``P_i``, ``D_i`` added on the coordinates ``idx`` (eq. 3.1 with
+    ``tau_r = -P q_r - D q_r'``), built with batched linear algebra for sweeps
+    over configurations or gains.
+
+    Parameters
+    ----------
+    M, K : ndarray, shape (N, n, n) or (n, n)
+    P, D : ndarray, shape (N, r, r) or (r, r)
+    idx : sequence of int
+        The ``r`` controlled coordinates (the same in every configuration).
+
+    Returns
+    -------
+    ndarray, shape (N, 2n, 2n)
+    """
+    M = np.asarray(M, float)
+    K = np.asarray(K, float)
+    P = np.asarray(P, float)
+    D = np.asarray(D, float)
+    N = max(X.shape[0] if X.ndim == 3 else 1 for X in (M, K, P, D))
+    n = M.shape[-1]
+    idx = list(idx)
+    M = np.broadcast_to(M, (N, n, n))
+    Kc = np.array(np.broadcast_to(K, (N, n, n)))
+    Cc = np.zeros((N, n, n))
+    ii = np.ix_(idx, idx)
+    Kc[:, ii[0], ii[1]] += np.broadcast_to(P, (N, len(idx), len(idx)))
+    Cc[:, ii[0], ii[1]] += np.broadcast_to(D, (N, len(idx), len(idx)))
+    Minv = np.linalg.inv(M)
+    A = np.zeros((N, 2 * n, 2 * n))
+    A[:, :n, n:] = np.eye(n)
+    A[:, n:, :n] = -Minv @ Kc
+    A[:, n:, n:] = -Minv @ Cc
+    return A

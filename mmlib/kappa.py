@@ -48,9 +48,10 @@ from scipy.integrate import cumulative_trapezoid
 from scipy.optimize import least_squares
 
 from . import checks
-from .modal import dominant_mode, eig_checked
+from .modal import dominant_mode, eig_checked, eig_checked_batch
 
-__all__ = ["DecayFit", "fit_decay", "oscillation_frequency", "PoleKappa", "kappa_from_poles"]
+__all__ = ["DecayFit", "fit_decay", "oscillation_frequency", "PoleKappa", "kappa_from_poles",
+           "BatchKappa", "kappa_from_poles_batch"]
 
 
 # --------------------------------------------------------------------------
@@ -466,3 +467,118 @@ def kappa_from_poles(A, M, K, *, dominant: str = "first_mode", e_idx=None, mode:
     sk = complex(s[k])
     return PoleKappa(float(2 * sigma[k]), sk, float(sk.imag / (2 * np.pi)),
                      float(-sk.real / abs(sk)), dominant, s, share, overlap)
+
+
+@dataclass
+class BatchKappa:
+    """Result of :func:`kappa_from_poles_batch`: one entry per closed loop.
+
+    Attributes
+    ----------
+    kappa : ndarray, shape (N,)
+        ``2 sigma`` of the dominant pole (1/s).
+    pole : ndarray of complex
+    freq_hz, zeta : ndarray
+    """
+
+    kappa: np.ndarray
+    pole: np.ndarray
+    freq_hz: np.ndarray
+    zeta: np.ndarray
+
+
+def kappa_from_poles_batch(A, M, K, *, dominant: str = "first_mode", e_idx=None, mode: int = 0,
+                           min_share: float = 0.05, zero_tol: float = 1e-8) -> BatchKappa:
+    """:func:`kappa_from_poles` for a stack of closed loops, decomposed in one call.
+
+    The same candidates (oscillatory, non-zero poles), strain shares,
+    first-mode overlaps and dominance rules as :func:`kappa_from_poles`, on
+    a 3-D array of state matrices: one :func:`mmlib.modal.eig_checked_batch`
+    (eigenvector residual checks kept) and one batched generalized
+    eigenproblem for the locked modes (Cholesky of ``M_ee``), instead of a
+    Python loop of small decompositions.
+
+    Parameters
+    ----------
+    A : ndarray, shape (N, 2n, 2n)
+    M, K : ndarray, shape (N, n, n) or (n, n)
+        Mass and structural stiffness per closed loop (or one for all).
+    dominant : {"first_mode", "slowest_strain", "least_damped", "lowest_frequency"}
+    e_idx, mode, min_share, zero_tol
+        As :func:`kappa_from_poles`; ``e_idx`` defaults to the coordinates
+        with a non-zero row of ``K`` in *every* closed loop.
+
+    Returns
+    -------
+    BatchKappa
+
+    Raises
+    ------
+    ValueError
+        For inconsistent shapes, non-finite input, an unknown rule, or when
+        no pole of some closed loop qualifies (naming its index).
+
+    References
+    ----------
+    Van Vliet (1997), §3.4.1, §4.4 (eq. 4.17-4.18).
+    """
+    A = np.asarray(A, float)
+    if A.ndim != 3:
+        raise ValueError(f"A must have shape (N, 2n, 2n), got {A.shape}")
+    N, m = A.shape[0], A.shape[1]
+    n = m // 2
+    M = np.broadcast_to(np.asarray(M, float), (N, n, n))
+    K = np.broadcast_to(np.asarray(K, float), (N, n, n))
+    if A.shape != (N, 2 * n, 2 * n) or m != 2 * n:
+        raise ValueError(f"need A of shape (N, 2n, 2n) and M, K of (N, n, n); got A {A.shape}")
+    for nm, X in (("A", A), ("M", M), ("K", K)):
+        if not np.all(np.isfinite(X)):
+            raise ValueError(f"{nm} contains non-finite entries")
+    rules = ("first_mode", "slowest_strain", "least_damped", "lowest_frequency")
+    if dominant not in rules:
+        raise ValueError(f"dominant must be one of {rules}, got {dominant!r}")
+    if e_idx is None:
+        scale = np.maximum(np.abs(K).max(axis=(1, 2)), 1e-300)
+        nz = np.abs(K).max(axis=2) > 1e-12 * scale[:, None]
+        e_idx = [i for i in range(n) if nz[:, i].all()]
+    e_idx = list(e_idx)
+    if not e_idx:
+        raise ValueError("K has no elastic coordinates (all rows zero)")
+    s, W = eig_checked_batch(A)
+    smax = np.maximum(np.abs(s).max(axis=1), 1e-300)[:, None]
+    cand = (np.abs(s) > zero_tol * smax) & (s.imag > zero_tol * smax)
+    Vq = W[:, :n, :]
+    strain = np.real(np.einsum("Nik,Nij,Njk->Nk", Vq.conj(), K, Vq))
+    kin = np.abs(s) ** 2 * np.real(np.einsum("Nik,Nij,Njk->Nk", Vq.conj(), M, Vq))
+    tot = strain + kin
+    share = strain / np.where(tot > 0, tot, 1.0)
+    Kee = K[:, e_idx][:, :, e_idx]
+    Mee = M[:, e_idx][:, :, e_idx]
+    L = np.linalg.cholesky(Mee)
+    Li = np.linalg.inv(L)
+    _, U = np.linalg.eigh(Li @ Kee @ np.swapaxes(Li, 1, 2))
+    qref = np.einsum("Nji,Nj->Ni", Li, U[:, :, mode])  # L^-T u: mass-normalised mode
+    Ve = Vq[:, e_idx, :]
+    num = np.abs(np.einsum("Ni,Nij,Njk->Nk", qref, Kee, Ve))
+    qq = np.einsum("Ni,Nij,Nj->N", qref, Kee, qref)
+    vv = np.real(np.einsum("Nik,Nij,Njk->Nk", Ve.conj(), Kee, Ve))
+    den = np.sqrt(qq[:, None] * vv)
+    overlap = num / np.where(den > 0, den, 1.0)
+    sigma = -s.real
+    if dominant in ("first_mode", "slowest_strain"):
+        ok = cand & (share >= min_share)
+    else:
+        ok = cand
+    bad = np.flatnonzero(~ok.any(axis=1))
+    if bad.size:
+        raise ValueError(f"closed loop {int(bad[0])}: no oscillatory pole qualifies "
+                         f"(min_share = {min_share:g}); {bad.size} of {N} closed loops")
+    if dominant == "first_mode":
+        score = np.where(ok, overlap, -np.inf)
+        k = np.argmax(score, axis=1)
+    elif dominant in ("slowest_strain", "least_damped"):
+        k = np.argmin(np.where(ok, sigma, np.inf), axis=1)
+    else:
+        k = np.argmin(np.where(ok, s.imag, np.inf), axis=1)
+    sk = s[np.arange(N), k]
+    return BatchKappa(2 * (-sk.real), sk, sk.imag / (2 * np.pi), -sk.real / np.abs(sk))

@@ -44,6 +44,7 @@ __all__ = [
     "split",
     "dominant_mode",
     "eig_checked",
+    "eig_checked_batch",
 ]
 
 
@@ -501,4 +502,42 @@ def eig_checked(A: np.ndarray):
     for k in np.flatnonzero(res > 1e-8 * scale):
         _, _, Vh = np.linalg.svd(A - s[k] * np.eye(len(A)))
         W[:, k] = Vh[-1].conj()
+    return s, W
+
+
+def eig_checked_batch(A: np.ndarray):
+    """:func:`eig_checked` for a stack of state matrices, decomposed in one call.
+
+    ``numpy.linalg.eig`` on the 3-D array ``A`` (LAPACK ``geev`` per matrix,
+    without the Python loop), then the same residual check per eigenvector:
+    a pair whose ``max |A w_k - s_k w_k|`` exceeds ``1e-8 max(max|A_i|, 1)``
+    has its vector recomputed as the null vector of ``A_i - s_k I``.
+
+    Parameters
+    ----------
+    A : ndarray, shape (N, m, m)
+
+    Returns
+    -------
+    s : ndarray, shape (N, m)
+    W : ndarray, shape (N, m, m)
+        Eigenvectors in the columns of each ``W[i]``.
+
+    References
+    ----------
+    Van Vliet (1997), §3.4.1, §4.4 (eq. 4.17-4.18).
+    """
+    A = np.asarray(A, float)
+    if A.ndim != 3 or A.shape[1] != A.shape[2]:
+        raise ValueError(f"A must have shape (N, m, m), got {A.shape}")
+    s, W = np.linalg.eig(A)
+    s = s.astype(complex)
+    W = W.astype(complex)
+    scale = np.maximum(np.abs(A).max(axis=(1, 2)), 1.0)
+    res = np.abs(A @ W - W * s[:, None, :]).max(axis=1)
+    bad_i, bad_k = np.nonzero(res > 1e-8 * scale[:, None])
+    eye = np.eye(A.shape[1])
+    for i, k in zip(bad_i, bad_k):
+        _, _, Vh = np.linalg.svd(A[i] - s[i, k] * eye)
+        W[i, :, k] = Vh[-1].conj()
     return s, W

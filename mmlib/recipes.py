@@ -48,6 +48,7 @@ __all__ = [
     "METHODS",
     "laura_sara_gains",
     "ols_gains",
+    "ols_gain_sets",
     "vs_gains",
     "gains_for",
     "im_diagonal_gains",
@@ -211,6 +212,61 @@ def ols_gains(method: str, theta_S1: float, theta_S2: float, theta_S3: float = 0
     d = pped_design_axially_rigid(base.M, base.K, m_r, J, y_index=base.index("y_b")[0],
                                   variant=method[-1].upper(), diagonal=diagonal)
     return GainSet(method, list(SARA_JOINTS), d.P, d.D, [], dict(design=d), model=full)
+
+
+def ols_gain_sets(theta_S1: float, theta_S2: float, theta_S3: float = 0.0, *,
+                  methods: Sequence[str] = METHODS["ols"], diagonal: dict | None = None,
+                  zeta: float = IM_ZETA, reduction: float = 0.0,
+                  params: OLSParameters | None = None) -> dict:
+    """:func:`ols_gains` for several methods at one configuration, on one model.
+
+    The same gains as :func:`ols_gains` (method by method), with the OLS
+    model of the configuration and the base model assembled once and shared:
+    the set-up cost of a sweep over configurations (§5.2) is paid once per
+    configuration, not once per method.
+
+    Parameters
+    ----------
+    theta_S1, theta_S2, theta_S3 : float
+        Nominal SARA joint angles (deg).
+    methods : sequence of str
+        Subset of ``METHODS["ols"]``.
+    diagonal : dict, optional
+        ``method -> bool`` (diagonal matrices); default diagonal for every
+        method, as :func:`ols_gains`.
+    zeta, reduction, params
+        As :func:`ols_gains`.
+
+    Returns
+    -------
+    dict
+        ``method -> GainSet``.
+
+    References
+    ----------
+    Van Vliet (1997), §5.2.1-5.2.2, §3.3.4, §3.4.2.
+    """
+    for meth in methods:
+        _check_method("ols", meth)
+    diagonal = {} if diagonal is None else diagonal
+    p = params or OLSParameters()
+    angles = (theta_S1, theta_S2, theta_S3)
+    full = ols(*angles, params=p)
+    out = {}
+    base = Lv = m_r = None
+    for meth in methods:
+        diag = diagonal.get(meth, True)
+        if meth == "im":
+            out[meth] = _im_sara(full, diagonal=diag, zeta=zeta, reduction=reduction)
+            continue
+        if base is None:
+            base = ols(sara="base", params=p)
+            Lv, m_r = _sara_virtual(p.bodies)
+        J = virtual_jacobian(Lv, angles, degrees=True)
+        d = pped_design_axially_rigid(base.M, base.K, m_r, J, y_index=base.index("y_b")[0],
+                                      variant=meth[-1].upper(), diagonal=diag)
+        out[meth] = GainSet(meth, list(SARA_JOINTS), d.P, d.D, [], dict(design=d), model=full)
+    return out
 
 
 def vs_gains(method: str, system, theta_r: float, *, zeta: float = IM_ZETA) -> GainSet:
