@@ -488,7 +488,8 @@ class BatchKappa:
 
 
 def kappa_from_poles_batch(A, M, K, *, dominant: str = "first_mode", e_idx=None, mode: int = 0,
-                           min_share: float = 0.05, zero_tol: float = 1e-8) -> BatchKappa:
+                           min_share: float = 0.05, zero_tol: float = 1e-8,
+                           missing: str = "raise") -> BatchKappa:
     """:func:`kappa_from_poles` for a stack of closed loops, decomposed in one call.
 
     The same candidates (oscillatory, non-zero poles), strain shares,
@@ -507,6 +508,10 @@ def kappa_from_poles_batch(A, M, K, *, dominant: str = "first_mode", e_idx=None,
     e_idx, mode, min_share, zero_tol
         As :func:`kappa_from_poles`; ``e_idx`` defaults to the coordinates
         with a non-zero row of ``K`` in *every* closed loop.
+    missing : {"raise", "nan"}
+        A closed loop without a qualifying pole raises (default, as
+        :func:`kappa_from_poles`) or gets NaN (for optimisers, which must
+        treat NaN as infeasible).
 
     Returns
     -------
@@ -569,8 +574,10 @@ def kappa_from_poles_batch(A, M, K, *, dominant: str = "first_mode", e_idx=None,
         ok = cand & (share >= min_share)
     else:
         ok = cand
+    if missing not in ("raise", "nan"):
+        raise ValueError(f"missing must be 'raise' or 'nan', got {missing!r}")
     bad = np.flatnonzero(~ok.any(axis=1))
-    if bad.size:
+    if bad.size and missing == "raise":
         raise ValueError(f"closed loop {int(bad[0])}: no oscillatory pole qualifies "
                          f"(min_share = {min_share:g}); {bad.size} of {N} closed loops")
     if dominant == "first_mode":
@@ -581,4 +588,5 @@ def kappa_from_poles_batch(A, M, K, *, dominant: str = "first_mode", e_idx=None,
     else:
         k = np.argmin(np.where(ok, s.imag, np.inf), axis=1)
     sk = s[np.arange(N), k]
+    sk[bad] = np.nan
     return BatchKappa(2 * (-sk.real), sk, sk.imag / (2 * np.pi), -sk.real / np.abs(sk))

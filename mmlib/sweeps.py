@@ -34,7 +34,7 @@ __all__ = ["gain_sets_kappa", "ols_kappa_grid"]
 
 
 def gain_sets_kappa(gain_sets: Sequence[GainSet], *, dominant: str = "first_mode",
-                    chunk: int = 2048) -> pd.DataFrame:
+                    chunk: int = 2048, missing: str = "raise") -> pd.DataFrame:
     """Eigenvalue κ of many gain sets, decomposed in stacks.
 
     Gain sets whose plants have the same coordinates and whose gains act on
@@ -49,6 +49,9 @@ def gain_sets_kappa(gain_sets: Sequence[GainSet], *, dominant: str = "first_mode
         Dominant-pole rule of :func:`mmlib.kappa.kappa_from_poles`.
     chunk : int
         Largest stack decomposed in one call (memory).
+    missing : {"raise", "nan"}
+        A closed loop without a qualifying pole raises or gets NaN
+        (:func:`mmlib.kappa.kappa_from_poles_batch`).
 
     Returns
     -------
@@ -74,7 +77,7 @@ def gain_sets_kappa(gain_sets: Sequence[GainSet], *, dominant: str = "first_mode
             P = np.stack([gain_sets[i].P for i in sel])
             D = np.stack([gain_sets[i].D for i in sel])
             A = closed_loop_matrices(M, K, P, D, idx)
-            bk = kappa_from_poles_batch(A, M, K, dominant=dominant)
+            bk = kappa_from_poles_batch(A, M, K, dominant=dominant, missing=missing)
             kap[sel], frq[sel], zet[sel] = bk.kappa, bk.freq_hz, bk.zeta
             s = np.linalg.eigvals(A)
             mag = np.abs(s)

@@ -1,0 +1,423 @@
+"""Beyond the thesis: the open questions of Chapter 7, answered with the validated model.
+
+Registered tables
+-----------------
+``zeta_sweep``
+    IM eigenvalue κ for the damping ratios of :data:`mmlib.tuning.ZETAS` on
+    VS1-VS4 (5 deg), OLS (15 deg) and LAURA-SARA (45 deg, design model, both
+    LAURA angles of the experiments), and IM with Den Hartog's absorber
+    tuning (frequency ``1/(1+mu)``, ``zeta_DH(mu)``, ``mu`` per configuration,
+    :func:`mmlib.tuning.effective_mass_ratio`).
+``im_retuning``
+    IM as designed (locked tuning), retuned to its own closed-loop dominant
+    frequency (the fixed point, :func:`mmlib.tuning.im_fixed_point_batch`)
+    and at the best tuning scale (:func:`mmlib.tuning.im_best_scale`), OLS
+    and LAURA-SARA.
+``damping_bound``
+    The largest eigenvalue κ of decentralised joint PD
+    (:func:`mmlib.bounds.damping_bound_batch`) with IM and P-PED as
+    fractions of it, VS1-VS4, OLS, LAURA-SARA; a full-state LQR reference
+    with IM's peak torque on a coarse OLS subset.
+``configuration_choice``
+    The configuration each prediction map picks, its true κ, the regret
+    against the best configuration and the overlap of the top 10 %.
+``den_hartog_check``
+    Appendix B's frequency ratio against Den Hartog's ``1/(1+mu)`` over a
+    range of mass ratios (analytic identity, eq. B.5-B.8).
+
+Scorecard group ``beyond`` (kind ``finding``).  Not done here (issue 14):
+the online retuning simulation (item 2b) and the Chapter 1 methods (item 3).
+
+References
+----------
+Van Vliet (1997), Chapter 1, §3.4, §5.1-5.2, §6.3, Chapter 7, Appendix B.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+from .. import bounds, maps, msd, recipes, simulate, sweeps, tuning
+from .. import performance as pf
+from ..cache import cached
+from ..models import SARA_BASE, SARA_JOINTS, VS_SYSTEMS, laura_sara, ols
+from .registry import register
+from .scorecard import claim, claims_group
+
+__all__ = ["VS_STEP_DEG", "OLS_STEP_DEG", "LS_STEP_DEG", "LS_LAURA2_DEG", "BOUND_OLS_STEP_DEG",
+           "LQR_STEP_DEG", "TOP_SHARE", "zeta_results", "retuning_results", "bound_results",
+           "choice_results"]
+
+#: Grid steps of issue 14: VS link angle 5 deg, OLS 15 deg, LAURA-SARA 45 deg.
+VS_STEP_DEG = 5.0
+OLS_STEP_DEG = 15.0
+LS_STEP_DEG = 45.0
+#: LAURA elbow angles of the experiments (§6.2).
+LS_LAURA2_DEG = (-15.0, 60.0)
+#: The bound is searched on a coarser OLS grid (30 deg) to keep notebook 08 under 90 s.
+BOUND_OLS_STEP_DEG = 30.0
+#: The LQR reference on the OLS configurations with both angles multiples of 60 deg.
+LQR_STEP_DEG = 60.0
+#: "Top 10 %" of :func:`configuration_choice`.
+TOP_SHARE = 0.10
+
+_Q_B0 = pf.Q_B0
+_LS_IM = dict(diagonal=True, reduction=recipes.IM_REDUCTION)  # the experiments' IM (§6.2.2)
+
+
+def _grid(step):
+    return np.arange(-180.0, 180.0 - 1e-9, step)
+
+
+def _configs():
+    """``(system, config dict, builder(zeta) -> IM GainSet)`` for every system of the sweep."""
+    out = []
+    for s in VS_SYSTEMS:
+        for a in _grid(VS_STEP_DEG):
+            out.append((s, dict(theta_r_deg=a),
+                        lambda z, s=s, a=a: recipes.vs_gains("im", s, a, zeta=z)))
+    for a in _grid(OLS_STEP_DEG):
+        for b in _grid(OLS_STEP_DEG):
+            out.append(("OLS", dict(theta_s1_deg=a, theta_s2_deg=b),
+                        lambda z, a=a, b=b: recipes.ols_gains("im", a, b, 0.0, diagonal=True,
+                                                              zeta=z)))
+    for L2 in LS_LAURA2_DEG:
+        for a in _grid(LS_STEP_DEG):
+            for b in _grid(LS_STEP_DEG):
+                out.append(("LAURA-SARA", dict(laura2_deg=L2, theta_s1_deg=a, theta_s2_deg=b),
+                            lambda z, L2=L2, a=a, b=b: recipes.laura_sara_gains(
+                                "im", L2, a, b, 0.0, zeta=z, **_LS_IM)))
+    return out
+
+
+def _try(build, *args, **kwargs):
+    try:
+        return build(*args, **kwargs)
+    except ValueError:  # diagonal IM without a real solution (eq. 3.37)
+        return None
+
+
+@cached
+def zeta_results() -> pd.DataFrame:
+    """The ζ sweep and the Den Hartog tuning (see module notes)."""
+    rows, sets = [], []
+    for system, cfg, build in _configs():
+        base = _try(build, recipes.IM_ZETA)
+        mu = np.nan if base is None else tuning.effective_mass_ratio(base.plant(), base.joints)
+        zdh = float(tuning.den_hartog_zeta(mu)) if np.isfinite(mu) else np.nan
+        for z in tuning.ZETAS:
+            g = _try(build, z)
+            rows.append(dict(system=system, **cfg, tuning="im", zeta=z, mu_eff=mu,
+                             zeta_den_hartog=zdh))
+            sets.append(g)
+        g = None if base is None else _try(tuning.retuned_im, base,
+                                           float(tuning.den_hartog_ratio(mu)), zeta=zdh)
+        rows.append(dict(system=system, **cfg, tuning="den_hartog", zeta=zdh, mu_eff=mu,
+                         zeta_den_hartog=zdh))
+        sets.append(g)
+    df = pd.DataFrame(rows)
+    ok = [i for i, g in enumerate(sets) if g is not None]
+    k = sweeps.gain_sets_kappa([sets[i] for i in ok], missing="nan")
+    df["kappa_per_s"] = np.nan
+    df.loc[ok, "kappa_per_s"] = k.kappa_per_s.to_numpy()
+    return df
+
+
+_CFG_COLS = ["theta_r_deg", "laura2_deg", "theta_s1_deg", "theta_s2_deg"]
+
+
+@register("zeta_sweep", description="IM kappa over the damping ratio zeta (VS1-VS4, OLS, "
+          "LAURA-SARA) and IM with Den Hartog's absorber tuning")
+def zeta_sweep() -> pd.DataFrame:
+    """``system, theta_r_deg | laura2_deg, theta_s1_deg, theta_s2_deg, tuning, zeta, mu_eff,
+    zeta_den_hartog, kappa_per_s``."""
+    return zeta_results().copy()
+
+
+def best_zeta(df: pd.DataFrame) -> pd.DataFrame:
+    """Per system: share of configurations whose best ζ is each value, and mean κ per ζ."""
+    im = df[df.tuning == "im"].dropna(subset=["kappa_per_s"])
+    keys = ["system"] + [c for c in _CFG_COLS if c in im]
+    idx = im.groupby(keys, dropna=False).kappa_per_s.idxmax()
+    best = im.loc[idx]
+    share = best.groupby("system").zeta.value_counts(normalize=True).rename("share_best")
+    mean = im.groupby(["system", "zeta"]).kappa_per_s.mean().rename("mean_kappa_per_s")
+    return pd.concat([mean, share], axis=1).fillna({"share_best": 0.0}).reset_index()
+
+
+@register("den_hartog_check", description="Appendix B (eq. B.5-B.8) frequency ratio and damping "
+          "against Den Hartog's absorber optimum")
+def den_hartog_check() -> pd.DataFrame:
+    """``mu, ratio_appendix_b, ratio_den_hartog, zeta_appendix_b, zeta_den_hartog``."""
+    rows = []
+    for mu in (0.01, 0.05, 0.1, 0.2, 0.5, 1.0, 2.0, 4.0):
+        r, z = tuning.appendix_b_tuning(1.0, mu, 1.0)
+        rows.append(dict(mu=mu, ratio_appendix_b=r, ratio_den_hartog=float(
+            tuning.den_hartog_ratio(mu)), zeta_appendix_b=z,
+            zeta_den_hartog=float(tuning.den_hartog_zeta(mu))))
+    return pd.DataFrame(rows)
+
+
+# --------------------------------------------------------------------------
+# retuning
+# --------------------------------------------------------------------------
+@cached
+def retuning_results() -> pd.DataFrame:
+    """IM fixed, at the fixed point of retuning, and at the best tuning scale."""
+    rows, sets = [], []
+    for system, cfg, build in _configs():
+        if system not in ("OLS", "LAURA-SARA"):
+            continue
+        g = _try(build, recipes.IM_ZETA)
+        if g is None:
+            continue
+        rows.append(dict(system=system, **cfg))
+        sets.append(g)
+    df = pd.DataFrame(rows)
+    df["kappa_fixed_per_s"] = sweeps.gain_sets_kappa(sets, missing="nan").kappa_per_s.to_numpy()
+    fp = tuning.im_fixed_point_batch(sets, zeta=recipes.IM_ZETA)
+    df["kappa_fixed_point_per_s"] = [f.kappa for f in fp]
+    df["fixed_point_scale"] = [f.scale for f in fp]
+    df["fixed_point_converged"] = [f.converged for f in fp]
+    # a fixed point that did not converge is not a result: its kappa is withheld
+    df.loc[~df.fixed_point_converged, "kappa_fixed_point_per_s"] = np.nan
+    kb, sb = tuning.im_best_scale(sets, zeta=recipes.IM_ZETA)
+    df["kappa_best_scale_per_s"] = kb
+    df["best_scale"] = sb
+    return df
+
+
+@register("im_retuning", description="IM kappa as designed, retuned to its closed-loop dominant "
+          "frequency (fixed point) and at the best tuning scale, OLS and LAURA-SARA")
+def im_retuning() -> pd.DataFrame:
+    """``system, [laura2_deg,] theta_s1_deg, theta_s2_deg, kappa_fixed_per_s,
+    kappa_fixed_point_per_s, fixed_point_scale, fixed_point_converged,
+    kappa_best_scale_per_s, best_scale``."""
+    return retuning_results().copy()
+
+
+# --------------------------------------------------------------------------
+# the bound
+# --------------------------------------------------------------------------
+def _bound_cases():
+    """``(system, cfg, im GainSet, {pped method: GainSet (diagonal)}, {full pped: GainSet})``."""
+    out = []
+    for s in VS_SYSTEMS:
+        for a in _grid(VS_STEP_DEG):
+            out.append((s, dict(theta_r_deg=a), recipes.vs_gains("im", s, a),
+                        {m: recipes.vs_gains(m, s, a) for m in ("pped_a", "pped_b")}, {}))
+    for a in _grid(BOUND_OLS_STEP_DEG):
+        for b in _grid(BOUND_OLS_STEP_DEG):
+            gs = recipes.ols_gain_sets(a, b, 0.0)
+            full = recipes.ols_gain_sets(a, b, 0.0, methods=("pped_a", "pped_b"),
+                                         diagonal=dict(pped_a=False, pped_b=False))
+            out.append(("OLS", dict(theta_s1_deg=a, theta_s2_deg=b), gs["im"],
+                        {m: gs[m] for m in ("pped_a", "pped_b")}, full))
+    for L2 in LS_LAURA2_DEG:
+        for a in _grid(LS_STEP_DEG):
+            for b in _grid(LS_STEP_DEG):
+                im = _try(recipes.laura_sara_gains, "im", L2, a, b, 0.0)
+                if im is None:
+                    continue
+                pp = recipes.laura_sara_gains("pped", L2, a, b, 0.0, diagonal=True)
+                out.append(("LAURA-SARA", dict(laura2_deg=L2, theta_s1_deg=a, theta_s2_deg=b),
+                            im, {"pped": pp}, {}))
+    return out
+
+
+def _bound_over(groups, objective):
+    """Run the batched bound per plant structure; returns {(case, structure): Bound}."""
+    out = {}
+    for key, items in groups.items():
+        models = [m for _, m, _ in items]
+        starts = [st for _, _, st in items]
+        res = bounds.damping_bound_batch(models, list(key[1]), starts=starts, objective=objective)
+        for (case, _, _), r in zip(items, res):
+            out[(case, key)] = r
+    return out
+
+
+@cached
+def bound_results() -> pd.DataFrame:
+    """The decentralised-PD bound, IM and P-PED fractions, and the LQR reference."""
+    cases = _bound_cases()
+    groups: dict = {}
+    for c, (system, cfg, im, pp, full) in enumerate(cases):
+        m = im.plant()
+        groups.setdefault((tuple(m.names), tuple(im.joints)), []).append(
+            (c, m, [(im.P, im.D)]))
+        for g in pp.values():
+            mp = g.plant()
+            groups.setdefault((tuple(mp.names), tuple(g.joints)), []).append(
+                (c, mp, [(g.P, g.D) for g in pp.values()]))
+            break  # one entry per structure; all P-PED starts go in it
+    res = {obj: _bound_over(groups, obj) for obj in ("first_mode", "slowest_strain")}
+    rows = []
+    for c, (system, cfg, im, pp, full) in enumerate(cases):
+        b_fm = max((r for (cc, _), r in res["first_mode"].items() if cc == c),
+                   key=lambda r: r.kappa)
+        b_ss = max((r.kappa for (cc, _), r in res["slowest_strain"].items() if cc == c))
+        k_im = sweeps.gain_sets_kappa([im]).iloc[0]
+        k_im_ss = sweeps.gain_sets_kappa([im], dominant="slowest_strain").kappa_per_s.iloc[0]
+        row = dict(system=system, **cfg, kappa_bound_per_s=b_fm.kappa,
+                   kappa_bound_slowest_per_s=b_ss, bound_from_start=b_fm.from_start,
+                   kappa_im_per_s=k_im.kappa_per_s, kappa_im_slowest_per_s=k_im_ss)
+        for m, g in pp.items():
+            row[f"kappa_{m}_per_s"] = sweeps.gain_sets_kappa([g]).kappa_per_s.iloc[0]
+        for m, g in full.items():
+            row[f"kappa_{m}_full_per_s"] = sweeps.gain_sets_kappa([g]).kappa_per_s.iloc[0]
+        rows.append(row)
+    df = pd.DataFrame(rows)
+    df["im_fraction"] = df.kappa_im_per_s / df.kappa_bound_per_s
+    for m in ("pped_a", "pped_b", "pped", "pped_a_full", "pped_b_full"):
+        if f"kappa_{m}_per_s" in df:
+            df[f"{m}_fraction"] = df[f"kappa_{m}_per_s"] / df.kappa_bound_per_s
+    # LQR reference with IM's peak torque, coarse OLS subset
+    df["kappa_lqr_per_s"] = np.nan
+    df["lqr_matched"] = pd.array([pd.NA] * len(df), dtype="boolean")
+    for c, (system, cfg, im, pp, full) in enumerate(cases):
+        if system != "OLS" or cfg["theta_s1_deg"] % LQR_STEP_DEG or \
+                cfg["theta_s2_deg"] % LQR_STEP_DEG:
+            continue
+        m = im.plant()
+        x0 = simulate.base_deflection_state(m, ["y_b", "theta_b"], _Q_B0, rigid=im.joints)
+        t_end = 10.0 / max(sweeps.gain_sets_kappa([im]).freq_hz.iloc[0], 1e-3)
+        budget = bounds.pd_peak_torque(m, im.joints, im.P, im.D, x0, t_end=t_end)
+        lq = bounds.lqr_reference(m, im.joints, x0, budget)
+        df.loc[c, "kappa_lqr_per_s"] = lq.kappa
+        df.loc[c, "lqr_matched"] = lq.matched
+    return df
+
+
+@register("damping_bound", description="Largest eigenvalue kappa of decentralised joint PD, IM "
+          "and P-PED as fractions of it, and a full-state LQR reference (same torque as IM)")
+def damping_bound() -> pd.DataFrame:
+    """``system, configuration columns, kappa_bound_per_s, kappa_bound_slowest_per_s,
+    kappa_im_per_s, kappa_pped*_per_s, *_fraction, kappa_lqr_per_s, lqr_matched``."""
+    return bound_results().copy()
+
+
+# --------------------------------------------------------------------------
+# where to put the micro-manipulator
+# --------------------------------------------------------------------------
+def _choice(kap: pd.DataFrame, mp: pd.DataFrame, keys, by) -> list[dict]:
+    """Rows of :func:`configuration_choice` for one manipulator (tidy κ and map tables)."""
+    rows = []
+    for meth, ks in kap.groupby("method"):
+        ks = ks.dropna(subset=["kappa_per_s"])
+        best = ks.kappa_per_s.max()
+        n_top = max(1, int(round(TOP_SHARE * len(ks))))
+        top_k = set(map(tuple, ks.nlargest(n_top, "kappa_per_s")[keys].to_numpy()))
+        for name, ms in mp.groupby("map"):
+            j = ks.merge(ms, on=keys)
+            pick = j.loc[j.value.idxmax()]
+            top_m = set(map(tuple, j.nlargest(n_top, "value")[keys].to_numpy()))
+            rows.append(dict(**by, method=meth, map=name,
+                             **{f"pick_{k}": pick[k] for k in keys},
+                             kappa_pick_per_s=float(pick.kappa_per_s),
+                             kappa_best_per_s=float(best),
+                             regret=float((best - pick.kappa_per_s) / best),
+                             top10_overlap=len(top_k & top_m) / n_top))
+    return rows
+
+
+@cached
+def choice_results() -> pd.DataFrame:
+    """Map picks, their κ, regret and top-10 % overlap (see :func:`configuration_choice`)."""
+    rows = []
+    th = _grid(VS_STEP_DEG)
+    vm = pf.vs_maps(theta_deg=th)
+    for s in VS_SYSTEMS:
+        sets, meta = [], []
+        for a in th:
+            for m in recipes.METHODS["vs"]:
+                sets.append(recipes.vs_gains(m, s, a))
+                meta.append(dict(theta_r_deg=a, method=m))
+        k = pd.concat([pd.DataFrame(meta), sweeps.gain_sets_kappa(sets)], axis=1)
+        rows += _choice(k, vm[vm.system == s], ["theta_r_deg"], dict(system=s))
+    g = _grid(OLS_STEP_DEG)
+    k = sweeps.ols_kappa_grid(g, g, progress=False)
+    rows += _choice(k, pf.ols_maps(g, g), ["theta_s1_deg", "theta_s2_deg"], dict(system="OLS"))
+    g = _grid(LS_STEP_DEG)
+    for L2 in LS_LAURA2_DEG:
+        mp = recipes.laura_sara_grid(L2, g, g, progress=False)
+        tidy = mp.melt(id_vars=["theta_s1_deg", "theta_s2_deg"],
+                       value_vars=["cm_norm", "adm_norm", "mim_norm"], var_name="map")
+        tidy["map"] = tidy["map"].str.replace("_norm", "", regex=False)
+        sets, meta = [], []
+        for a in g:
+            for b in g:
+                for m in recipes.METHODS["laura_sara"]:
+                    gs = _try(recipes.laura_sara_gains, m, L2, a, b, 0.0)
+                    if gs is not None:
+                        sets.append(gs)
+                        meta.append(dict(theta_s1_deg=a, theta_s2_deg=b, method=m))
+        k = pd.concat([pd.DataFrame(meta), sweeps.gain_sets_kappa(sets, missing="nan")], axis=1)
+        rows += _choice(k, tidy, ["theta_s1_deg", "theta_s2_deg"],
+                        dict(system="LAURA-SARA", laura2_deg=L2))
+    return pd.DataFrame(rows)
+
+
+@register("configuration_choice", description="The configuration each prediction map picks, "
+          "its true kappa, the regret against the best and the top-10 % overlap")
+def configuration_choice() -> pd.DataFrame:
+    """``system, [laura2_deg,] method, map, pick_*, kappa_pick_per_s, kappa_best_per_s, regret,
+    top10_overlap``."""
+    return choice_results().copy()
+
+
+# --------------------------------------------------------------------------
+# claims
+# --------------------------------------------------------------------------
+@claims_group("beyond")
+def beyond_claims() -> list[dict]:
+    """Findings of notebook 08 (no printed thesis value: kind ``finding``)."""
+    out = []
+    dh = den_hartog_check()
+    err = float(np.abs(dh.ratio_appendix_b / dh.ratio_den_hartog - 1).max())
+    out.append(claim("Appendix B frequency tuning equals Den Hartog's 1/(1+mu) (largest relative "
+                     "difference over mu = 0.01-4)", "App. B eq. B.5-B.8", "-", np.nan, err,
+                     kind="finding", note="analytic identity; the damping differs: "
+                     "zeta_B = sqrt(mu/(1+mu)) > Den Hartog's"))
+    z = zeta_results()
+    bz = best_zeta(z)
+    for s in ("VS2", "OLS", "LAURA-SARA"):
+        sub = bz[bz.system == s].set_index("zeta")
+        best = float(sub.mean_kappa_per_s.idxmax())
+        ratio = float(sub.mean_kappa_per_s.loc[recipes.IM_ZETA] / sub.mean_kappa_per_s.max())
+        out.append(claim(f"{s}: mean IM kappa at zeta = 0.5 as a share of the best zeta's "
+                         f"(best zeta {best:g})", "§5.1.2, Ch. 7", "-", np.nan, ratio,
+                         kind="finding", note="zeta in " + ", ".join(f"{x:g}" for x in
+                                                                      tuning.ZETAS)))
+    im = z[z.tuning == "im"]
+    d = z[z.tuning == "den_hartog"]
+    for s in ("OLS", "LAURA-SARA"):
+        r = float(d[d.system == s].kappa_per_s.mean() /
+                  im[(im.system == s) & (im.zeta == recipes.IM_ZETA)].kappa_per_s.mean())
+        out.append(claim(f"{s}: mean kappa of Den Hartog tuning / IM (zeta 0.5)", "Ch. 7", "-",
+                         np.nan, r, kind="finding",
+                         note="mu per configuration from the locked first mode"))
+    rt = retuning_results()
+    o = rt[rt.system == "OLS"]
+    c = o[(o.theta_s1_deg == 0) & (o.theta_s2_deg == 0)].iloc[0]
+    out.append(claim("OLS IM at (0, 0): kappa at the best tuning scale / as designed",
+                     "§5.2.2, Ch. 7", "-", np.nan,
+                     float(c.kappa_best_scale_per_s / c.kappa_fixed_per_s), kind="finding",
+                     note=f"best scale {c.best_scale:g} of the locked frequency"))
+    out.append(claim("OLS: share of configurations where retuning to the closed-loop frequency "
+                     "converges to a fixed point", "§5.2.2, Ch. 7", "-", np.nan,
+                     float(o.fixed_point_converged.mean()), kind="finding"))
+    b = bound_results()
+    for s in ("VS2", "OLS", "LAURA-SARA"):
+        sb = b[b.system == s]
+        out.append(claim(f"{s}: mean IM kappa as a fraction of the decentralised-PD bound",
+                         "Ch. 7", "-", np.nan, float(sb.im_fraction.mean()), kind="finding",
+                         note=f"IM within 90 % of the bound at "
+                         f"{(sb.im_fraction >= 0.9).mean():.0%} of the configurations"))
+    ch = choice_results()
+    for s, meth in (("OLS", "im"), ("OLS", "pped_a"), ("LAURA-SARA", "im")):
+        sc = ch[(ch.system == s) & (ch.method == meth) & (ch["map"] == "mim")]
+        out.append(claim(f"{s} {meth}: regret of the MIM's pick (worst LAURA angle)",
+                         "§5.1.3, §6.3.2", "-", np.nan, float(sc.regret.max()), kind="finding"))
+    return out

@@ -1,0 +1,330 @@
+"""Impedance Matching tuning beyond the thesis: ζ, Den Hartog's absorber and retuning.
+
+Chapter 7 asks for "the effect of different micro-manipulator damping
+ratios, ζ, and of adjusting the 'tuned' micro-manipulator frequencies
+online".  This module holds the pieces:
+
+* :func:`den_hartog_ratio`, :func:`den_hartog_zeta` -- Den Hartog's optimum
+  tuning of a damped vibration absorber (frequency ratio ``1/(1+mu)`` and
+  damping ratio ``sqrt(3 mu / (8 (1+mu)^3))``, ``mu = m_r / m_b``);
+* :func:`appendix_b_tuning` -- the frequency ratio and damping ratio of the
+  Appendix B design (eq. B.5-B.8) in the absorber's own terms: the ratio is
+  exactly Den Hartog's ``1/(1+mu)``;
+* :func:`effective_mass_ratio` -- an absorber mass ratio ``mu`` for a
+  micro-manipulator on a flexible structure, per configuration;
+* :func:`retuned_im` -- IM gains of a gain set with the tuned frequencies
+  scaled (eq. 3.32, 3.33-3.39);
+* :func:`im_fixed_point` -- IM retuned to the closed-loop dominant frequency
+  it produces, iterated to convergence (the offline form of the online
+  adjustment hypothesised in §5.2.2 and Chapter 7).
+
+References
+----------
+Van Vliet (1997), §3.4 (eq. 3.26-3.39), §5.1.2, §5.2.2, Chapter 7,
+Appendix B (eq. B.5-B.8); J. P. Den Hartog, *Mechanical Vibrations* (1956),
+§3.3.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Sequence
+
+import numpy as np
+
+from . import msd
+from .gains import GainSet, im_gains_diagonal, im_gains_full
+from .kappa import kappa_from_poles
+from .modal import check_symmetric_pd
+from .structures import LinearModel
+from .sweeps import gain_sets_kappa
+
+__all__ = [
+    "ZETAS",
+    "den_hartog_ratio",
+    "den_hartog_zeta",
+    "appendix_b_tuning",
+    "effective_mass_ratio",
+    "retuned_im",
+    "FixedPoint",
+    "im_fixed_point",
+    "RETUNE_SCALES",
+    "im_fixed_point_batch",
+    "im_best_scale",
+]
+
+#: The damping ratios of the ζ sweep (issue 14): from lightly damped to critical.
+#: The thesis's compromise value 0.5 (§5.1.2) is among them.
+ZETAS = (0.05, 0.1, 0.2, 0.3, 0.5, 0.7, 1.0)
+
+
+def den_hartog_ratio(mu):
+    """Den Hartog's optimum absorber tuning ``omega_r / omega_b = 1 / (1 + mu)``.
+
+    ``omega_r = sqrt(k_r / m_r)`` is the absorber's frequency on a fixed base,
+    ``omega_b = sqrt(k_b / m_b)`` the primary mass's without absorber,
+    ``mu = m_r / m_b``.  It equalises the two fixed points of the primary
+    mass's frequency response (Den Hartog 1956, §3.3).
+    """
+    mu = np.asarray(mu, float)
+    return 1.0 / (1.0 + mu)
+
+
+def den_hartog_zeta(mu):
+    """Den Hartog's optimum absorber damping ratio ``sqrt(3 mu / (8 (1 + mu)^3))``.
+
+    ``zeta = c_r / (2 m_r omega_r)`` at the tuning of :func:`den_hartog_ratio`
+    (Den Hartog 1956, §3.3; the "flat-top" frequency response).
+    """
+    mu = np.asarray(mu, float)
+    return np.sqrt(3.0 * mu / (8.0 * (1.0 + mu) ** 3))
+
+
+def appendix_b_tuning(m_b: float, m_r: float, k_b: float) -> tuple[float, float]:
+    """Frequency ratio and damping ratio of the Appendix B design (eq. B.5-B.8).
+
+    The gains of :func:`mmlib.msd.optimal_gains_analytic` expressed as an
+    absorber: ``omega_r / omega_b`` with ``omega_r = sqrt(k_r / m_r)``,
+    ``omega_b = sqrt(k_b / m_b)``, and ``zeta_r = c_r / (2 m_r omega_r)``.
+
+    Matching the constant terms of eq. B.3 and B.4 gives
+    ``(sigma_1 sigma_2)^2 = k_b k_r / (m_b m_r)``; with eq. B.7,
+    ``k_r = m_eff sigma_1 sigma_2`` and ``m_eff = m_b m_r / (m_b + m_r)``, this
+    is ``k_r = k_b m_b m_r / (m_b + m_r)^2``, i.e.
+    ``omega_r / omega_b = 1 / (1 + mu)``: Den Hartog's tuning
+    (:func:`den_hartog_ratio`), for every ``mu``.  The damping differs:
+    eq. B.8 gives ``zeta_r = sqrt(mu / (1 + mu))`` (``c_r = 2 sqrt(k_b m_b)
+    (m_r / (m_b + m_r))^{3/2}``), larger than Den Hartog's
+    (:func:`den_hartog_zeta`): the repeated-pole design maximises the
+    smallest damping ratio, Den Hartog minimises the peak response.
+
+    Returns
+    -------
+    ratio, zeta_r : float
+
+    References
+    ----------
+    Van Vliet (1997), Appendix B, eq. B.3-B.8.
+    """
+    g = msd.optimal_gains_analytic(m_b, m_r, k_b)
+    w_r = np.sqrt(g.k_r / m_r)
+    return float(w_r / np.sqrt(k_b / m_b)), float(g.c_r / (2.0 * m_r * w_r))
+
+
+def effective_mass_ratio(model: LinearModel, joints: Sequence[str], *, mode: int = 0) -> float:
+    """Absorber mass ratio ``mu`` of a micro-manipulator for one structural mode.
+
+    With the joints ``q_r`` locked the structure vibrates in mode ``phi``
+    (mass-normalised over the elastic coordinates ``q_e``, the coordinates
+    with structural stiffness).  Released, the joints let the part
+    ``m_a = phi^T M_er M_rr^-1 M_re phi`` of that modal mass (of 1) move
+    relative to the structure -- the absorber mass -- and ``1 - m_a`` stays
+    (the Schur complement ``M_ee - M_er M_rr^-1 M_re`` in the mode).  The
+    ratio ``mu = m_a / (1 - m_a)`` is exactly ``m_r / m_b`` for the
+    two-mass system of Appendix B (coordinates ``y_b`` and the relative
+    ``y_r``), and the per-configuration reading of Den Hartog's ``mu`` for
+    a manipulator (the option of issue 14).
+
+    Parameters
+    ----------
+    model : LinearModel
+        Manipulator with the joints free (zero stiffness on ``joints``).
+    joints : sequence of str
+        The micro-manipulator joints ``q_r``.
+    mode : int
+        Locked mode (0: the dominant, §3.4.1).
+
+    Returns
+    -------
+    float
+
+    References
+    ----------
+    Van Vliet (1997), eq. 3.2 (partition), §3.4.1, §4.3 (eq. 4.14);
+    Den Hartog (1956), §3.3.
+    """
+    r = model.index(list(joints))
+    K = model.K
+    scale = max(np.abs(K).max(), 1e-300)
+    e = [i for i in range(model.n) if i not in r and np.abs(K[i]).max() > 1e-12 * scale]
+    M = model.M
+    Mee, Kee = M[np.ix_(e, e)], K[np.ix_(e, e)]
+    check_symmetric_pd("M_ee", Mee)
+    L = np.linalg.cholesky(Mee)
+    Li = np.linalg.inv(L)
+    w2, U = np.linalg.eigh(Li @ Kee @ Li.T)
+    phi = Li.T @ U[:, mode]
+    Mre = M[np.ix_(r, e)]
+    m_a = float(phi @ Mre.T @ np.linalg.solve(M[np.ix_(r, r)], Mre @ phi))
+    return m_a / (1.0 - m_a)
+
+
+def retuned_im(gs: GainSet, scale: float | Sequence[float], *, zeta: float) -> GainSet:
+    """IM gains of ``gs`` with its tuned frequencies multiplied by ``scale``.
+
+    One joint or full IM (``len(omega_tuned) == 1``): eq. 3.32 with
+    ``omega_e -> scale omega_e``; two-joint diagonal IM: eq. 3.33-3.39 with
+    both frequencies scaled (a scalar keeps their ratio).
+
+    Parameters
+    ----------
+    gs : GainSet
+        An IM gain set from :mod:`mmlib.recipes` (``info["omega_tuned"]``).
+    scale : float or sequence of float
+    zeta : float
+        Damping ratio.
+
+    Returns
+    -------
+    GainSet
+        ``info["omega_tuned"]`` the new frequencies.
+    """
+    if gs.method != "im":
+        raise ValueError(f"retuned_im needs an IM gain set, got {gs.method!r}")
+    w = np.asarray(gs.info["omega_tuned"], float) * np.asarray(scale, float)
+    m = gs.plant()
+    idx = m.index(gs.joints)
+    M_rr = m.M[np.ix_(idx, idx)]
+    if len(gs.joints) == 2 and len(w) == 2:
+        P, D = im_gains_diagonal(M_rr, w[0], w[1], zeta)
+    else:
+        P, D = im_gains_full(M_rr, w[0], zeta)
+    return GainSet("im", list(gs.joints), P, D, list(gs.locked), dict(omega_tuned=w),
+                   model=gs.model)
+
+
+@dataclass
+class FixedPoint:
+    """Result of :func:`im_fixed_point`.
+
+    Attributes
+    ----------
+    kappa : float
+        Eigenvalue κ at the fixed point (1/s).
+    scale : float
+        Tuned frequency / locked frequency at the fixed point.
+    iterations : int
+    converged : bool
+    gains : GainSet
+        The retuned gains.
+    """
+
+    kappa: float
+    scale: float
+    iterations: int
+    converged: bool
+    gains: GainSet
+
+
+def im_fixed_point(gs: GainSet, *, zeta: float, tol: float = 1e-6, max_iter: int = 50,
+                   relax: float = 1.0) -> FixedPoint:
+    """IM retuned to the closed-loop dominant frequency it produces, to a fixed point.
+
+    IM tunes the micro-manipulator to the dominant frequency with the joints
+    *locked*; its own compliance then moves that frequency (Figures 5.3,
+    5.11, 6.6), which §5.2.2 holds responsible for the truncated region and
+    proposes to follow online.  Offline: tune to ``omega``, compute the
+    closed-loop frequency ``omega_cl(omega)`` of the pole that carries the
+    locked first mode (:func:`mmlib.kappa.kappa_from_poles`), retune to it
+    (both tuned frequencies scaled by ``omega_cl / omega_1``,
+    :func:`retuned_im`), until ``|omega_cl / omega - 1| < tol``.
+
+    Parameters
+    ----------
+    gs : GainSet
+        IM gains at the configuration (locked-system tuning).
+    zeta : float
+    tol : float
+    max_iter : int
+    relax : float
+        Under-relaxation of the update of the scale (1: plain iteration).
+
+    Returns
+    -------
+    FixedPoint
+        ``converged`` False if ``max_iter`` was reached (the last iterate is
+        returned and must be flagged by the caller).
+    """
+    w1 = float(np.asarray(gs.info["omega_tuned"], float)[0])
+    s = 1.0
+    g = gs
+    m = gs.plant()
+    for it in range(1, max_iter + 1):
+        g = retuned_im(gs, s, zeta=zeta)
+        pk = kappa_from_poles(g.closed_loop(), m.M, m.K)
+        w_cl = 2 * np.pi * pk.freq_hz
+        target = w_cl / w1
+        if abs(target / s - 1.0) < tol:
+            return FixedPoint(pk.kappa, s, it, True, g)
+        s = (1 - relax) * s + relax * target
+    pk = kappa_from_poles(g.closed_loop(), m.M, m.K)
+    return FixedPoint(pk.kappa, s, max_iter, False, g)
+
+
+#: Tuning scales (tuned frequency / locked frequency) searched by
+#: :func:`im_best_scale`: 0.3 to 1.5 in steps of 0.05.
+RETUNE_SCALES = tuple(np.round(np.arange(0.30, 1.5001, 0.05), 2))
+
+
+def im_fixed_point_batch(gain_sets: Sequence[GainSet], *, zeta: float, tol: float = 1e-6,
+                         max_iter: int = 50) -> list[FixedPoint]:
+    """:func:`im_fixed_point` for many configurations, each iteration decomposed in one stack.
+
+    The same iteration (``relax = 1``), all configurations advanced together
+    (:func:`mmlib.sweeps.gain_sets_kappa`); each configuration stops when it
+    has converged.
+    """
+    gs = list(gain_sets)
+    N = len(gs)
+    w1 = np.array([float(np.asarray(g.info["omega_tuned"], float)[0]) for g in gs])
+    s = np.ones(N)
+    done = np.zeros(N, bool)
+    its = np.zeros(N, int)
+    kap = np.full(N, np.nan)
+    cur = list(gs)
+    for it in range(1, max_iter + 1):
+        act = np.flatnonzero(~done)
+        if act.size == 0:
+            break
+        sets = [retuned_im(gs[i], s[i], zeta=zeta) for i in act]
+        k = gain_sets_kappa(sets, missing="nan")
+        target = 2 * np.pi * k.freq_hz.to_numpy() / w1[act]
+        for j, i in enumerate(act):
+            cur[i] = sets[j]
+            kap[i] = k.kappa_per_s.iloc[j]
+            its[i] = it
+            if not np.isfinite(target[j]) or target[j] <= 0:
+                done[i] = True  # no qualifying pole: stop, not converged
+                its[i] = max_iter + 1
+            elif abs(target[j] / s[i] - 1.0) < tol:
+                done[i] = True
+            else:
+                s[i] = target[j]
+    conv = done & (its <= max_iter)
+    return [FixedPoint(float(kap[i]), float(s[i]), int(min(its[i], max_iter)), bool(conv[i]),
+                       cur[i]) for i in range(N)]
+
+
+def im_best_scale(gain_sets: Sequence[GainSet], *, zeta: float,
+                  scales: Sequence[float] = RETUNE_SCALES) -> tuple[np.ndarray, np.ndarray]:
+    """The tuning scale in ``scales`` that maximises the eigenvalue κ, per configuration.
+
+    An offline upper reference for any retuning scheme that moves the tuned
+    frequencies together (:func:`retuned_im`): what the best single retuning
+    of IM would give at each configuration.
+
+    Returns
+    -------
+    kappa, scale : ndarray, shape (N,)
+        The best κ (1/s) and the scale that reaches it (NaN where no scale
+        gives a qualifying pole).
+    """
+    gs = list(gain_sets)
+    sc = np.asarray(scales, float)
+    sets = [retuned_im(g, x, zeta=zeta) for g in gs for x in sc]
+    k = gain_sets_kappa(sets, missing="nan").kappa_per_s.to_numpy().reshape(len(gs), len(sc))
+    kk = np.where(np.isfinite(k), k, -np.inf)
+    j = np.argmax(kk, axis=1)
+    best = kk[np.arange(len(gs)), j]
+    ok = np.isfinite(best)
+    return np.where(ok, best, np.nan), np.where(ok, sc[j], np.nan)
