@@ -42,10 +42,12 @@ from .. import bounds, maps, msd, recipes, simulate, sweeps, tuning
 from .. import performance as pf
 from ..cache import cached
 from ..models import SARA_BASE, SARA_JOINTS, VS_SYSTEMS, laura_sara, ols
+from .ch7 import TRUNCATION
 from .registry import register
 from .scorecard import claim, claims_group
 
-__all__ = ["VS_STEP_DEG", "OLS_STEP_DEG", "LS_STEP_DEG", "LS_LAURA2_DEG", "BOUND_OLS_STEP_DEG",
+__all__ = ["VS_STEP_DEG", "OLS_STEP_DEG", "LS_STEP_DEG", "LS_LAURA2_DEG", "BOUND_VS_STEP_DEG", "BOUND_OLS_STEP_DEG",
+           "BOUND_LS_STEP_DEG",
            "LQR_STEP_DEG", "TOP_SHARE", "zeta_results", "retuning_results", "bound_results",
            "choice_results"]
 
@@ -55,10 +57,24 @@ OLS_STEP_DEG = 15.0
 LS_STEP_DEG = 45.0
 #: LAURA elbow angles of the experiments (§6.2).
 LS_LAURA2_DEG = (-15.0, 60.0)
-#: The bound is searched on a coarser OLS grid (30 deg) to keep notebook 08 under 90 s.
-BOUND_OLS_STEP_DEG = 30.0
-#: The LQR reference on the OLS configurations with both angles multiples of 60 deg.
-LQR_STEP_DEG = 60.0
+#: The bound is searched on coarser grids (VS 10 deg, OLS 45 deg, LAURA-SARA 90 deg) to keep
+#: notebook 08 under 90 s from a cold cache.
+BOUND_VS_STEP_DEG = 10.0
+BOUND_OLS_STEP_DEG = 45.0
+BOUND_LS_STEP_DEG = 90.0
+#: The bound on LAURA-SARA at the first experimental LAURA angle only (its 24-state closed
+#: loops dominate the cost of the search).
+BOUND_LS_LAURA2_DEG = (-15.0,)
+#: Search options of :func:`mmlib.bounds.damping_bound_batch` used for the tables.
+BOUND_OPTIONS = dict(max_iter=40, min_step=0.1)
+#: Systems whose P-PED plant (all micro joints free) is searched as well; elsewhere the
+#: P-PED gains enter the bound as candidates only (their kappa, not a search from them).
+#: VS has one plant for both methods.
+BOUND_SEARCH_PPED_PLANT = ("OLS",)
+#: Systems with the second bound, maximising the slowest strain-carrying pole.
+BOUND_SLOWEST_SYSTEMS = ("VS1", "VS2", "VS3", "VS4", "OLS")
+#: The LQR reference on the OLS configurations with both angles multiples of 90 deg.
+LQR_STEP_DEG = 90.0
 #: "Top 10 %" of :func:`configuration_choice`.
 TOP_SHARE = 0.10
 
@@ -204,7 +220,7 @@ def _bound_cases():
     """``(system, cfg, im GainSet, {pped method: GainSet (diagonal)}, {full pped: GainSet})``."""
     out = []
     for s in VS_SYSTEMS:
-        for a in _grid(VS_STEP_DEG):
+        for a in _grid(BOUND_VS_STEP_DEG):
             out.append((s, dict(theta_r_deg=a), recipes.vs_gains("im", s, a),
                         {m: recipes.vs_gains(m, s, a) for m in ("pped_a", "pped_b")}, {}))
     for a in _grid(BOUND_OLS_STEP_DEG):
@@ -214,9 +230,9 @@ def _bound_cases():
                                          diagonal=dict(pped_a=False, pped_b=False))
             out.append(("OLS", dict(theta_s1_deg=a, theta_s2_deg=b), gs["im"],
                         {m: gs[m] for m in ("pped_a", "pped_b")}, full))
-    for L2 in LS_LAURA2_DEG:
-        for a in _grid(LS_STEP_DEG):
-            for b in _grid(LS_STEP_DEG):
+    for L2 in BOUND_LS_LAURA2_DEG:
+        for a in _grid(BOUND_LS_STEP_DEG):
+            for b in _grid(BOUND_LS_STEP_DEG):
                 im = _try(recipes.laura_sara_gains, "im", L2, a, b, 0.0)
                 if im is None:
                     continue
@@ -227,12 +243,18 @@ def _bound_cases():
 
 
 def _bound_over(groups, objective):
-    """Run the batched bound per plant structure; returns {(case, structure): Bound}."""
+    """Run the batched bound per plant structure; returns {(case, structure): Bound}.
+
+    ``groups``: ``{(names, joints, search): [(case, plant, starts)]}``; where ``search`` is
+    False only the starts are evaluated (``max_iter=0``, no default starts).
+    """
     out = {}
     for key, items in groups.items():
         models = [m for _, m, _ in items]
         starts = [st for _, _, st in items]
-        res = bounds.damping_bound_batch(models, list(key[1]), starts=starts, objective=objective)
+        opts = dict(BOUND_OPTIONS) if key[2] else dict(max_iter=0, default_starts=())
+        res = bounds.damping_bound_batch(models, list(key[1]), starts=starts, objective=objective,
+                                         **opts)
         for (case, _, _), r in zip(items, res):
             out[(case, key)] = r
     return out
@@ -243,33 +265,48 @@ def bound_results() -> pd.DataFrame:
     """The decentralised-PD bound, IM and P-PED fractions, and the LQR reference."""
     cases = _bound_cases()
     groups: dict = {}
+    slow: dict = {}
     for c, (system, cfg, im, pp, full) in enumerate(cases):
         m = im.plant()
-        groups.setdefault((tuple(m.names), tuple(im.joints)), []).append(
-            (c, m, [(im.P, im.D)]))
-        for g in pp.values():
-            mp = g.plant()
-            groups.setdefault((tuple(mp.names), tuple(g.joints)), []).append(
-                (c, mp, [(g.P, g.D) for g in pp.values()]))
-            break  # one entry per structure; all P-PED starts go in it
-    res = {obj: _bound_over(groups, obj) for obj in ("first_mode", "slowest_strain")}
+        g0 = next(iter(pp.values()))
+        mp = g0.plant()
+        pp_starts = [(g.P, g.D) for g in pp.values()]
+        if mp.names == m.names and g0.joints == im.joints:  # one plant for both methods (VS)
+            items = [((tuple(m.names), tuple(im.joints), True), m, [(im.P, im.D)] + pp_starts)]
+        else:
+            search = system in BOUND_SEARCH_PPED_PLANT
+            items = [((tuple(m.names), tuple(im.joints), True), m, [(im.P, im.D)]),
+                     ((tuple(mp.names), tuple(g0.joints), search), mp, pp_starts)]
+        for key, plant, st in items:
+            groups.setdefault(key, []).append((c, plant, st))
+            if system in BOUND_SLOWEST_SYSTEMS:
+                slow.setdefault(key, []).append((c, plant, st))
+    res = {"first_mode": _bound_over(groups, "first_mode"),
+           "slowest_strain": _bound_over(slow, "slowest_strain")}
     rows = []
     for c, (system, cfg, im, pp, full) in enumerate(cases):
         b_fm = max((r for (cc, _), r in res["first_mode"].items() if cc == c),
                    key=lambda r: r.kappa)
-        b_ss = max((r.kappa for (cc, _), r in res["slowest_strain"].items() if cc == c))
-        k_im = sweeps.gain_sets_kappa([im]).iloc[0]
-        k_im_ss = sweeps.gain_sets_kappa([im], dominant="slowest_strain").kappa_per_s.iloc[0]
+        b_ss = max((r.kappa for (cc, _), r in res["slowest_strain"].items() if cc == c),
+                   default=np.nan)
         row = dict(system=system, **cfg, kappa_bound_per_s=b_fm.kappa,
-                   kappa_bound_slowest_per_s=b_ss, bound_from_start=b_fm.from_start,
-                   kappa_im_per_s=k_im.kappa_per_s, kappa_im_slowest_per_s=k_im_ss)
-        for m, g in pp.items():
-            row[f"kappa_{m}_per_s"] = sweeps.gain_sets_kappa([g]).kappa_per_s.iloc[0]
-        for m, g in full.items():
-            row[f"kappa_{m}_full_per_s"] = sweeps.gain_sets_kappa([g]).kappa_per_s.iloc[0]
+                   kappa_bound_slowest_per_s=b_ss, bound_from_start=b_fm.from_start)
         rows.append(row)
     df = pd.DataFrame(rows)
+    ims = [c[2] for c in cases]
+    df["kappa_im_per_s"] = sweeps.gain_sets_kappa(ims).kappa_per_s.to_numpy()
+    df["kappa_im_slowest_per_s"] = sweeps.gain_sets_kappa(
+        ims, dominant="slowest_strain").kappa_per_s.to_numpy()
+    for slot, suffix in ((3, ""), (4, "_full")):
+        names = sorted({m for c in cases for m in c[slot]})
+        for m in names:
+            at = [i for i, c in enumerate(cases) if m in c[slot]]
+            k = sweeps.gain_sets_kappa([cases[i][slot][m] for i in at],
+                                       missing="nan").kappa_per_s.to_numpy()
+            df[f"kappa_{m}{suffix}_per_s"] = np.nan
+            df.loc[at, f"kappa_{m}{suffix}_per_s"] = k
     df["im_fraction"] = df.kappa_im_per_s / df.kappa_bound_per_s
+    df["im_slowest_fraction"] = df.kappa_im_slowest_per_s / df.kappa_bound_slowest_per_s
     for m in ("pped_a", "pped_b", "pped", "pped_a_full", "pped_b_full"):
         if f"kappa_{m}_per_s" in df:
             df[f"{m}_fraction"] = df[f"kappa_{m}_per_s"] / df.kappa_bound_per_s
@@ -382,7 +419,7 @@ def beyond_claims() -> list[dict]:
                      "zeta_B = sqrt(mu/(1+mu)) > Den Hartog's"))
     z = zeta_results()
     bz = best_zeta(z)
-    for s in ("VS2", "OLS", "LAURA-SARA"):
+    for s in tuple(VS_SYSTEMS) + ("OLS", "LAURA-SARA"):
         sub = bz[bz.system == s].set_index("zeta")
         best = float(sub.mean_kappa_per_s.idxmax())
         ratio = float(sub.mean_kappa_per_s.loc[recipes.IM_ZETA] / sub.mean_kappa_per_s.max())
@@ -405,6 +442,15 @@ def beyond_claims() -> list[dict]:
                      "§5.2.2, Ch. 7", "-", np.nan,
                      float(c.kappa_best_scale_per_s / c.kappa_fixed_per_s), kind="finding",
                      note=f"best scale {c.best_scale:g} of the locked frequency"))
+    for col, lab in (("kappa_fixed_per_s", "as designed"),
+                     ("kappa_fixed_point_per_s", "at the fixed point"),
+                     ("kappa_best_scale_per_s", "at the best tuning scale")):
+        out.append(claim(f"OLS IM {lab}: kappa at (0, 0) as a share of the grid's peak",
+                         "§5.2.2, Ch. 7", "-", np.nan, float(c[col] / o[col].max()),
+                         kind="finding", note=f"truncated below {TRUNCATION:.0%} "
+                         "(mmlib.results.ch7.TRUNCATION)" + (
+                             "; no fixed point at (0, 0): retuning drifts and did not converge"
+                             if not np.isfinite(c[col]) else "")))
     out.append(claim("OLS: share of configurations where retuning to the closed-loop frequency "
                      "converges to a fixed point", "§5.2.2, Ch. 7", "-", np.nan,
                      float(o.fixed_point_converged.mean()), kind="finding"))
@@ -415,9 +461,15 @@ def beyond_claims() -> list[dict]:
                          "Ch. 7", "-", np.nan, float(sb.im_fraction.mean()), kind="finding",
                          note=f"IM within 90 % of the bound at "
                          f"{(sb.im_fraction >= 0.9).mean():.0%} of the configurations"))
+        if sb.im_slowest_fraction.notna().any():
+            out.append(claim(f"{s}: mean IM slowest-strain kappa as a fraction of the "
+                             "slowest-strain bound", "Ch. 7", "-", np.nan,
+                             float(sb.im_slowest_fraction.mean()), kind="finding",
+                             note="bound maximising the slowest strain-carrying pole"))
     ch = choice_results()
     for s, meth in (("OLS", "im"), ("OLS", "pped_a"), ("LAURA-SARA", "im")):
         sc = ch[(ch.system == s) & (ch.method == meth) & (ch["map"] == "mim")]
-        out.append(claim(f"{s} {meth}: regret of the MIM's pick (worst LAURA angle)",
+        worst = " (worst LAURA angle)" if s == "LAURA-SARA" else ""
+        out.append(claim(f"{s} {meth}: regret of the MIM's pick{worst}",
                          "§5.1.3, §6.3.2", "-", np.nan, float(sc.regret.max()), kind="finding"))
     return out
