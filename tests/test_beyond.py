@@ -1,0 +1,139 @@
+"""Issue 14: batched kappa, Den Hartog tuning, retuning and the decentralised-PD bound."""
+
+import numpy as np
+import pytest
+
+from mmlib import bounds, gains, kappa, modal, recipes, simulate, sweeps, tuning
+from mmlib.structures import LinearModel
+from mmlib.testing import assert_rel_close
+
+
+def _loop_kappa(gs, dominant="first_mode"):
+    m = gs.plant()
+    return kappa.kappa_from_poles(gs.closed_loop(), m.M, m.K, dominant=dominant).kappa
+
+
+def test_batched_kappa_equals_the_loop_kappa():
+    # VS, OLS (full P-PED, diagonal IM) and LAURA-SARA (design model) gain sets, mixed
+    sets = [recipes.vs_gains(m, "VS2", a) for m in recipes.METHODS["vs"] for a in (-60.0, 0.0, 90.0)]
+    for a, b in ((0.0, 0.0), (45.0, -90.0), (150.0, 30.0)):
+        d = recipes.ols_gain_sets(a, b, 0.0, diagonal=dict(pped_a=False, pped_b=False, im=True))
+        sets += list(d.values())
+    sets += [recipes.laura_sara_gains(m, -15.0, 45.0, 90.0) for m in ("pped", "im")]
+    for dominant in ("first_mode", "slowest_strain"):
+        got = sweeps.gain_sets_kappa(sets, dominant=dominant).kappa_per_s.to_numpy()
+        ref = np.array([_loop_kappa(g, dominant) for g in sets])
+        assert np.max(np.abs(got - ref)) <= 1e-9 * max(1.0, np.abs(ref).max()), dominant
+
+
+def test_ols_gain_sets_are_the_recipe_gains():
+    d = recipes.ols_gain_sets(30.0, -60.0, 0.0, diagonal=dict(pped_a=False, pped_b=True, im=True))
+    for meth, diag in (("pped_a", False), ("pped_b", True), ("im", True)):
+        ref = recipes.ols_gains(meth, 30.0, -60.0, 0.0, diagonal=diag)
+        np.testing.assert_array_equal(d[meth].P, ref.P)
+        np.testing.assert_array_equal(d[meth].D, ref.D)
+
+
+def test_ols_kappa_grid_equals_the_study():
+    from mmlib import performance as pf
+
+    g = [-90.0, 0.0, 75.0]
+    b = sweeps.ols_kappa_grid(g, g, progress=False)
+    ref = pf.ols_study(g, g, time_history=False, progress=False)
+    assert list(b.method) == list(ref.method)
+    np.testing.assert_allclose(b.kappa_per_s, ref.kappa_per_s, rtol=1e-9, atol=1e-12)
+
+
+def test_eig_checked_batch_repairs_vectors_like_the_single_version():
+    rng = np.random.default_rng(0)
+    A = rng.standard_normal((5, 6, 6))
+    A[2] = np.diag([1.0, 1.0 + 1e-14, 2.0, 3.0, 4.0, 5.0]) + np.diag([1.0] + [0.0] * 4, 1)
+    s, W = modal.eig_checked_batch(A)
+    for i in range(5):
+        res = np.abs(A[i] @ W[i] - W[i] * s[i]).max()
+        assert res <= 1e-8 * max(np.abs(A[i]).max(), 1.0)
+
+
+@pytest.mark.parametrize("mu", [0.01, 0.1, 0.5, 1.0, 3.0, 4.0, 8.0])
+def test_appendix_b_tuning_is_den_hartog(mu):
+    # eq. B.5-B.8: omega_r / omega_b = 1 / (1 + mu), analytically, for every branch
+    m_b, k_b = 2.5, 40.0
+    ratio, z = tuning.appendix_b_tuning(m_b, mu * m_b, k_b)
+    assert_rel_close(ratio, 1.0 / (1.0 + mu), 1e-12, "frequency ratio")
+    assert_rel_close(float(tuning.den_hartog_ratio(mu)), 1.0 / (1.0 + mu), 1e-15, "DH")
+    if mu <= 4.0:  # under- / critically damped branch: zeta_r = sqrt(mu / (1 + mu))
+        assert_rel_close(z, np.sqrt(mu / (1.0 + mu)), 1e-12, "zeta_r")
+
+
+def test_den_hartog_zeta_closed_form():
+    # sqrt(3 mu / (8 (1 + mu)^3)): mu = 1 -> sqrt(3/64)
+    assert_rel_close(float(tuning.den_hartog_zeta(1.0)), np.sqrt(3.0 / 64.0), 1e-15, "zeta_DH")
+
+
+def test_effective_mass_ratio_of_the_appendix_b_system():
+    m_b, m_r, k_b = 3.0, 1.2, 50.0
+    model = LinearModel(["y_b", "y_r"], np.array([[m_b + m_r, m_r], [m_r, m_r]]),
+                        np.array([[k_b, 0.0], [0.0, 0.0]]))
+    assert_rel_close(tuning.effective_mass_ratio(model, ["y_r"]), m_r / m_b, 1e-12, "mu")
+
+
+def test_retuned_im_at_scale_one_is_the_recipe():
+    for g in (recipes.vs_gains("im", "VS1", 20.0), recipes.ols_gains("im", 30.0, 60.0, 0.0)):
+        r = tuning.retuned_im(g, 1.0, zeta=recipes.IM_ZETA)
+        np.testing.assert_allclose(r.P, g.P, rtol=1e-14)
+        np.testing.assert_allclose(r.D, g.D, rtol=1e-14)
+
+
+def test_fixed_point_is_tuned_to_its_own_closed_loop_frequency():
+    sets = [recipes.vs_gains("im", "VS3", a) for a in (0.0, 40.0)]
+    sets += [recipes.ols_gains("im", 45.0, 90.0, 0.0)]
+    for fp in tuning.im_fixed_point_batch(sets, zeta=recipes.IM_ZETA, tol=1e-8):
+        if not fp.converged:
+            continue
+        m = fp.gains.plant()
+        pk = kappa.kappa_from_poles(fp.gains.closed_loop(), m.M, m.K)
+        assert_rel_close(2 * np.pi * pk.freq_hz, fp.gains.info["omega_tuned"][0], 1e-6, "fp")
+    assert any(fp.converged for fp in tuning.im_fixed_point_batch(sets, zeta=0.5))
+
+
+def test_bound_without_search_is_the_best_start():
+    g = recipes.ols_gains("im", 30.0, 60.0, 0.0)
+    m = g.plant()
+    half = (g.P * 0.5, g.D)
+    b = bounds.damping_bound(m, g.joints, starts=[(g.P, g.D), half], max_iter=0,
+                             default_starts=())
+    k = [_loop_kappa(g), _loop_kappa(gains.GainSet("im", g.joints, half[0], half[1], [], {},
+                                                   model=m))]
+    assert b.kappa == pytest.approx(max(k), rel=1e-12)
+
+
+def test_bound_is_at_least_im_and_pped_on_every_configuration(monkeypatch):
+    from mmlib.results import beyond as B
+
+    for name, step in (("BOUND_VS_STEP_DEG", 90.0), ("BOUND_OLS_STEP_DEG", 120.0),
+                       ("BOUND_LS_STEP_DEG", 180.0)):
+        monkeypatch.setattr(B, name, step)
+    monkeypatch.setattr(B, "BOUND_OPTIONS", dict(max_iter=8, min_step=0.25))
+    df = B.bound_results.__wrapped__()
+    assert set(df.system) == {"VS1", "VS2", "VS3", "VS4", "OLS", "LAURA-SARA"}
+    tol = 1e-12
+    assert (df.kappa_bound_per_s >= df.kappa_im_per_s - tol).all()
+    for col in ("kappa_pped_a_per_s", "kappa_pped_b_per_s", "kappa_pped_per_s"):
+        ok = df[col].notna()
+        assert ok.any()
+        assert (df.kappa_bound_per_s[ok] >= df[col][ok] - tol).all(), col
+    ok = df.kappa_bound_slowest_per_s.notna()
+    assert (df.kappa_bound_slowest_per_s[ok] >= df.kappa_im_slowest_per_s[ok] - tol).all()
+    # the search improves on IM somewhere (it is a search, not a copy of the starts)
+    assert (df.kappa_bound_per_s > 1.05 * df.kappa_im_per_s).any()
+
+
+def test_lqr_meets_the_torque_budget():
+    g = recipes.ols_gains("im", 0.0, 90.0, 0.0)
+    m = g.plant()
+    x0 = simulate.base_deflection_state(m, ["y_b", "theta_b"], (0.01, 0.0), rigid=g.joints)
+    budget = bounds.pd_peak_torque(m, g.joints, g.P, g.D, x0, t_end=30.0)
+    lq = bounds.lqr_reference(m, g.joints, x0, budget)
+    assert lq.matched
+    assert_rel_close(lq.peak_torque, budget, 1e-3, "peak torque")
+    assert lq.kappa > 0
