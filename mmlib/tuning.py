@@ -35,7 +35,7 @@ import numpy as np
 from . import msd
 from .gains import GainSet, im_gains_diagonal, im_gains_full
 from .kappa import kappa_from_poles
-from .modal import check_symmetric_pd
+from .modal import check_symmetric_pd, eig_checked
 from .structures import LinearModel
 from .sweeps import gain_sets_kappa
 
@@ -51,6 +51,9 @@ __all__ = [
     "RETUNE_SCALES",
     "im_fixed_point_batch",
     "im_best_scale",
+    "OnlineRetuning",
+    "OnlineResult",
+    "im_online",
 ]
 
 #: The damping ratios of the ζ sweep (issue 14): from lightly damped to critical.
@@ -328,3 +331,132 @@ def im_best_scale(gain_sets: Sequence[GainSet], *, zeta: float,
     best = kk[np.arange(len(gs)), j]
     ok = np.isfinite(best)
     return np.where(ok, best, np.nan), np.where(ok, sc[j], np.nan)
+
+
+@dataclass(frozen=True)
+class OnlineRetuning:
+    """The online retuning scheme of :func:`im_online` (issue 14, item 2b).
+
+    Estimator (the stated choice): zero crossings of the first
+    micro-manipulator joint's encoder signal ``q_r1`` (its angle about the
+    nominal configuration, the only measurement used).  At every upward
+    zero crossing (time found by linear interpolation between samples) the
+    interval since the previous one is one period of the motion the joint
+    sees; its frequency ``omega_est`` sets the new tuning scale
+    ``omega_est / omega_1`` (clipped to ``scale_limits``), and the IM gains
+    are recomputed (:func:`retuned_im`) and held until the next crossing.
+
+    Attributes
+    ----------
+    periods : float
+        Simulated time in periods of the locked first mode.
+    samples_per_period : int
+        Sampling (and gain-update) grid: the response is advanced exactly
+        (matrix exponential of the closed loop with the gains in force)
+        from sample to sample; a new gain takes effect at the sample after
+        the crossing that produced it.
+    scale_limits : (float, float)
+        Range of the tuning scale.
+    fit_start_periods : float
+        Start of the κ fit (locked periods): after the first updates.
+    """
+
+    periods: float = 30.0
+    samples_per_period: int = 32
+    scale_limits: tuple[float, float] = (0.3, 1.5)
+    fit_start_periods: float = 4.0
+
+
+@dataclass
+class OnlineResult:
+    """Result of :func:`im_online`.
+
+    Attributes
+    ----------
+    kappa, kappa_stderr : float
+        Time-history κ of the strain energy (envelope fit,
+        :func:`mmlib.kappa.fit_decay`); NaN where the fit refuses the record.
+    updates : int
+        Gain updates made.
+    final_scale : float
+        Tuning scale in force at the end.
+    """
+
+    kappa: float
+    kappa_stderr: float
+    updates: int
+    final_scale: float
+
+
+def im_online(gs: GainSet, x0: np.ndarray, *, zeta: float, update: bool = True,
+              scheme: OnlineRetuning = OnlineRetuning()) -> OnlineResult:
+    """Release with IM whose tuned frequencies follow the joint encoder online.
+
+    Simulates the release from ``x0`` (§5.1.2) with piecewise-constant IM
+    gains, retuned by :class:`OnlineRetuning` from the micro-manipulator's
+    own joint encoder, and fits κ to the strain energy ``q^T K q / 2``
+    (eq. 4.17-4.18).  With ``update=False`` the same simulation and fit with
+    the gains as designed: the like-for-like reference.
+
+    Parameters
+    ----------
+    gs : GainSet
+        IM gains as designed (locked tuning).
+    x0 : ndarray, shape (2n,)
+        Initial state of ``gs.plant()``.
+    zeta : float
+    update : bool
+    scheme : OnlineRetuning
+
+    Returns
+    -------
+    OnlineResult
+
+    References
+    ----------
+    Van Vliet (1997), §5.2.2 ("adjusting the micro-manipulator gain matrices
+    online"), Chapter 7, §4.4.
+    """
+    from .kappa import fit_decay
+
+    m = gs.plant()
+    n = m.n
+    j = m.index(gs.joints)[0]
+    w1 = float(np.asarray(gs.info["omega_tuned"], float)[0])
+    T1 = 2 * np.pi / w1
+    dt = T1 / scheme.samples_per_period
+    steps = int(np.ceil(scheme.periods * scheme.samples_per_period))
+    lo, hi = scheme.scale_limits
+
+    def phi(g):  # exact discretisation exp(A dt), from the eigen-decomposition of A
+        sv, W = eig_checked(g.closed_loop().A)
+        return np.real(W @ np.diag(np.exp(sv * dt)) @ np.linalg.inv(W))
+
+    Phi = phi(gs)
+    x = np.asarray(x0, float).copy()
+    t = np.arange(steps + 1) * dt
+    V = np.empty(steps + 1)
+    V[0] = 0.5 * x[:n] @ m.K @ x[:n]
+    last_up = None
+    updates = 0
+    s = 1.0
+    for k in range(steps):
+        y0 = x[j]
+        x = Phi @ x
+        V[k + 1] = 0.5 * x[:n] @ m.K @ x[:n]
+        y1 = x[j]
+        if update and y0 < 0.0 <= y1:
+            tc = t[k] + dt * (-y0) / (y1 - y0)
+            if last_up is not None and tc > last_up:
+                s_new = float(np.clip(T1 / (tc - last_up), lo, hi))
+                if s_new != s:
+                    s = s_new
+                    Phi = phi(retuned_im(gs, s, zeta=zeta))
+                    updates += 1
+            last_up = tc
+    try:
+        f = fit_decay(t, V, t_start=scheme.fit_start_periods * T1, method="envelope")
+        kap, se = f.kappa, f.stderr
+    except ValueError:
+        kap, se = np.nan, np.nan
+    return OnlineResult(float(kap), float(se), updates, s)

@@ -15,7 +15,8 @@ def _loop_kappa(gs, dominant="first_mode"):
 
 def test_batched_kappa_equals_the_loop_kappa():
     # VS, OLS (full P-PED, diagonal IM) and LAURA-SARA (design model) gain sets, mixed
-    sets = [recipes.vs_gains(m, "VS2", a) for m in recipes.METHODS["vs"] for a in (-60.0, 0.0, 90.0)]
+    sets = [recipes.vs_gains(m, "VS2", a) for m in recipes.METHODS["vs"]
+            for a in (-60.0, 0.0, 90.0)]
     for a, b in ((0.0, 0.0), (45.0, -90.0), (150.0, 30.0)):
         d = recipes.ols_gain_sets(a, b, 0.0, diagonal=dict(pped_a=False, pped_b=False, im=True))
         sets += list(d.values())
@@ -137,3 +138,25 @@ def test_lqr_meets_the_torque_budget():
     assert lq.matched
     assert_rel_close(lq.peak_torque, budget, 1e-3, "peak torque")
     assert lq.kappa > 0
+
+
+def test_online_retuning_without_updates_is_the_eigenvalue_kappa():
+    # a configuration with one dominant mode: the simulated decay (exact discretisation, envelope
+    # fit) gives the pole's kappa
+    g = recipes.ols_gains("im", 45.0, 90.0, 0.0)
+    m = g.plant()
+    x0 = simulate.base_deflection_state(m, ["y_b", "theta_b"], (0.01, 0.0), rigid=g.joints)
+    r = tuning.im_online(g, x0, zeta=recipes.IM_ZETA, update=False)
+    assert r.updates == 0
+    assert_rel_close(r.kappa, _loop_kappa(g), 1e-3, "kappa")
+
+
+def test_online_retuning_settles_on_the_fixed_point_where_one_exists():
+    g = recipes.ols_gains("im", 45.0, 90.0, 0.0)
+    m = g.plant()
+    x0 = simulate.base_deflection_state(m, ["y_b", "theta_b"], (0.01, 0.0), rigid=g.joints)
+    fp = tuning.im_fixed_point(g, zeta=recipes.IM_ZETA)
+    assert fp.converged
+    r = tuning.im_online(g, x0, zeta=recipes.IM_ZETA)
+    assert r.updates > 0
+    assert_rel_close(r.final_scale, fp.scale, 5e-3, "scale")

@@ -10,9 +10,11 @@ Registered tables
     :func:`mmlib.tuning.effective_mass_ratio`).
 ``im_retuning``
     IM as designed (locked tuning), retuned to its own closed-loop dominant
-    frequency (the fixed point, :func:`mmlib.tuning.im_fixed_point_batch`)
-    and at the best tuning scale (:func:`mmlib.tuning.im_best_scale`), OLS
-    and LAURA-SARA.
+    frequency (the fixed point, :func:`mmlib.tuning.im_fixed_point_batch`),
+    at the best tuning scale (:func:`mmlib.tuning.im_best_scale`), and
+    retuned online from the joint encoder (:func:`mmlib.tuning.im_online`,
+    time-history κ beside the same simulation with fixed gains), OLS and
+    LAURA-SARA.
 ``damping_bound``
     The largest eigenvalue κ of decentralised joint PD
     (:func:`mmlib.bounds.damping_bound_batch`) with IM and P-PED as
@@ -25,8 +27,12 @@ Registered tables
     Appendix B's frequency ratio against Den Hartog's ``1/(1+mu)`` over a
     range of mass ratios (analytic identity, eq. B.5-B.8).
 
+The online retuning (item 2b) is simulated on a coarser subset
+(:data:`ONLINE_OLS_STEP_DEG`, :data:`ONLINE_LS_STEP_DEG`) with
+:func:`mmlib.tuning.im_online`.
+
 Scorecard group ``beyond`` (kind ``finding``).  Not done here (issue 14):
-the online retuning simulation (item 2b) and the Chapter 1 methods (item 3).
+the Chapter 1 methods (item 3).
 
 References
 ----------
@@ -46,10 +52,10 @@ from .ch7 import TRUNCATION
 from .registry import register
 from .scorecard import claim, claims_group
 
-__all__ = ["VS_STEP_DEG", "OLS_STEP_DEG", "LS_STEP_DEG", "LS_LAURA2_DEG", "BOUND_VS_STEP_DEG", "BOUND_OLS_STEP_DEG",
-           "BOUND_LS_STEP_DEG",
-           "LQR_STEP_DEG", "TOP_SHARE", "zeta_results", "retuning_results", "bound_results",
-           "choice_results"]
+__all__ = ["VS_STEP_DEG", "OLS_STEP_DEG", "LS_STEP_DEG", "LS_LAURA2_DEG", "BOUND_VS_STEP_DEG",
+           "BOUND_OLS_STEP_DEG", "BOUND_LS_STEP_DEG", "LQR_STEP_DEG", "ONLINE_OLS_STEP_DEG",
+           "ONLINE_LS_STEP_DEG", "TOP_SHARE", "zeta_results", "retuning_results",
+           "bound_results", "choice_results"]
 
 #: Grid steps of issue 14: VS link angle 5 deg, OLS 15 deg, LAURA-SARA 45 deg.
 VS_STEP_DEG = 5.0
@@ -75,10 +81,17 @@ BOUND_SEARCH_PPED_PLANT = ("OLS",)
 BOUND_SLOWEST_SYSTEMS = ("VS1", "VS2", "VS3", "VS4", "OLS")
 #: The LQR reference on the OLS configurations with both angles multiples of 90 deg.
 LQR_STEP_DEG = 90.0
+#: The online retuning simulation (item 2b) on the OLS configurations with both angles multiples
+#: of 30 deg and the LAURA-SARA ones with multiples of 90 deg (cost of the simulations).
+ONLINE_OLS_STEP_DEG = 30.0
+ONLINE_LS_STEP_DEG = 90.0
 #: "Top 10 %" of :func:`configuration_choice`.
 TOP_SHARE = 0.10
 
 _Q_B0 = pf.Q_B0
+#: LAURA-SARA release for the online simulation: 1 cm along y of the SARA base (x, y, theta),
+#: the OLS/VS deflection of §5.1.2 applied to the SARA base.
+_LS_Q0 = (0.0, 0.01, 0.0)
 _LS_IM = dict(diagonal=True, reduction=recipes.IM_REDUCTION)  # the experiments' IM (§6.2.2)
 
 
@@ -201,6 +214,29 @@ def retuning_results() -> pd.DataFrame:
     kb, sb = tuning.im_best_scale(sets, zeta=recipes.IM_ZETA)
     df["kappa_best_scale_per_s"] = kb
     df["best_scale"] = sb
+    # online retuning from the joint encoder (time-history kappa, with its like-for-like
+    # reference: the same simulation and fit with the gains as designed)
+    for col in ("kappa_designed_th_per_s", "kappa_online_per_s", "online_final_scale"):
+        df[col] = np.nan
+    df["online_updates"] = pd.array([pd.NA] * len(df), dtype="Int64")
+    lo, hi = tuning.OnlineRetuning().scale_limits
+    for i, g in enumerate(sets):
+        step = ONLINE_OLS_STEP_DEG if df.system.iloc[i] == "OLS" else ONLINE_LS_STEP_DEG
+        if df.theta_s1_deg.iloc[i] % step or df.theta_s2_deg.iloc[i] % step:
+            continue
+        base = ["y_b", "theta_b"] if df.system.iloc[i] == "OLS" else SARA_BASE
+        m = g.plant()
+        x0 = simulate.base_deflection_state(m, base, _Q_B0 if base != SARA_BASE else
+                                            _LS_Q0, rigid=g.joints)
+        ref = tuning.im_online(g, x0, zeta=recipes.IM_ZETA, update=False)
+        onl = tuning.im_online(g, x0, zeta=recipes.IM_ZETA)
+        df.loc[i, "kappa_designed_th_per_s"] = ref.kappa
+        df.loc[i, "kappa_online_per_s"] = onl.kappa
+        df.loc[i, "online_final_scale"] = onl.final_scale
+        df.loc[i, "online_updates"] = onl.updates
+    # within 5 % of a limit of the tuning scale: the estimate ran away rather than settled
+    fs = df.online_final_scale
+    df["online_at_limit"] = (fs <= 1.05 * lo) | (fs >= hi / 1.05)
     return df
 
 
@@ -451,6 +487,14 @@ def beyond_claims() -> list[dict]:
                          "(mmlib.results.ch7.TRUNCATION)" + (
                              "; no fixed point at (0, 0): retuning drifts and did not converge"
                              if not np.isfinite(c[col]) else "")))
+    on = rt[rt.kappa_online_per_s.notna() & rt.kappa_designed_th_per_s.notna()]
+    for sname in ("OLS", "LAURA-SARA"):
+        so = on[on.system == sname]
+        out.append(claim(f"{sname}: mean time-history kappa with online retuning / with the gains "
+                         "as designed", "§5.2.2, Ch. 7", "-", np.nan,
+                         float(so.kappa_online_per_s.mean() / so.kappa_designed_th_per_s.mean()),
+                         kind="finding", note=f"{len(so)} configurations; the tuning reached its "
+                         f"limit at {so.online_at_limit.mean():.0%} of them"))
     out.append(claim("OLS: share of configurations where retuning to the closed-loop frequency "
                      "converges to a fixed point", "§5.2.2, Ch. 7", "-", np.nan,
                      float(o.fixed_point_converged.mean()), kind="finding"))
