@@ -26,10 +26,11 @@ Modules (by topic, in the style of python-control):
   :mod:`mmlib.stats` -- prediction maps, the damping measure, exact linear
   responses, r2 (Ch. 4).
 - :mod:`mmlib.performance` -- the Chapter 5 studies.
-- :mod:`mmlib.sweeps`, :mod:`mmlib.tuning`, :mod:`mmlib.bounds` -- batched
-  eigenvalue κ over configurations, IM tuning beyond the thesis (ζ, Den
-  Hartog, retuning) and the decentralised-PD bound with an LQR reference
-  (Ch. 7 future work, notebook 08).
+- :mod:`mmlib.sweeps`, :mod:`mmlib.tuning`, :mod:`mmlib.bounds`,
+  :mod:`mmlib.methods` -- batched eigenvalue κ over configurations, IM
+  tuning beyond the thesis (ζ, Den Hartog, retuning), the decentralised-PD
+  bound with an LQR reference, and two Chapter 1 methods (Ch. 7 future
+  work, notebook 08).
 - :mod:`mmlib.data`, :mod:`mmlib.fitting`, :mod:`mmlib.impact`,
   :mod:`mmlib.strain`, :mod:`mmlib.experiment` -- records, eq. 2.5 fits of
   impact records, strain energy from gauges, experimental kappa (Ch. 2, 6).

@@ -31,8 +31,12 @@ The online retuning (item 2b) is simulated on a coarser subset
 (:data:`ONLINE_OLS_STEP_DEG`, :data:`ONLINE_LS_STEP_DEG`) with
 :func:`mmlib.tuning.im_online`.
 
-Scorecard group ``beyond`` (kind ``finding``).  Not done here (issue 14):
-the Chapter 1 methods (item 3).
+``csd_methods``, ``csd_methods_r2``
+    Inertial damping (after Lew and Trudnowski) and Sharf's method
+    (:mod:`mmlib.methods`) with IM's peak torque, beside IM, on OLS and
+    LAURA-SARA, and the r² of CM, ADM and MIM against each.
+
+Scorecard group ``beyond`` (kind ``finding``).
 
 References
 ----------
@@ -44,7 +48,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from .. import bounds, maps, msd, recipes, simulate, sweeps, tuning
+from .. import bounds, maps, methods, msd, recipes, simulate, sweeps, tuning
 from .. import performance as pf
 from ..cache import cached
 from ..models import SARA_BASE, SARA_JOINTS, VS_SYSTEMS, laura_sara, ols
@@ -54,7 +58,7 @@ from .scorecard import claim, claims_group
 
 __all__ = ["VS_STEP_DEG", "OLS_STEP_DEG", "LS_STEP_DEG", "LS_LAURA2_DEG", "BOUND_VS_STEP_DEG",
            "BOUND_OLS_STEP_DEG", "BOUND_LS_STEP_DEG", "LQR_STEP_DEG", "ONLINE_OLS_STEP_DEG",
-           "ONLINE_LS_STEP_DEG", "TOP_SHARE", "zeta_results", "retuning_results",
+           "ONLINE_LS_STEP_DEG", "CSD_OLS_STEP_DEG", "CSD_LS_STEP_DEG", "TOP_SHARE", "zeta_results", "retuning_results",
            "bound_results", "choice_results"]
 
 #: Grid steps of issue 14: VS link angle 5 deg, OLS 15 deg, LAURA-SARA 45 deg.
@@ -85,6 +89,9 @@ LQR_STEP_DEG = 90.0
 #: of 30 deg and the LAURA-SARA ones with multiples of 90 deg (cost of the simulations).
 ONLINE_OLS_STEP_DEG = 30.0
 ONLINE_LS_STEP_DEG = 90.0
+#: The Chapter 1 methods on the OLS 45 deg grid and LAURA-SARA 90 deg grid (both LAURA angles).
+CSD_OLS_STEP_DEG = 45.0
+CSD_LS_STEP_DEG = 90.0
 #: "Top 10 %" of :func:`configuration_choice`.
 TOP_SHARE = 0.10
 
@@ -441,6 +448,94 @@ def configuration_choice() -> pd.DataFrame:
 
 
 # --------------------------------------------------------------------------
+# the Chapter 1 methods
+# --------------------------------------------------------------------------
+def _csd_cases():
+    out = []
+    for a in _grid(CSD_OLS_STEP_DEG):
+        for b in _grid(CSD_OLS_STEP_DEG):
+            out.append(("OLS", dict(theta_s1_deg=a, theta_s2_deg=b),
+                        recipes.ols_gains("im", a, b, 0.0), ["y_b", "theta_b"], _Q_B0))
+    for L2 in LS_LAURA2_DEG:
+        for a in _grid(CSD_LS_STEP_DEG):
+            for b in _grid(CSD_LS_STEP_DEG):
+                im = _try(recipes.laura_sara_gains, "im", L2, a, b, 0.0, **_LS_IM)
+                if im is not None:
+                    out.append(("LAURA-SARA", dict(laura2_deg=L2, theta_s1_deg=a,
+                                                   theta_s2_deg=b), im, list(SARA_BASE), _LS_Q0))
+    return out
+
+
+@cached
+def csd_results() -> pd.DataFrame:
+    """IM, inertial damping and Sharf's method at IM's peak torque (see :mod:`mmlib.methods`)."""
+    rows = []
+    for system, cfg, im, base, q0 in _csd_cases():
+        m = im.plant()
+        x0 = simulate.base_deflection_state(m, base, q0, rigid=im.joints)
+        k_im = sweeps.gain_sets_kappa([im]).iloc[0]
+        t_end = 10.0 / max(k_im.freq_hz, 1e-3)
+        budget = bounds.pd_peak_torque(m, im.joints, im.P, im.D, x0, t_end=t_end)
+        rows.append(dict(system=system, **cfg, method="im", kappa_per_s=k_im.kappa_per_s,
+                         gain=np.nan, peak_torque_Nm=budget, torque_budget_Nm=budget,
+                         matched=True, stable=bool(k_im.stable)))
+        j = im.joints
+        F_in = (lambda x, m=m, j=j: methods.inertial_damping_feedback(m, j, x))
+        F_sh = (lambda x, m=m, j=j, base=base: methods.sharf_feedback(m, j, base, x))
+        designs = {
+            "inertial": methods.match_torque(m, j, F_in, x0, budget, t_end=t_end,
+                                             budgeted=lambda x, F=F_in: F(x) - F(0.0)),
+            "sharf": methods.match_torque(m, j, F_sh, x0, budget, t_end=t_end),
+        }
+        for meth, d in designs.items():
+            rows.append(dict(system=system, **cfg, method=meth, kappa_per_s=d.kappa, gain=d.gain,
+                             peak_torque_Nm=d.peak_torque, torque_budget_Nm=budget,
+                             matched=d.matched, stable=d.stable))
+    df = pd.DataFrame(rows)
+    # a design that missed its torque budget or lost stability is not a result: withheld
+    df.loc[~(df.matched & df.stable), "kappa_per_s"] = np.nan
+    return df
+
+
+@register("csd_methods", description="Chapter 1 methods (inertial damping, Sharf's method) at "
+          "IM's peak torque beside IM, OLS and LAURA-SARA (eigenvalue kappa)")
+def csd_methods() -> pd.DataFrame:
+    """``system, [laura2_deg,] theta_s1_deg, theta_s2_deg, method, kappa_per_s, gain,
+    peak_torque_Nm, torque_budget_Nm, matched, stable``."""
+    return csd_results().copy()
+
+
+@cached
+def csd_r2_results() -> pd.DataFrame:
+    """r² of CM, ADM and MIM against IM, inertial damping and Sharf's method."""
+    d = csd_results()
+    keys = ["theta_s1_deg", "theta_s2_deg"]
+    g = _grid(CSD_OLS_STEP_DEG)
+    o = pf.correlations(d[d.system == "OLS"], pf.ols_maps(g, g), keys)
+    o.insert(0, "system", "OLS")
+    out = [o]
+    g = _grid(CSD_LS_STEP_DEG)
+    for L2 in LS_LAURA2_DEG:
+        mp = recipes.laura_sara_grid(L2, g, g, progress=False)
+        tidy = mp.melt(id_vars=keys, value_vars=["cm_norm", "adm_norm", "mim_norm"],
+                       var_name="map")
+        tidy["map"] = tidy["map"].str.replace("_norm", "", regex=False)
+        sub = d[(d.system == "LAURA-SARA") & (d.laura2_deg == L2)]
+        r = pf.correlations(sub, tidy, keys)
+        r.insert(0, "laura2_deg", L2)
+        r.insert(0, "system", "LAURA-SARA")
+        out.append(r)
+    return pd.concat(out, ignore_index=True)
+
+
+@register("csd_methods_r2", description="r2 of CM, ADM and MIM against IM, inertial damping and "
+          "Sharf's method, OLS and LAURA-SARA")
+def csd_methods_r2() -> pd.DataFrame:
+    """``system, [laura2_deg,] map, method, r2``."""
+    return csd_r2_results().copy()
+
+
+# --------------------------------------------------------------------------
 # claims
 # --------------------------------------------------------------------------
 @claims_group("beyond")
@@ -510,6 +605,24 @@ def beyond_claims() -> list[dict]:
                              "slowest-strain bound", "Ch. 7", "-", np.nan,
                              float(sb.im_slowest_fraction.mean()), kind="finding",
                              note="bound maximising the slowest strain-carrying pole"))
+    cs = csd_results()
+    for sname in ("OLS", "LAURA-SARA"):
+        means = cs[cs.system == sname].groupby("method").kappa_per_s.mean()
+        for meth in ("inertial", "sharf"):
+            ok = cs[(cs.system == sname) & (cs.method == meth)]
+            out.append(claim(f"{sname}: mean kappa of {meth} at IM's peak torque / IM's",
+                             "Ch. 1, Ch. 7", "-", np.nan, float(means[meth] / means["im"]),
+                             kind="finding", note=f"design rule of mmlib.methods; budget met "
+                             f"and stable at {(ok.matched & ok.stable).mean():.0%} of the "
+                             "configurations (others withheld)"))
+    cr = csd_r2_results()
+    for sname in ("OLS", "LAURA-SARA"):
+        for meth in ("inertial", "sharf"):
+            best = cr[(cr.system == sname) & (cr.method == meth)].sort_values("r2").iloc[-1]
+            out.append(claim(f"{sname}: best map r2 against {meth} ({best['map']})",
+                             "Ch. 1, Ch. 7", "-", np.nan, float(best.r2), kind="finding",
+                             note="LAURA-SARA: the better of the two LAURA angles"
+                             if sname == "LAURA-SARA" else ""))
     ch = choice_results()
     for s, meth in (("OLS", "im"), ("OLS", "pped_a"), ("LAURA-SARA", "im")):
         sc = ch[(ch.system == s) & (ch.method == meth) & (ch["map"] == "mim")]

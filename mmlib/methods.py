@@ -1,0 +1,234 @@
+"""Two active damping strategies of Chapter 1, as linear joint feedback on the thesis's models.
+
+Chapter 7 asks to compare "some of the other active damping strategies
+outlined in Chapter 1 both to each other and to the CM, ADM, and MIM
+predictions".  The thesis gives no gains for them; each design rule here is
+a named option, and the one free gain of each method is set so that the peak
+joint torque after the release of §5.1.2 equals IM's (the same torque for
+the same initial deflection, issue 14).
+
+* :func:`inertial_damping_feedback` -- inertial damping after Lew and
+  Trudnowski (Chapter 1): stiff joint PD plus feedback of the first elastic
+  mode's velocity.  The modal velocity is "estimated from the strain
+  gauges": in the linear model the gauges measure the elastic coordinates,
+  and the estimate is their projection on the locked first mode
+  (``eta' = phi^T M_ee q_e'``, a perfect estimator -- the named option
+  ``estimate="modal_projection"``, the only one implemented).  The joint
+  torque direction is the micro-manipulator's inertial coupling to that mode
+  (``M_re phi``), so that the reaction on the structure is a modal damping
+  force.  The stiff PD alone needs more torque after the release than IM
+  (the micro-manipulator rides rigidly on the base), so the torque budget
+  applies to the elastic feedback (:data:`INERTIAL_BUDGET`).
+* :func:`sharf_feedback` -- Sharf's method (Chapter 1): a desired damping
+  wrench ``-c v_b`` on the macro-manipulator tip (the micro-manipulator
+  base velocity), realised by micro-manipulator accelerations
+  ``q_r'' = c M_br^+ v_b`` (the reaction of accelerating the micro-manipulator
+  is ``-M_br q_r''``), plus a soft joint PD that keeps the micro-manipulator
+  near its nominal configuration (the provision Sharf's formulation lacked),
+  implemented by computed torque on the micro-manipulator inertia
+  ``tau = M_rr q_r''_des`` (the base acceleration neglected, named option).
+* :func:`match_torque` -- the free gain of either method for a torque budget.
+
+Every method returns a state-feedback matrix ``G`` (``tau_r = -G x``,
+``x = [q, q']``) whose closed loop :func:`closed_loop_matrix` builds; κ is
+the compendium's (:func:`mmlib.kappa.kappa_from_poles`).
+
+References
+----------
+Van Vliet (1997), Chapter 1 (Lew and Trudnowski; Sharf), §3.4.1, §5.1.2,
+Chapter 7.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable, Sequence
+
+import numpy as np
+
+from .kappa import kappa_from_poles
+from .modal import check_symmetric_pd
+from .structures import LinearModel
+
+__all__ = ["STIFF_FACTOR", "STIFF_ZETA", "INERTIAL_BUDGET", "SHARF_PD_FACTOR", "SHARF_PD_ZETA",
+           "inertial_damping_feedback", "sharf_feedback", "closed_loop_matrix",
+           "peak_torque", "MethodDesign", "match_torque"]
+
+#: Inertial damping: the "traditional, stiff PD gains" (Chapter 1) place the joint
+#: frequency at this multiple of the locked first frequency ...
+STIFF_FACTOR = 3.0
+#: ... with this damping ratio.
+STIFF_ZETA = 0.7
+#: Which torque of inertial damping is held to IM's peak: ``"modal_feedback"`` -- the elastic
+#: state feedback added to the stiff PD (the stiff PD alone exceeds IM's peak torque after the
+#: release, so the total cannot be held to it); the total torque is reported beside it.
+INERTIAL_BUDGET = "modal_feedback"
+#: Sharf's method: the joint PD that keeps the micro-manipulator near its nominal
+#: configuration is soft -- this fraction of the locked first frequency ...
+SHARF_PD_FACTOR = 0.3
+#: ... with this damping ratio.
+SHARF_PD_ZETA = 0.7
+
+
+def _parts(model: LinearModel, joints: Sequence[str]):
+    r = model.index(list(joints))
+    K = model.K
+    scale = max(np.abs(K).max(), 1e-300)
+    e = [i for i in range(model.n) if i not in r and np.abs(K[i]).max() > 1e-12 * scale]
+    Mee, Kee = model.M[np.ix_(e, e)], K[np.ix_(e, e)]
+    check_symmetric_pd("M_ee", Mee)
+    L = np.linalg.cholesky(Mee)
+    Li = np.linalg.inv(L)
+    w2, U = np.linalg.eigh(Li @ Kee @ Li.T)
+    phi = Li.T @ U[:, 0]
+    return r, e, float(np.sqrt(max(w2[0], 0.0))), phi
+
+
+def inertial_damping_feedback(model: LinearModel, joints: Sequence[str], gain: float, *,
+                              estimate: str = "modal_projection") -> np.ndarray:
+    """``G`` of inertial damping: stiff PD plus first-mode velocity feedback.
+
+    ``tau_r = -P q_r - D q_r' - gain (M_re phi) eta'`` with
+    ``P = diag(M_rr) (STIFF_FACTOR omega_1)^2``,
+    ``D = 2 STIFF_ZETA diag(M_rr) STIFF_FACTOR omega_1`` and
+    ``eta' = phi^T M_ee q_e'`` (see module notes).  ``gain >= 0`` damps the
+    mode (the sign is checked by a test: κ grows with a small gain).
+
+    Returns
+    -------
+    ndarray, shape (r, 2n)
+    """
+    if estimate != "modal_projection":
+        raise ValueError(f"estimate must be 'modal_projection', got {estimate!r}")
+    r, e, w1, phi = _parts(model, joints)
+    n = model.n
+    m = np.diag(model.M)[r]
+    G = np.zeros((len(r), 2 * n))
+    G[np.arange(len(r)), r] = m * (STIFF_FACTOR * w1) ** 2
+    G[np.arange(len(r)), [n + i for i in r]] = 2 * STIFF_ZETA * m * STIFF_FACTOR * w1
+    b = model.M[np.ix_(r, e)] @ phi                    # joint torque direction M_re phi
+    proj = phi @ model.M[np.ix_(e, e)]                 # eta' = proj . q_e'
+    G[:, [n + i for i in e]] += gain * np.outer(b, proj)
+    return G
+
+
+def sharf_feedback(model: LinearModel, joints: Sequence[str], base: Sequence[str],
+                   gain: float) -> np.ndarray:
+    """``G`` of Sharf's method: damping wrench on the macro tip by micro accelerations.
+
+    ``q_r''_des = gain M_br^+ v_b - (SHARF_PD_FACTOR omega_1)^2 q_r
+    - 2 SHARF_PD_ZETA SHARF_PD_FACTOR omega_1 q_r'`` and
+    ``tau_r = M_rr q_r''_des`` (see module notes); ``v_b`` the velocities of
+    the ``base`` coordinates (the macro-manipulator tip).
+
+    Returns
+    -------
+    ndarray, shape (r, 2n)
+    """
+    r, e, w1, phi = _parts(model, joints)
+    b = model.index(list(base))
+    n = model.n
+    Mrr = model.M[np.ix_(r, r)]
+    Mbr = model.M[np.ix_(b, r)]
+    wp = SHARF_PD_FACTOR * w1
+    acc = np.zeros((len(r), 2 * n))                    # q_r''_des = -acc x
+    acc[np.arange(len(r)), r] = wp**2
+    acc[np.arange(len(r)), [n + i for i in r]] = 2 * SHARF_PD_ZETA * wp
+    acc[:, [n + i for i in b]] -= gain * np.linalg.pinv(Mbr)
+    return Mrr @ acc
+
+
+def closed_loop_matrix(model: LinearModel, joints: Sequence[str], G: np.ndarray) -> np.ndarray:
+    """``A - B G`` of ``M q'' + K q = B tau_r``, ``tau_r = -G x``."""
+    n = model.n
+    r = model.index(list(joints))
+    Minv = np.linalg.inv(model.M)
+    B = np.zeros((2 * n, len(r)))
+    B[n:] = Minv[:, r]
+    A = np.block([[np.zeros((n, n)), np.eye(n)], [-Minv @ model.K, np.zeros((n, n))]])
+    return A - B @ G
+
+
+def peak_torque(A: np.ndarray, G: np.ndarray, x0: np.ndarray, t: np.ndarray) -> float:
+    """Largest ``|G x(t)|`` of the free response from ``x0`` on ``t`` (Nm); ``inf`` if unstable."""
+    s, W = np.linalg.eig(A)
+    if np.any(s.real > 1e-9 * max(1.0, np.abs(s).max())):
+        return float("inf")
+    c = np.linalg.solve(W, np.asarray(x0, float).astype(complex))
+    X = np.real(W @ (c[:, None] * np.exp(np.outer(s, t))))
+    return float(np.abs(G @ X).max())
+
+
+@dataclass
+class MethodDesign:
+    """Result of :func:`match_torque`.
+
+    Attributes
+    ----------
+    gain : float
+    kappa : float
+        Eigenvalue κ of the closed loop (1/s); NaN where no pole qualifies.
+    peak_torque : float
+        Nm.
+    matched : bool
+        False where the budgeted torque is not within 1 % of the budget
+        (the bracket cannot reach it, or the closed loop loses stability
+        first): flagged, the κ is then that of the gain reached.
+    stable : bool
+    """
+
+    gain: float
+    kappa: float
+    peak_torque: float
+    matched: bool
+    stable: bool
+
+
+def match_torque(model: LinearModel, joints: Sequence[str],
+                 feedback: Callable[[float], np.ndarray], x0: np.ndarray, budget: float, *,
+                 t_end: float, gain_range: tuple[float, float] = (1e-4, 1e4),
+                 iterations: int = 20, samples: int = 800,
+                 budgeted: Callable[[float], np.ndarray] | None = None) -> MethodDesign:
+    """The gain of ``feedback(gain) -> G`` whose peak joint torque after ``x0`` is ``budget``.
+
+    Bisection in ``log gain`` (the peak torque grows with the gain); the
+    closed loop's κ at that gain (:func:`mmlib.kappa.kappa_from_poles`).
+    ``budgeted(gain)``, if given, is the part of ``G`` whose torque is held to
+    the budget (default all of ``G``); ``peak_torque`` reports the total.
+    """
+    t = np.linspace(0.0, t_end, samples)
+    part = feedback if budgeted is None else budgeted
+
+    def run(g):
+        G = feedback(g)
+        A = closed_loop_matrix(model, joints, G)
+        return A, peak_torque(A, part(g), x0, t)
+
+    lo, hi = np.log(gain_range[0]), np.log(gain_range[1])
+    _, p_lo = run(np.exp(lo))
+    _, p_hi = run(np.exp(hi))
+    if p_lo > budget:
+        g = np.exp(lo)
+    elif p_hi <= budget:
+        g = np.exp(hi)
+    else:
+        for _ in range(iterations):
+            mid = 0.5 * (lo + hi)
+            if run(np.exp(mid))[1] > budget:
+                hi = mid
+            else:
+                lo = mid
+        g = np.exp(lo)
+    A, p_part = run(g)
+    # matched: the budgeted torque is within 1 % of the budget (not where the bisection
+    # stopped at the edge of stability, or the bracket could not reach it)
+    matched = bool(np.isfinite(p_part) and abs(p_part / budget - 1.0) <= 0.01)
+    pk = peak_torque(A, feedback(g), x0, t)
+    s = np.linalg.eigvals(A)
+    nz = np.abs(s) > 1e-9 * max(1.0, np.abs(s).max())
+    stable = bool(np.all(s.real[nz] < 0))
+    try:
+        kap = kappa_from_poles(A, model.M, model.K).kappa
+    except ValueError:
+        kap = np.nan
+    return MethodDesign(float(g), float(kap), float(pk), matched, stable)
