@@ -29,6 +29,11 @@ Modules (by topic, in the style of python-control):
 - :mod:`mmlib.manipulator`, :mod:`mmlib.advise` -- your own manipulator as a
   TOML description (the thesis's in ``mmlib/manipulators/``), and where to
   put its micro-manipulator with which gains (``python -m mmlib advise``).
+- :mod:`mmlib.sweeps`, :mod:`mmlib.tuning`, :mod:`mmlib.bounds`,
+  :mod:`mmlib.methods` -- batched eigenvalue κ over configurations, IM
+  tuning beyond the thesis (ζ, Den Hartog, retuning), the decentralised-PD
+  bound with an LQR reference, and two Chapter 1 methods (Ch. 7 future
+  work, notebook 08).
 - :mod:`mmlib.data`, :mod:`mmlib.fitting`, :mod:`mmlib.impact`,
   :mod:`mmlib.strain`, :mod:`mmlib.experiment` -- records, eq. 2.5 fits of
   impact records, strain energy from gauges, experimental kappa (Ch. 2, 6).
