@@ -17,8 +17,12 @@ gains") with the thesis's own tools, over a grid of the micro joint angles:
 * the three prediction maps (CM, ADM, MIM, §4.1-4.3);
 * each map's pick (its maximum) with the κ it would give and its *regret*
   (best κ on the grid minus κ at the pick), and the κ-best configurations;
-* the attainable bound where one is supplied (the ``bound`` hook; none is
-  built in: the report prints ``bound: not available``).
+* the attainable bound: the ``bound`` hook, by default none (the report
+  prints ``bound: not available``); :func:`decentralised_pd_bound` is the
+  built-in one (the largest κ decentralised joint PD reaches,
+  :func:`mmlib.bounds.damping_bound`, at each method's κ-best configuration
+  and at the MIM's pick, with each method's κ as a fraction of it), used by
+  ``python -m mmlib advise`` unless ``--no-bound``.
 
 Configurations the method cannot trust are flagged, never silently used:
 ``im_no_real_gains`` (eq. 3.37 has no real solution), ``unstable`` (a
@@ -44,7 +48,7 @@ from typing import Callable, Mapping, Sequence
 import numpy as np
 import pandas as pd
 
-from . import kappa, maps
+from . import bounds, kappa, maps
 from .gains import (GainSet, closed_loop, im_gains_diagonal, im_gains_full,
                     im_tuning_frequencies, pped_design, pped_design_axially_rigid,
                     virtual_jacobian, virtual_link_lengths)
@@ -57,6 +61,8 @@ __all__ = [
     "FLAGS",
     "UNSTABLE_RTOL",
     "BoundHook",
+    "BOUND_AT",
+    "decentralised_pd_bound",
     "Advice",
     "grid_axes",
     "design_gains",
@@ -71,10 +77,13 @@ __all__ = [
 METHODS = ("im", "pped")
 #: Per-configuration flags (``flag`` column; ``ok`` where none applies).
 FLAGS = ("ok", "im_no_real_gains", "unstable", "no_dominant_pole")
-#: ``bound(description, kappa_table) -> dict | None``: the attainable-κ hook.  The
-#: dict carries ``kappa_per_s`` (1/s) and ``label`` (what the bound is), and may carry
-#: ``note``; ``None`` means not available.  No bound is built into this module.
-BoundHook = Callable[[Description, pd.DataFrame], "dict | None"]
+#: ``bound(description, kappa_table, picks) -> dict | None``: the attainable-κ hook
+#: (``picks`` is :attr:`Advice.picks`).  The dict carries ``kappa_per_s`` (1/s) and
+#: ``label`` (what the bound is), and may carry ``note`` and ``configurations`` (the
+#: per-configuration rows :func:`decentralised_pd_bound` returns); ``None`` means not
+#: available.  :func:`advise` uses none unless given one; :func:`decentralised_pd_bound`
+#: is the built-in hook.
+BoundHook = Callable[[Description, pd.DataFrame, pd.DataFrame], "dict | None"]
 
 
 # --------------------------------------------------------------------------
@@ -313,8 +322,9 @@ def advise(desc: Description, *, methods: Sequence[str] | None = None, step_deg:
     axes : mapping, optional
         Explicit grid angles (deg) per gridded joint name, instead of ``step_deg``.
     bound : callable, optional
-        The attainable-bound hook (:data:`BoundHook`); called once with the
-        description and the κ table.  Not given (the default): ``bound`` is
+        The attainable-bound hook (:data:`BoundHook`, e.g.
+        :func:`decentralised_pd_bound`); called once with the description,
+        the κ table and the picks.  Not given (the default): ``bound`` is
         ``None`` and the report says ``bound: not available``.
     n_modes : int
         Locked modes reported.
@@ -400,7 +410,7 @@ def advise(desc: Description, *, methods: Sequence[str] | None = None, step_deg:
     out = Advice(desc, methods, gnames, pd.DataFrame(lm), kt, gt, mt, picks, best,
                  warnings=_warnings(desc))
     if bound is not None:
-        out.bound = bound(desc, kt)
+        out.bound = bound(desc, kt, picks)
     return out
 
 
@@ -427,6 +437,177 @@ def _picks(kt: pd.DataFrame, mt: pd.DataFrame, cols: list[str], methods, top: in
                               kappa_per_s=k_at, flag=flag, kappa_best_per_s=kbest,
                               regret_per_s=kbest - k_at))
     return pd.DataFrame(picks), pd.DataFrame(best)
+
+
+# --------------------------------------------------------------------------
+# the attainable bound (decentralised joint PD, mmlib.bounds)
+# --------------------------------------------------------------------------
+#: Where :func:`decentralised_pd_bound` evaluates the bound by default: ``"best"``
+#: each method's κ-best configuration, ``"mim"`` the MIM's pick (the map the thesis
+#: recommends, §4.3, Chapter 5); ``"cm"``, ``"adm"`` are also accepted.
+BOUND_AT = ("best", "mim")
+
+
+def _is_diagonal(A) -> bool:
+    A = np.asarray(A, float)
+    return bool(np.all(A == np.diag(np.diag(A))))
+
+
+def _bound_joints(desc: Description) -> tuple[list[str], list[str]]:
+    """The bound's joints and locked joints: IM's (eq. 3.33-3.39 diagonal: the first two
+    micro joints, the others locked; eq. 3.32 full: all micro joints)."""
+    q = desc.micro_coordinates
+    if desc.design.im_matrices == "diagonal":
+        return list(q[:2]), list(q[2:])
+    return list(q), []
+
+
+def decentralised_pd_bound(desc: Description, kappa_table: pd.DataFrame, picks: pd.DataFrame,
+                           *, at: Sequence[str] = BOUND_AT, **options) -> dict | None:
+    """The built-in bound hook: the largest κ decentralised joint PD reaches.
+
+    At each configuration of ``at`` (:data:`BOUND_AT`: every method's
+    κ-best configuration and the MIM's pick), :func:`mmlib.bounds.damping_bound`
+    maximises the eigenvalue κ (eq. 4.17-4.18, the same first-mode rule as the
+    κ table) over diagonal ``P >= 0``, ``D >= 0`` on Impedance Matching's
+    joints (diagonal IM: the first two micro joints, the others locked as IM
+    locks them; full IM: all micro joints), on the model with those joints
+    free.  The gains of every method that are decentralised on the same
+    joints (IM's diagonal gains; P-PED's where diagonal on the same joints)
+    are starts, so at that configuration the bound is never below their κ;
+    a method with coupled gains or other joints (full P-PED, P-PED on a
+    locked wrist joint) is not a start and can exceed it.  The search is a
+    compass search from those starts and the reference multiples of
+    :data:`mmlib.bounds.DEFAULT_STARTS`: the best found, not a proof of
+    optimality (κ is not concave in the gains).
+
+    Parameters
+    ----------
+    desc : Description
+    kappa_table : DataFrame
+        :attr:`Advice.kappa`.
+    picks : DataFrame
+        :attr:`Advice.picks`.
+    at : sequence of {"best", "cm", "adm", "mim"}
+        Where to evaluate.
+    **options
+        Search options of :func:`mmlib.bounds.damping_bound` (``objective``,
+        ``max_iter``, ``min_step``, ...); default its defaults.  With an
+        ``objective`` other than ``"first_mode"`` the methods' κ are taken by
+        the same rule (not from the κ table), so the fractions compare like
+        with like.
+
+    Returns
+    -------
+    dict or None
+        ``kappa_per_s`` (the largest bound over the evaluated
+        configurations), ``label``, ``note``, ``joints``, ``locked``,
+        ``objective`` and ``configurations``: per configuration ``where``
+        (e.g. ``["im best", "mim pick"]``), the joint angles ``<name>_deg``,
+        ``kappa_bound_per_s``, ``P_Nm_per_rad``, ``D_Nms_per_rad`` (the
+        diagonals reaching it), ``from_start``, and per method ``methods``:
+        ``kappa_per_s``, ``flag`` (the κ table's), ``fraction`` (κ / bound),
+        ``start`` (its gains were a start).  ``None`` where no configuration is usable.
+
+    References
+    ----------
+    Van Vliet (1997), §3.3-3.4 (joint PD), §4.1-4.4 (maps, κ), Chapter 7.
+    """
+    for w in at:
+        if w not in ("best", "cm", "adm", "mim"):
+            raise ValueError(f"at must name 'best', 'cm', 'adm' or 'mim', got {w!r}")
+    gnames = [j.name for j in desc.grid_joints]
+    cols = [f"{n}_deg" for n in gnames]
+    methods = list(dict.fromkeys(kappa_table.method)) if len(kappa_table) else []
+    places: list[tuple[str, dict]] = []
+    for w in at:
+        if w == "best":
+            for m in methods:
+                km = kappa_table[(kappa_table.method == m) & (kappa_table.flag == "ok")]
+                if len(km):
+                    r = km.loc[km.kappa_per_s.idxmax()]
+                    places.append((f"{m} best", {n: float(r[f"{n}_deg"]) for n in gnames}))
+        elif len(picks):
+            r = picks[picks["map"] == w]
+            if len(r):
+                places.append((f"{w} pick", {n: float(r.iloc[0][f"{n}_deg"]) for n in gnames}))
+    merged: dict[tuple, list] = {}
+    for label, c in places:
+        key = tuple(c[n] for n in gnames)
+        merged.setdefault(key, [c, []])[1].append(label)
+    if not merged:
+        return None
+    joints, locked = _bound_joints(desc)
+    objective = options.get("objective", "first_mode")
+    rows = []
+    for c, where in merged.values():
+        full = desc.model(c)
+        plant = full.drop(locked) if locked else full
+        sel = np.ones(len(kappa_table), bool)
+        for n in gnames:
+            sel &= np.isclose(kappa_table[f"{n}_deg"].to_numpy(float), c[n])
+        starts, meth = [], {}
+        for m in methods:
+            at_m = kappa_table[sel & (kappa_table.method == m).to_numpy()]
+            k_m = float(at_m.kappa_per_s.iloc[0]) if len(at_m) else np.nan
+            start = False
+            if len(at_m) and at_m.flag.iloc[0] == "ok":
+                gs = design_gains(desc, m, c, full=full)
+                if objective != "first_mode":  # the method's κ by the bound's rule
+                    gp = gs.plant()
+                    try:
+                        k_m = kappa.kappa_from_poles(gs.closed_loop(), gp.M, gp.K,
+                                                     dominant=objective).kappa
+                    except ValueError:
+                        k_m = np.nan
+                if (list(gs.joints) == joints and list(gs.locked) == locked
+                        and _is_diagonal(gs.P) and _is_diagonal(gs.D)):
+                    starts.append((gs.P, gs.D))
+                    start = True
+            meth[m] = dict(kappa_per_s=k_m, flag=str(at_m.flag.iloc[0]) if len(at_m)
+                           else "missing", start=start)
+        b = bounds.damping_bound(plant, joints, starts=starts, **options)
+        kb = float(b.kappa) if math.isfinite(b.kappa) else np.nan
+        for v in meth.values():
+            v["fraction"] = v["kappa_per_s"] / kb if math.isfinite(kb) and kb > 0 else np.nan
+        rows.append(dict(where=where, **{f"{n}_deg": c[n] for n in gnames},
+                         kappa_bound_per_s=kb, P_Nm_per_rad=np.diag(b.P).tolist(),
+                         D_Nms_per_rad=np.diag(b.D).tolist(), from_start=bool(b.from_start),
+                         methods=meth))
+    finite = [r["kappa_bound_per_s"] for r in rows if math.isfinite(r["kappa_bound_per_s"])]
+    if not finite:
+        return None
+    jn = ", ".join(q.removeprefix("theta_") for q in joints)
+    places = list(dict.fromkeys(w for r in rows for w in r["where"]))
+    places_txt = ", ".join(places[:-1]) + (" and " if len(places) > 1 else "") + places[-1]
+    note = (f"largest eigenvalue kappa ({objective} pole) found by mmlib.bounds.damping_bound over "
+            f"diagonal P >= 0, D >= 0 on {jn}"
+            + (f" ({', '.join(q.removeprefix('theta_') for q in locked)} locked, as in IM)"
+               if locked else "")
+            + f", at the {places_txt} configurations; a search from the decentralised gains of the methods "
+            "(starts: never below their kappa) and reference multiples, not a proof of "
+            "optimality; methods with coupled gains or other joints are not starts and can "
+            "exceed it")
+    return _plain(dict(kappa_per_s=max(finite),
+                       label=f"decentralised joint PD on {jn} (best of {len(rows)} "
+                             f"configuration{'s' if len(rows) > 1 else ''})",
+                       note=note, joints=joints, locked=locked, objective=objective,
+                       configurations=rows))
+
+
+def _plain(x):
+    """JSON-safe copy: numpy scalars to Python, non-finite floats to ``None``."""
+    if isinstance(x, dict):
+        return {k: _plain(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [_plain(v) for v in x]
+    if isinstance(x, (bool, np.bool_)):
+        return bool(x)
+    if isinstance(x, (int, np.integer)):
+        return int(x)
+    if isinstance(x, (float, np.floating)):
+        return float(x) if math.isfinite(float(x)) else None
+    return x
 
 
 # --------------------------------------------------------------------------
@@ -553,8 +734,21 @@ def report(adv: Advice) -> str:
     if adv.bound is None:
         lines.append("bound: not available")
     else:
-        lines.append(f"bound: {adv.bound.get('label', 'attainable')} kappa "
-                     f"{_k(adv.bound['kappa_per_s'])} 1/s")
+        b = adv.bound
+        lines.append(f"bound: {b.get('label', 'attainable')} kappa {_k(b['kappa_per_s'])} 1/s")
+        for r in b.get("configurations", ()):
+            kb = r["kappa_bound_per_s"]
+            txt = ", ".join(
+                f"{m} " + (f"none ({v['flag']})" if v['kappa_per_s'] is None
+                           else _k(v['kappa_per_s']))
+                + ("" if v["fraction"] is None else f" ({v['fraction']:.3f} of it")
+                + ("" if v["fraction"] is None else (")" if v["start"] else ", not a start)"))
+                for m, v in r["methods"].items())
+            lines.append(f"bound at {' = '.join(r['where'])} {_where(r, cols)}: kappa "
+                         + ("none" if kb is None else f"{_k(kb)} 1/s")
+                         + (f"; {txt}" if txt else ""))
+        if b.get("note"):
+            lines.append(f"bound note: {b['note']}")
     return "\n".join(lines)
 
 

@@ -22,10 +22,11 @@ fit-impact RECORD... [--gauges S1,S3] [--modes N] [--band LO HI] [--no-offset] [
 kappa RECORD... [--t-start S] [--manifest FILE] [--json]
     Experimental kappa of deployment records (link strain energy from the
     gauges, fitted with the compendium's window ``KAPPA_WINDOW``).
-advise FILE [--method im|pped|all] [--grid DEG] [--macro JOINT=DEG] [--out DIR] [--json]
+advise FILE [--method im|pped|all] [--grid DEG] [--macro JOINT=DEG] [--out DIR] [--no-bound]
+       [--json]
     For a manipulator description file (:mod:`mmlib.manipulator`): locked
     modes, gains, eigenvalue kappa over the micro joint grid, the three maps,
-    their picks and regret, the attainable bound where available.
+    their picks and regret, the decentralised-PD bound (unless ``--no-bound``).
 
 Adding a subcommand
 -------------------
@@ -475,7 +476,10 @@ def _add_advise(sub: argparse._SubParsersAction) -> None:
             "manipulators are in mmlib/manipulators/) and report the locked modes, the gains, "
             "the eigenvalue kappa over the micro joint grid, the three prediction maps, each "
             "map's pick with its regret, the kappa-best configurations and the attainable "
-            "bound where available."),
+            "bound: the largest kappa decentralised joint PD (diagonal P, D >= 0 on IM's "
+            "joints; mmlib.bounds.damping_bound) reaches at each method's kappa-best "
+            "configuration and at the MIM's pick, with each method's kappa as a fraction of "
+            "it (mmlib.advise.decentralised_pd_bound)."),
     )
     p.add_argument("file", metavar="FILE", help="manipulator description (.toml)")
     p.add_argument("--method", choices=("im", "pped", "all"), default="all",
@@ -486,6 +490,9 @@ def _add_advise(sub: argparse._SubParsersAction) -> None:
                    help="change a macro joint angle of the file (repeatable), e.g. L2=45")
     p.add_argument("--out", metavar="DIR",
                    help="write tidy CSVs and PNGs (kappa surface, maps) to DIR")
+    p.add_argument("--no-bound", action="store_true",
+                   help="skip the attainable bound (the report says 'bound: not available', "
+                        "the JSON has \"bound\": null)")
     p.add_argument("--json", action="store_true", help="print a JSON summary instead of text")
     p.set_defaults(func=_run_advise)
 
@@ -510,7 +517,8 @@ def _run_advise(args: argparse.Namespace) -> int:
         if macro:
             desc = desc.with_macro(**macro)
         methods = None if args.method == "all" else (args.method,)
-        adv = advise.advise(desc, methods=methods, step_deg=args.grid)
+        hook = None if args.no_bound else advise.decentralised_pd_bound
+        adv = advise.advise(desc, methods=methods, step_deg=args.grid, bound=hook)
     except (manipulator.DescriptionError, ValueError) as exc:
         raise CLIError(str(exc), 2) from None
     files = advise.write(adv, args.out) if args.out else []

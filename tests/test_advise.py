@@ -7,7 +7,9 @@
 * on ``ols.toml`` κ is that of ``fig_5_8_to_5_10`` (P-PED_A full, P-PED_B, IM diagonal);
 * on the VS files κ is that of the VS study;
 * odd descriptions are flagged per configuration or warned about, never a traceback;
-* the attainable bound is a hook ("bound: not available" without it).
+* the attainable bound is a hook ("bound: not available" without it); the built-in one
+  (decentralised joint PD, mmlib.bounds) is never below the κ of the decentralised gains
+  (IM's) at the configurations it evaluates, and its gains reach the κ it reports.
 
 The references come from mmlib.models / mmlib.recipes / mmlib.performance, a separate code
 path from the description files.
@@ -67,7 +69,7 @@ def test_laura_sara_locked_frequencies_are_table_2_6(cfg):
 def test_cli_prints_table_2_6_config_iii(capsys):
     """Configuration III (theta_L2 = 45, SARA straight): the nominal locked modes."""
     rc = cli.main(["advise", str(mp.thesis_file("laura_sara")), "--macro", "L2=45",
-                   "--grid", "90", "--json"])
+                   "--grid", "90", "--no-bound", "--json"])
     out = json.loads(capsys.readouterr().out)
     assert rc == 0
     f = [m["freq_hz"] for m in out["locked_modes"][:2]]
@@ -213,12 +215,14 @@ def test_bound_hook_seam():
     assert a.bound is None and av.report(a).splitlines()[-1] == "bound: not available"
     seen = {}
 
-    def hook(desc, table):
+    def hook(desc, table, picks):
         seen["n"] = len(table)
+        seen["maps"] = set(picks["map"])
         return dict(kappa_per_s=9.5, label="test bound")
 
     b = av.advise(d, axes=dict(r=[0.0, 90.0]), bound=hook, progress=False)
     assert seen["n"] == 4  # two angles x two methods
+    assert seen["maps"] == {"cm", "adm", "mim"}
     assert av.report(b).splitlines()[-1] == "bound: test bound kappa 9.500 1/s"
     assert av.summary(b)["bound"]["kappa_per_s"] == 9.5
 
@@ -292,3 +296,112 @@ def test_kappa_and_maps_do_not_depend_on_the_global_axes():
     np.testing.assert_allclose(b.kappa.kappa_per_s, a.kappa.kappa_per_s, rtol=1e-8, atol=1e-9)
     for m in ("cm", "adm", "mim"):
         np.testing.assert_allclose(b.maps[m], a.maps[m], rtol=1e-7)
+
+
+# --------------------------------------------------------------------------
+# the built-in bound: decentralised joint PD (mmlib.bounds.damping_bound)
+# --------------------------------------------------------------------------
+@lru_cache(maxsize=None)
+def _ols_bound():
+    d = mp.load(mp.thesis_file("ols"))
+    return av.advise(d, axes=dict(S1=G45, S2=G45), bound=av.decentralised_pd_bound,
+                     progress=False)
+
+
+def _plant_kappa(plant, joints, p, d):
+    from mmlib import kappa as kp
+    from mmlib.gains import closed_loop
+    cl = closed_loop(plant.M, plant.K, np.diag(p), np.diag(d), plant.index(joints))
+    return kp.kappa_from_poles(cl, plant.M, plant.K).kappa
+
+
+def test_ols_bound_is_at_least_im_where_it_is_evaluated():
+    """The invariant: IM's diagonal gains (eq. 3.33-3.39, wrist locked) are a start, so the
+    bound is >= IM's κ at each evaluated configuration -- IM's κ taken from mmlib.recipes,
+    a separate code path -- and the bound's own gains (P, D >= 0) reach the κ it reports."""
+    a = _ols_bound()
+    b = a.bound
+    assert b["joints"] == ["theta_S1", "theta_S2"] and b["locked"] == ["theta_S3"]
+    where = {w for r in b["configurations"] for w in r["where"]}
+    assert {"im best", "mim pick", "pped best"} <= where
+    for r in b["configurations"]:
+        g = recipes.ols_gains("im", r["S1_deg"], r["S2_deg"], 0.0)
+        k_im = _plant_kappa(g.plant(), g.joints, np.diag(g.P), np.diag(g.D))
+        assert r["kappa_bound_per_s"] >= k_im * (1 - 1e-12)
+        assert r["methods"]["im"]["start"]
+        assert r["methods"]["im"]["kappa_per_s"] == pytest.approx(k_im, rel=1e-7)
+        assert 0 < r["methods"]["im"]["fraction"] <= 1 + 1e-12
+        assert not r["methods"]["pped"]["start"]  # full P-PED on three joints: not decentralised
+        assert min(r["P_Nm_per_rad"] + r["D_Nms_per_rad"]) >= 0
+        assert _plant_kappa(g.plant(), g.joints, r["P_Nm_per_rad"], r["D_Nms_per_rad"]) == \
+            pytest.approx(r["kappa_bound_per_s"], rel=1e-9)
+    assert b["kappa_per_s"] == max(r["kappa_bound_per_s"] for r in b["configurations"])
+
+
+def test_bound_configurations_are_the_im_best_and_the_mim_pick():
+    a = _ols_bound()
+    rows = {w: r for r in a.bound["configurations"] for w in r["where"]}
+    im = a.best[(a.best.method == "im") & (a.best["rank"] == 1)].iloc[0]
+    assert (rows["im best"]["S1_deg"], rows["im best"]["S2_deg"]) == (im.S1_deg, im.S2_deg)
+    mim = a.picks[a.picks["map"] == "mim"].iloc[0]
+    assert (rows["mim pick"]["S1_deg"], rows["mim pick"]["S2_deg"]) == (mim.S1_deg, mim.S2_deg)
+    assert rows["im best"]["methods"]["im"]["kappa_per_s"] == pytest.approx(im.kappa_per_s)
+
+
+def test_vs_bound_is_at_least_both_methods():
+    """One micro joint: IM (eq. 5.3) and P-PED_A are both 1x1, hence decentralised starts."""
+    a = av.advise(mp.load(mp.thesis_file("vs2")), step_deg=30, bound=av.decentralised_pd_bound,
+                  progress=False)
+    for r in a.bound["configurations"]:
+        for m in ("im", "pped"):
+            v = r["methods"][m]
+            assert v["start"]
+            assert r["kappa_bound_per_s"] >= v["kappa_per_s"] * (1 - 1e-12)
+
+
+def test_no_bound_option(capsys):
+    f = str(mp.thesis_file("ols"))
+    assert cli.main(["advise", f, "--grid", "90", "--no-bound"]) == 0
+    assert capsys.readouterr().out.strip().splitlines()[-1] == "bound: not available"
+    assert cli.main(["advise", f, "--grid", "90", "--no-bound", "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["bound"] is None
+
+
+def test_bound_json_and_text_carry_the_same_numbers(capsys):
+    f = str(mp.thesis_file("ols"))
+    assert cli.main(["advise", f, "--grid", "90"]) == 0
+    text = capsys.readouterr().out.splitlines()
+    assert cli.main(["advise", f, "--grid", "90", "--json"]) == 0
+    b = json.loads(capsys.readouterr().out)["bound"]
+    assert f"bound: {b['label']} kappa {b['kappa_per_s']:.3f} 1/s" in text
+    assert f"bound note: {b['note']}" in text
+    lines = [ln for ln in text if ln.startswith("bound at ")]
+    assert len(lines) == len(b["configurations"])
+    for ln, r in zip(lines, b["configurations"]):
+        assert ln.startswith(f"bound at {' = '.join(r['where'])} S1 {r['S1_deg']:g}, "
+                             f"S2 {r['S2_deg']:g} deg: kappa {r['kappa_bound_per_s']:.3f} 1/s")
+        for m, v in r["methods"].items():
+            assert (f"{m} {v['kappa_per_s']:.3f} ({v['fraction']:.3f} of it"
+                    + ("" if v["start"] else ", not a start")) in ln
+
+
+def test_bound_at_is_validated():
+    a = _ols("A")
+    with pytest.raises(ValueError, match="at must name"):
+        av.decentralised_pd_bound(a.description, a.kappa, a.picks, at=("nowhere",))
+
+
+def test_slowest_strain_bound_compares_like_with_like():
+    """``objective="slowest_strain"``: the methods' κ are taken by the same rule (not the
+    table's first-mode κ), and the bound is never below IM's."""
+    from mmlib import kappa as kp
+    d = mp.load(mp.thesis_file("ols"))
+    a = av.advise(d, axes=dict(S1=[-90.0, 0.0, 90.0], S2=[0.0, 90.0]), progress=False,
+                  bound=lambda *x: av.decentralised_pd_bound(*x, objective="slowest_strain"))
+    assert a.bound["objective"] == "slowest_strain"
+    for r in a.bound["configurations"]:
+        g = recipes.ols_gains("im", r["S1_deg"], r["S2_deg"], 0.0)
+        m = g.plant()
+        k = kp.kappa_from_poles(g.closed_loop(), m.M, m.K, dominant="slowest_strain").kappa
+        assert r["methods"]["im"]["kappa_per_s"] == pytest.approx(k, rel=1e-7)
+        assert r["kappa_bound_per_s"] >= k * (1 - 1e-12)

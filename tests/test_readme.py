@@ -44,7 +44,8 @@ def test_readme_example_output_says_what_the_issue_asks():
     """Modes, gains, a κ map and a recommendation (issue 15, "Done when")."""
     out = _blocks()["output"][1]
     for what in ("locked modes", "gains pped", "gains im", "kappa im", "kappa pped",
-                 "cm pick", "adm pick", "mim pick", "recommendation:", "bound: not available"):
+                 "cm pick", "adm pick", "mim pick", "recommendation:", "bound: decentralised joint PD",
+                 "bound at im best", "mim pick W1"):
         assert what in out, what
 
 

@@ -67,14 +67,14 @@ OLS_STEP_DEG = 15.0
 LS_STEP_DEG = 45.0
 #: LAURA elbow angles of the experiments (§6.2).
 LS_LAURA2_DEG = (-15.0, 60.0)
-#: The bound is searched on coarser grids (VS 10 deg, OLS 45 deg, LAURA-SARA 90 deg) to keep
-#: notebook 08 under 90 s from a cold cache.
-BOUND_VS_STEP_DEG = 10.0
-BOUND_OLS_STEP_DEG = 45.0
-BOUND_LS_STEP_DEG = 90.0
-#: The bound on LAURA-SARA at the first experimental LAURA angle only (its 24-state closed
-#: loops dominate the cost of the search).
-BOUND_LS_LAURA2_DEG = (-15.0,)
+#: The bound is searched on the grids of the other tables (VS 5 deg, OLS 15 deg, LAURA-SARA
+#: 45 deg at both LAURA angles): about a minute on 2 cores, spent once by ``python -m mmlib
+#: tables`` (cached); notebook 08 reads the written table instead of searching again.
+BOUND_VS_STEP_DEG = VS_STEP_DEG
+BOUND_OLS_STEP_DEG = OLS_STEP_DEG
+BOUND_LS_STEP_DEG = LS_STEP_DEG
+#: The bound on LAURA-SARA at both experimental LAURA angles.
+BOUND_LS_LAURA2_DEG = LS_LAURA2_DEG
 #: Search options of :func:`mmlib.bounds.damping_bound_batch` used for the tables.
 BOUND_OPTIONS = dict(max_iter=40, min_step=0.1)
 #: Systems whose P-PED plant (all micro joints free) is searched as well; elsewhere the
