@@ -279,3 +279,235 @@ def experiment_claims() -> list[dict]:
                      np.nan, float(cm_poor), kind="qualitative", holds=cm_poor <= 0.3,
                      note=_SYNTH.rstrip("; "), why="'very poor' read as CM r2 <= 0.3"))
     return out
+
+
+# --------------------------------------------------------------------------
+# Figure 6.6: every reading of "the change in omega_e" (issue 13, item 1)
+# --------------------------------------------------------------------------
+#: Stiff PD reference of the ``stiff`` reading: the deployment phase's gains of §6.1,
+#: ``P_i = J_i w^2``, ``D_i = 2 zeta J_i w`` with ``J_i`` the diagonal of ``M_rr``; the
+#: same numbers as :class:`mmlib.testbed.experiments.StiffPD` (5 Hz, 0.7; a test checks).
+STIFF_REFERENCE = (5.0, 0.7)
+#: Roots of eq. 3.37 read (see :func:`mmlib.gains.im_gains_diagonal`).
+ROOTS = ("rule_of_thumb", "printed", "other")
+_READING_GRIDS = {45: EXPERIMENT_GRID_DEG[:-1], 15: MAP_GRID_DEG}
+
+
+def _stiff_gains(M_rr: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    hz, z = STIFF_REFERENCE
+    w = 2 * np.pi * hz
+    J = np.diag(M_rr)
+    return np.diag(J * w * w), np.diag(2 * z * J * w)
+
+
+def _reading_case(full, locked, joints) -> list[dict]:
+    """All readings of one configuration (model with SARA free, wrist dropped)."""
+    from .. import freqchange  # noqa: PLC0415  (analysis module; local to keep imports lean)
+    m = full.drop(["theta_S3"])
+    idx = m.index(joints)
+    M_rr = m.M[np.ix_(idx, idx)]
+    P0, D0 = _stiff_gains(M_rr)
+    mu = freqchange.absorber_mass_ratio(m, joints)
+    out = []
+    for red in (recipes.IM_REDUCTION, 0.0):
+        w = gains.im_tuning_frequencies(locked, 2, reduction=red)
+        for root in ROOTS:
+            try:
+                P, D = gains.im_gains_diagonal(M_rr, w[0], w[1], recipes.IM_ZETA, root=root)
+            except ValueError:
+                out.append(dict(reduction=red, root=root, mu=mu))
+                continue
+            r = freqchange.frequency_readings(m, joints, P, D, reference_P=P0, reference_D=D0)
+            out.append(dict(reduction=red, root=root, mu=mu, **r))
+    return out
+
+
+@cached
+def _fig_6_6_cases() -> pd.DataFrame:
+    from ..models import ols  # noqa: PLC0415
+    rows = []
+    joints = list(SARA_JOINTS[:2])
+    for grid, g in _READING_GRIDS.items():
+        for man, tL2 in (("ols", np.nan), ("laura_sara", -15.0), ("laura_sara", 60.0)):
+            for s1 in g:
+                for s2 in g:
+                    if man == "ols":
+                        full = ols(s1, s2, 0.0)
+                        locked = ols(s1, s2, 0.0, sara="locked")
+                    else:
+                        full = laura_sara(tL2, s1, s2, 0.0)
+                        locked = laura_sara(tL2, s1, s2, 0.0, sara="locked")
+                    for r in _reading_case(full, locked, joints):
+                        rows.append(dict(grid_deg=grid, manipulator=man, laura2_deg=tL2,
+                                         theta_s1_deg=s1, theta_s2_deg=s2, **r))
+    return pd.DataFrame(rows)
+
+
+def fig_6_6_cases() -> pd.DataFrame:
+    """Per configuration, every frequency reading (rad/s) and ``mu`` (see ``fig_6_6_readings``)."""
+    return _fig_6_6_cases().copy()
+
+
+@register("fig_6_6_readings", description="Figure 6.6 ledger: largest change of the dominant "
+          "frequency under diagonal IM for every reading the text allows, OLS and LAURA-SARA")
+def fig_6_6_readings() -> pd.DataFrame:
+    """One row per reading of "the change in omega_e when IM compliance is introduced".
+
+    Columns ``reading`` (a label), ``ols_max_change_pct``,
+    ``laura_sara_m15_max_change_pct``, ``laura_sara_60_max_change_pct`` (largest
+    |change| over the grid, %), and the reading spelled out: ``reference``
+    (``locked``: SARA joints removed; ``stiff``: held by the 5 Hz stiff PD of
+    §6.1), ``frequency`` (``springs``: P as joint springs; ``abs_pole``: |s| of the
+    closed-loop pole with P and D; ``damped``: Im s), ``tracking`` (``shape`` or
+    ``order``), ``reduction`` (0.07 or 0, §3.4.2), ``root`` (eq. 3.37),
+    ``grid_deg`` (45: the experiments; 15: Figures 5.11 / 6.7-6.9); and
+    ``thesis_pattern`` (OLS >= 15 % and both LAURA-SARA < 5 %, each within the
+    printed rounding), ``n_missing`` (configurations where eq. 3.37 has no root).
+    """
+    from .. import freqchange  # noqa: PLC0415
+    d = _fig_6_6_cases()
+    rows = []
+    for (grid, red, root), g in d.groupby(["grid_deg", "reduction", "root"], sort=False):
+        for ref in freqchange.REFERENCES:
+            for freq in freqchange.FREQUENCIES:
+                for track in freqchange.TRACKING:
+                    num = g[f"gains_{freq}_{track}"]
+                    den = g["ref_locked"] if ref == "locked" else g[f"ref_stiff_{freq}"]
+                    ch = 100 * (num / den - 1.0)
+                    row = dict(reading=f"{ref}/{freq}/{track}/red{red:g}/{root}/{grid}deg",
+                               reference=ref, frequency=freq, tracking=track, reduction=red,
+                               root=root, grid_deg=grid)
+                    for man, tL2, col in (("ols", None, "ols_max_change_pct"),
+                                          ("laura_sara", -15.0, "laura_sara_m15_max_change_pct"),
+                                          ("laura_sara", 60.0, "laura_sara_60_max_change_pct")):
+                        sel = g.manipulator == man
+                        if tL2 is not None:
+                            sel &= g.laura2_deg == tL2
+                        row[col] = float(ch[sel].abs().max())
+                    row["n_missing"] = int(g[f"gains_{freq}_{track}"].isna().sum())
+                    rows.append(row)
+    out = pd.DataFrame(rows)
+    out["thesis_pattern"] = ((out.ols_max_change_pct >= thesis.OLS_FREQ_CHANGE_MAX_PCT - 0.5)
+                             & (out.laura_sara_m15_max_change_pct
+                                <= thesis.FIGURE_6_6_MAX_CHANGE_PCT + 0.5)
+                             & (out.laura_sara_60_max_change_pct
+                                <= thesis.FIGURE_6_6_MAX_CHANGE_PCT + 0.5))
+    return out
+
+
+@register("fig_6_6_absorber", description="Figure 6.6: effective mass ratio mu of SARA in the "
+          "locked first mode and the tuned-absorber split sqrt(mu)/2, OLS and LAURA-SARA")
+def fig_6_6_absorber() -> pd.DataFrame:
+    """``manipulator, laura2_deg, mu_min, mu_mean, mu_max, split_max_pct`` (100 sqrt(mu_max)/2)
+    and ``change_max_pct`` (the default reading: locked, springs, shape, 7 %, rule of thumb),
+    45 deg grid."""
+    d = _fig_6_6_cases()
+    d = d[(d.grid_deg == 45) & (d.reduction == recipes.IM_REDUCTION)
+          & (d.root == "rule_of_thumb")]
+    rows = []
+    for (man, tL2), g in d.groupby(["manipulator", "laura2_deg"], dropna=False, sort=False):
+        ch = 100 * (g.gains_springs_shape / g.ref_locked - 1.0)
+        rows.append(dict(manipulator=man, laura2_deg=tL2, mu_min=g.mu.min(), mu_mean=g.mu.mean(),
+                         mu_max=g.mu.max(), split_max_pct=100 * np.sqrt(g.mu.max()) / 2,
+                         change_max_pct=float(ch.abs().max()),
+                         r_change_vs_split=float(np.corrcoef(ch.abs().fillna(0),
+                                                             np.sqrt(g.mu))[0, 1])))
+    return pd.DataFrame(rows)
+
+
+# --------------------------------------------------------------------------
+# the design model's prediction of the experiments (issue 13, item 2)
+# --------------------------------------------------------------------------
+#: Release of the ``kappa_fit_per_s`` simulation: 1 cm of y_S0 (the Guyan shape), as
+#: the OLS simulations (§5.1.2); the experiments deployed LAURA instead (§6.1).
+PREDICTED_RELEASE = (("y_S0",), (0.01,))
+
+
+@cached
+def _ch6_predicted() -> pd.DataFrame:
+    from .. import performance  # noqa: PLC0415
+    rows = []
+    base, q0 = PREDICTED_RELEASE
+    for tL2 in LAURA2_DEG:
+        for s1 in EXPERIMENT_GRID_DEG[:-1]:
+            for s2 in EXPERIMENT_GRID_DEG[:-1]:
+                for meth in ("pped", "im"):
+                    row = dict(laura2_deg=tL2, theta_s1_deg=s1, theta_s2_deg=s2, method=meth)
+                    try:
+                        gs = recipes.laura_sara_gains(
+                            meth, tL2, s1, s2, 0.0, diagonal=True, zeta=recipes.IM_ZETA,
+                            reduction=recipes.IM_REDUCTION if meth == "im" else 0.0)
+                    except ValueError:
+                        rows.append(row)
+                        continue
+                    r = performance.case_kappa(gs, list(base), q_b0=list(q0))
+                    row.update(kappa_per_s=r["kappa_per_s"],
+                               kappa_fit_per_s=r.get("kappa_fit_per_s", np.nan),
+                               fit_r2=r.get("fit_r2", np.nan), stable=r["stable"])
+                    rows.append(row)
+    return pd.DataFrame(rows)
+
+
+@register("ch6_predicted", description="The design model's prediction of the experiments: "
+          "kappa of diagonal P-PED and IM (7 %) from the closed-loop poles and a simulated "
+          "release, 45 deg grid, both LAURA angles")
+def ch6_predicted() -> pd.DataFrame:
+    """``laura2_deg, theta_s1_deg, theta_s2_deg, method, kappa_per_s`` (first-mode pole),
+    ``kappa_fit_per_s`` (fit of a simulated release from 1 cm of ``y_S0``), ``fit_r2``,
+    ``stable``.  NaN where diagonal IM has no gains (eq. 3.37)."""
+    return _ch6_predicted().copy()
+
+
+def surface_claims(k: pd.DataFrame, col: str = "kappa_per_s") -> dict:
+    """The numbers of §6.2.2 and §6.3.2 on one κ table (records or prediction).
+
+    Returns ``peak``/``mean`` per LAURA angle for IM and P-PED, ``same_r2`` (the two IM
+    surfaces), ``r2`` (laura2, map, method) -> r2 against the 15 deg maps.
+    """
+    m = map_grid()
+    out = dict(peak={}, mean={}, r2={})
+    for a in LAURA2_DEG:
+        for meth in ("pped", "im"):
+            s = k[(k.laura2_deg == a) & (k.method == meth)].dropna(subset=[col])
+            out["peak"][(a, meth)] = float(s[col].max())
+            out["mean"][(a, meth)] = float(s[col].mean())
+            for mp in ("cm", "adm", "mim"):
+                j = s.merge(m[(m.laura2_deg == a) & (m["map"] == mp)],
+                            on=["laura2_deg", "theta_s1_deg", "theta_s2_deg"])
+                out["r2"][(a, mp, meth)] = r2(j.value, j[col])
+    im = k[k.method == "im"].pivot_table(index=["theta_s1_deg", "theta_s2_deg"],
+                                         columns="laura2_deg", values=col).dropna()
+    out["same_r2"] = float(r2(im[-15.0], im[60.0]))
+    return out
+
+
+@register("ch6_surface_comparison", description="Peak, mean, IM surface r2 and map r2: thesis, "
+          "test-bed records, design-model prediction (poles and simulated release)")
+def ch6_surface_comparison() -> pd.DataFrame:
+    """``quantity, laura2_deg, method, map, thesis, records, predicted_poles, predicted_fit``."""
+    k = measured_kappa()
+    rec = surface_claims(k[k.flag == "ok"])
+    p = _ch6_predicted()
+    pp = surface_claims(p, "kappa_per_s")
+    pf = surface_claims(p, "kappa_fit_per_s")
+    rows = []
+    for a in LAURA2_DEG:
+        pk, mn = thesis.CH6_IM_KAPPA[a]
+        for meth in ("pped", "im"):
+            rows.append(dict(quantity="peak_kappa_per_s", laura2_deg=a, method=meth, map="",
+                             thesis=pk if meth == "im" else np.nan,
+                             records=rec["peak"][(a, meth)], predicted_poles=pp["peak"][(a, meth)],
+                             predicted_fit=pf["peak"][(a, meth)]))
+            rows.append(dict(quantity="mean_kappa_per_s", laura2_deg=a, method=meth, map="",
+                             thesis=mn if meth == "im" else np.nan,
+                             records=rec["mean"][(a, meth)], predicted_poles=pp["mean"][(a, meth)],
+                             predicted_fit=pf["mean"][(a, meth)]))
+            for mp in ("cm", "adm", "mim"):
+                rows.append(dict(quantity="map_r2", laura2_deg=a, method=meth, map=mp,
+                                 thesis=np.nan, records=rec["r2"][(a, mp, meth)],
+                                 predicted_poles=pp["r2"][(a, mp, meth)],
+                                 predicted_fit=pf["r2"][(a, mp, meth)]))
+    rows.append(dict(quantity="im_surfaces_r2", laura2_deg=np.nan, method="im", map="",
+                     thesis=np.nan, records=rec["same_r2"], predicted_poles=pp["same_r2"],
+                     predicted_fit=pf["same_r2"]))
+    return pd.DataFrame(rows)
