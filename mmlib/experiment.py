@@ -23,7 +23,7 @@ from typing import Sequence
 import numpy as np
 import pandas as pd
 
-from . import kappa
+from . import kappa, thesis
 from .data import Record, list_records, read_record
 from .progress import Progress
 from .models import FlexibleLink
@@ -153,7 +153,9 @@ def kappa_table(records: Sequence | None = None, window: KappaWindow = KappaWind
     -------
     DataFrame
         ``record, laura2_deg, theta_s1_deg, theta_s2_deg, method, kappa_per_s,
-        kappa_stderr, fit_r2, freq_hz, flag``.
+        kappa_stderr, fit_r2, freq_hz, flag``, the saturation shares of
+        :func:`saturation_share` and ``saturated`` (``sat_after_share`` above
+        :data:`SATURATED_SHARE`: the decay is not the linear κ the maps predict).
     """
     paths = list_records("deployment") if records is None else list(records)
     rows = []
@@ -162,10 +164,58 @@ def kappa_table(records: Sequence | None = None, window: KappaWindow = KappaWind
         rec = p if isinstance(p, Record) else read_record(p)
         cfg = rec.meta["configuration"]
         r = experiment_kappa(rec, window)
+        sat = saturation_share(rec)
         rows.append(dict(record=rec.meta["record_id"], laura2_deg=float(cfg["theta_L2_deg"]),
                          theta_s1_deg=float(cfg["theta_S1_deg"]),
                          theta_s2_deg=float(cfg["theta_S2_deg"]), method=cfg["method"],
                          kappa_per_s=r.kappa, kappa_stderr=r.stderr, fit_r2=r.r2,
-                         freq_hz=r.freq_hz, flag=r.flag))
+                         freq_hz=r.freq_hz, flag=r.flag, **sat,
+                         saturated=bool(sat["sat_after_share"] > SATURATED_SHARE)))
         bar.step()
     return pd.DataFrame(rows)
+
+
+#: Share of samples after the switch with a SARA torque at its limit above which a
+#: record's decay is flagged ``saturated`` (a saturated decay is not linear).
+SATURATED_SHARE = 0.05
+
+
+def saturation_share(rec: Record, limits: Sequence[float] = thesis.SARA_MAX_TORQUE_NM, *,
+                     hold: Sequence[float] = thesis.DEPLOY_HOLD_S, rtol: float = 1e-6) -> dict:
+    """Share of recorded samples with a SARA torque at its Table 2.1 limit.
+
+    Parameters
+    ----------
+    rec : Record
+        A deployment record with channels ``tau_S1_Nm``, ``tau_S2_Nm``, ``tau_S3_Nm``.
+    limits : sequence of float
+        Maximum torques (Nm), Table 2.1.
+    hold : (float, float)
+        The stiff-PD hold after the LAURA motion, ending at the switch to the
+        damping gains (s, §6.1).
+    rtol : float
+        A torque within this fraction of its limit counts as at the limit.
+
+    Returns
+    -------
+    dict
+        ``sat_before_S1_share``: share of the hold with ``|tau_S1|`` at its limit;
+        ``sat_after_share``: share of the samples after the switch with any SARA
+        torque at its limit; ``sat_after_S1_share``: the same for S1 alone.
+
+    References
+    ----------
+    Van Vliet (1997), Table 2.1, §6.1.
+    """
+    f = rec.frame
+    t = rec.t
+    at = np.column_stack([np.abs(f[f"tau_{j}_Nm"].to_numpy()) >= lim * (1 - rtol)
+                          for j, lim in zip(("S1", "S2", "S3"), limits)])
+    before = (t >= hold[0]) & (t < hold[1])
+    after = t >= hold[1]
+    return dict(sat_before_S1_share=float(at[before, 0].mean()),
+                sat_after_share=float(at[after].any(axis=1).mean()),
+                sat_after_S1_share=float(at[after, 0].mean()))
+
+
+__all__ += ["SATURATED_SHARE", "saturation_share"]

@@ -161,3 +161,9 @@ CH6_R2_IM_RANGE = (0.77, 0.90)
 
 #: §6.3.2: "a peak r2 of only 0.07" of any map against P-PED (upper bound).
 CH6_R2_PPED_MAX = 0.07
+
+#: Table 2.1: SARA maximum joint torques (Nm), S1 (T-3910), S2 and S3 (T-2171).
+SARA_MAX_TORQUE_NM = (1.36, 0.85, 0.85)
+
+#: §6.1: the LAURA deployment ends at -2 s and the switch to the damping gains is at 0 s.
+DEPLOY_HOLD_S = (-2.0, 0.0)
