@@ -103,6 +103,10 @@ def test_no_import_cycle():
 
 
 def _layer(mod: str) -> str:
+    if mod == "mmlib.results.testbed_budget":
+        # the one results module that measures the test bed itself (issue 13: full-matrix
+        # stability, loss budget, calibration band); no other results module imports it
+        return "results_testbed"
     if mod.startswith("mmlib.testbed"):
         return "testbed"
     if mod.startswith("mmlib.results"):
@@ -114,7 +118,9 @@ def _layer(mod: str) -> str:
 
 #: Which layers each layer may import.
 ALLOWED = {"analysis": {"analysis"}, "testbed": {"analysis", "testbed"},
-           "results": {"analysis", "results"}, "entry": {"analysis", "results", "testbed", "entry"}}
+           "results": {"analysis", "results"},
+           "results_testbed": {"analysis", "results", "testbed"},
+           "entry": {"analysis", "results", "results_testbed", "testbed", "entry"}}
 
 
 @pytest.mark.parametrize("mod", sorted(MODULES))

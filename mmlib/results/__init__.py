@@ -12,6 +12,8 @@ printed values:
 - :mod:`~mmlib.results.ch5` -- the VS and OLS simulations;
 - :mod:`~mmlib.results.ch6` -- SARA base stiffness, the IM frequency change
   (Figure 6.6) and the experiments;
+- :mod:`~mmlib.results.testbed_budget` -- why Chapter 6 differs, measured on the
+  test bed itself (the one results module allowed to import :mod:`mmlib.testbed`);
 - :mod:`~mmlib.results.appc` -- Appendix C (Guyan reduction);
 - :mod:`~mmlib.results.ch7` -- the conclusions, each against the evidence.
 
@@ -41,7 +43,7 @@ __all__ = ["MODULES", "REGISTRY", "Registry", "TableSpec", "UnknownTableError", 
            "build", "claims", "describe", "read", "register", "write"]
 
 #: The modules that register tables, in the order ``python -m mmlib tables`` builds them.
-MODULES = ("ch2", "ch3", "ch4", "ch5", "ch6", "appc", "ch7", "summary")
+MODULES = ("ch2", "ch3", "ch4", "ch5", "ch6", "testbed_budget", "appc", "ch7", "summary")
 
 for _name in MODULES:
     importlib.import_module(f"{__name__}.{_name}")

@@ -14,10 +14,18 @@ Registered tables
     Figure 6.6: the dominant frequency and mode shape with diagonal IM gains
     against SARA locked, 45 deg grid.
 ``fig_6_4_6_5``, ``fig_6_7_to_6_9``, ``fig_6_10``
-    Measured κ per record; the normalised maps on the 15 deg grid; r2 of each
-    map against each method's measured κ.
+    Measured κ per record (with the share of saturated samples); the normalised
+    maps on the 15 deg grid; r2 of each map against each method's measured κ.
+``fig_6_6_readings``, ``fig_6_6_absorber``
+    Why Figure 6.6 differs: every reading of the frequency change the text
+    allows, and SARA's effective mass ratio in the first mode.
+``ch6_predicted``, ``ch6_surface_comparison``, ``truncated_centre``
+    The design model's prediction of the experiments, and the §6.2.2 / §6.3.2
+    numbers on it beside the records' and the thesis's; the central region.
 
-Scorecard groups ``ch6.stiffness``, ``ch6.figure_6_6`` and ``ch6.experiments``.
+Scorecard groups ``ch6.stiffness``, ``ch6.figure_6_6``, ``ch6.experiments`` and
+``ch6.predicted``; the test-bed diagnostics are in
+:mod:`mmlib.results.testbed_budget` (``ch6.full_matrices``, ``ch6.testbed``).
 
 References
 ----------
@@ -31,17 +39,20 @@ from functools import lru_cache
 import numpy as np
 import pandas as pd
 
-from .. import experiment, gains, kappa, maps, recipes, thesis
+from .. import experiment, freqchange, gains, kappa, maps, performance, recipes, thesis
 from ..modal import decouple_translations, guyan_model, modes
-from ..models import SARA_BASE, SARA_JOINTS, laura_sara
+from ..models import SARA_BASE, SARA_JOINTS, laura_sara, ols
 from ..stats import r2
 from ..cache import cached
+from . import ch5
 from .registry import register
 from .scorecard import claim, claims_group
 
 __all__ = ["EXPERIMENT_GRID_DEG", "LAURA2_DEG", "MAP_GRID_DEG", "measured_kappa", "map_grid",
            "table_6_2", "stiffness_6_1_to_6_4", "dominant_mode_change", "fig_6_4_6_5",
-           "fig_6_7_to_6_9", "fig_6_10"]
+           "fig_6_7_to_6_9", "fig_6_10", "fig_6_6_readings", "fig_6_6_absorber",
+           "fig_6_6_cases", "ch6_predicted", "ch6_surface_comparison", "surface_claims",
+           "truncated_centre", "TRUNCATION", "STIFF_REFERENCE", "PREDICTED_RELEASE"]
 
 #: LAURA elbow angles of the experiments (§6.1).
 LAURA2_DEG = (-15.0, 60.0)
@@ -137,10 +148,15 @@ def map_grid() -> pd.DataFrame:
 @register("fig_6_4_6_5", description="Figures 6.4-6.5: measured kappa over the 45 deg grid, "
           "P-PED and IM, both LAURA angles (from the deployment records)")
 def fig_6_4_6_5() -> pd.DataFrame:
-    """``laura2_deg, theta_s1_deg, theta_s2_deg, method, kappa_per_s, kappa_stderr, fit_r2, flag``."""
+    """``laura2_deg, theta_s1_deg, theta_s2_deg, method, kappa_per_s, kappa_stderr, fit_r2, flag``,
+    and beside each κ the share of samples with a SARA torque at its Table 2.1 limit
+    (``sat_before_S1_share`` in the stiff-PD hold, ``sat_after_share`` after the switch) and
+    ``saturated`` (a saturated decay is not the linear κ the maps predict,
+    :func:`mmlib.experiment.saturation_share`)."""
     d = measured_kappa()
     return d[["laura2_deg", "theta_s1_deg", "theta_s2_deg", "method", "kappa_per_s",
-              "kappa_stderr", "fit_r2", "flag"]].copy()
+              "kappa_stderr", "fit_r2", "flag", "sat_before_S1_share", "sat_after_share",
+              "saturated"]].copy()
 
 
 @register("fig_6_7_to_6_9", description="Figures 6.7-6.9: normalised CM, ADM, MIM of LAURA-SARA, "
@@ -199,14 +215,35 @@ def stiffness_claims() -> list[dict]:
     return out
 
 
+def _fig_6_6_cause() -> str:
+    """The measured cause of the Figure 6.6 difference, from the ledger and the absorber table."""
+    led = fig_6_6_readings()
+    ab = fig_6_6_absorber().set_index("manipulator")
+    ls = led[["laura_sara_m15_max_change_pct", "laura_sara_60_max_change_pct"]].max(axis=1)
+    ols_mu = float(ab.loc["ols", "mu_max"])
+    ls_mu = float(ab.loc["laura_sara", "mu_max"].max())
+    return (f"cause: none of the {len(led)} readings of fig_6_6_readings (reference locked or "
+            f"stiff PD, |s|, Im s or springs, by shape or order, 7 % on or off, either root of "
+            f"eq. 3.37, 45 or 15 deg grid) gets LAURA-SARA below {ls.min():.1f} %; the change is "
+            f"the tuned-absorber split of the first mode, about sqrt(mu)/2, and SARA's effective "
+            f"mass ratio in it is as large on LAURA-SARA (mu up to {ls_mu:.2f}) as on OLS "
+            f"({ols_mu:.2f}), so the 'extra mass in the flexible structure' does not shrink it on "
+            f"the design model (fig_6_6_absorber)")
+
+
 @claims_group("ch6.figure_6_6")
 def figure_6_6_claims() -> list[dict]:
     """Scorecard rows: thesis numbers these tables address.
 
     * Figure 6.6 / §6.2.2: "the change in omega_e for the LAURA-SARA manipulator is less
-      than 5 %" -- compared as the largest |frac_change| over the 45 deg grid.
+      than 5 %" -- compared as the largest |frac_change| over the 45 deg grid;
+    * whether any reading of the text gives both "as much as 15 %" on OLS and "less
+      than 5 %" on LAURA-SARA (``fig_6_6_readings``);
+    * "the lesser change ... is likely due to the extra mass in the flexible
+      structure": SARA's effective mass ratio in the first mode (``fig_6_6_absorber``).
     """
     d = _dominant_mode_change()
+    cause = _fig_6_6_cause()
     out = []
     for tL2 in LAURA2_DEG:
         for col, how in (("frac_change", "P as joint springs"),
@@ -215,60 +252,104 @@ def figure_6_6_claims() -> list[dict]:
             out.append(claim(f"max |change of dominant frequency| with IM gains, "
                              f"theta_L2 = {tL2:g} deg ({col})", "§6.2.2, Figure 6.6", "%",
                              thesis.FIGURE_6_6_MAX_CHANGE_PCT, v, kind="bound",
-                             note=f"thesis: 'less than 5%' (a bound); {how}; 45 deg grid"))
+                             note=f"thesis: 'less than 5%' (a bound); {how}; 45 deg grid; "
+                             + cause))
+    led = fig_6_6_readings()
+    n_ok = int(led.thesis_pattern.sum())
+    out.append(claim("some reading of Figure 6.6 gives OLS 'as much as 15 %' and LAURA-SARA "
+                     "'less than 5 %' (readings that do)", "§6.2.2, Figure 6.6", "-", np.nan,
+                     float(n_ok), kind="qualitative", holds=n_ok > 0,
+                     note=f"{len(led)} readings; " + cause))
+    ab = fig_6_6_absorber().set_index("manipulator")
+    ratio = float(ab.loc["laura_sara", "split_max_pct"].max() / ab.loc["ols", "split_max_pct"])
+    out.append(claim("the dominant frequency of LAURA-SARA changes less than OLS's because of "
+                     "the extra structural mass (ratio of the absorber splits sqrt(mu)/2)",
+                     "§6.2.2", "-", np.nan, ratio, kind="qualitative", holds=ratio <= 0.5,
+                     note="largest sqrt(mu)/2 over the 45 deg grid, LAURA-SARA over OLS; "
+                     "'lesser change' (5 % against 15 %) read as at most half", why=""))
     return out
 
 
 _SYNTH = "measured on the virtual test bed's records (synthetic); "
+_BUDGET = ("the loss from the design model to the records is the test bed's: mostly the "
+           "calibrated coupler compliances and SARA mass corrections (ch6.testbed rows, "
+           "testbed_loss_budget)")
+
+
+def _predicted_claims() -> dict:
+    """``surface_claims`` of the design-model prediction (first-mode poles)."""
+    return surface_claims(_ch6_predicted(), "kappa_per_s")
 
 
 @claims_group("ch6.experiments")
 def experiment_claims() -> list[dict]:
-    """The numbers and statements of §6.2-6.3 on the recorded data."""
+    """The numbers and statements of §6.2-6.3 on the recorded data.
+
+    Each note names the measured cause where the records differ: the design
+    model's prediction of the same number (``ch6_predicted``), the share of
+    saturated records, or the test bed's loss budget (``ch6.testbed``).
+    """
     k = measured_kappa()
     ok = k[k.flag == "ok"]
+    pr = _predicted_claims()
     lo, hi = thesis.CH6_KAPPA_RANGE
+    pk_pred = max(pr["peak"][(a, "im")] for a in LAURA2_DEG)
     out = [
         claim("kappa range: lowest measured", "§6.2", "1/s", lo, float(ok.kappa_per_s.min()),
               quantity="kappa", note=_SYNTH + "the test bed's structural damping was calibrated "
               "to about 0.04 1/s with SARA locked"),
         claim("kappa range: highest measured", "§6.2", "1/s", hi, float(ok.kappa_per_s.max()),
-              quantity="kappa", note=_SYNTH.rstrip("; ")),
+              quantity="kappa", note=_SYNTH + f"cause: the design model predicts {pk_pred:.2f} "
+              "(ch6_predicted, IM); " + _BUDGET),
     ]
     im = ok[ok.method == "im"]
     for a, (pk, mn) in thesis.CH6_IM_KAPPA.items():
         s = im[im.laura2_deg == a].kappa_per_s
+        pp, pm = pr["peak"][(a, "im")], pr["mean"][(a, "im")]
         out.append(claim(f"IM peak kappa, theta_L2 = {a:g} deg", "§6.2.2", "1/s", pk,
-                         float(s.max()), quantity="kappa", note=_SYNTH.rstrip("; ")))
+                         float(s.max()), quantity="kappa",
+                         note=_SYNTH + f"cause: the design model predicts {pp:.2f} "
+                         "(ch6_predicted); " + _BUDGET))
         out.append(claim(f"IM mean kappa, theta_L2 = {a:g} deg", "§6.2.2", "1/s", mn,
                          float(s.mean()), quantity="kappa",
-                         note=_SYNTH + "mean over accepted fits"))
+                         note=_SYNTH + f"mean over accepted fits; the design model predicts "
+                         f"{pm:.2f} (ch6_predicted); " + _BUDGET))
     means = ok.groupby(["laura2_deg", "method"]).kappa_per_s.mean().unstack()
+    n_sat = int(k[(k.method == "pped")].saturated.sum())
     out.append(claim("P-PED 'in general very poor' (mean P-PED kappa below half of IM's at "
                      "both LAURA angles)", "§6.2.1", "-", 1.0,
                      float((means.pped / means.im).max()), kind="qualitative",
                      holds=bool((means.pped < 0.5 * means.im).all()),
-                     note=_SYNTH + "reproduced value: largest ratio of mean P-PED to mean IM",
+                     note=_SYNTH + "reproduced value: largest ratio of mean P-PED to mean IM; "
+                     f"{n_sat} P-PED records saturate after the switch (flag saturated)",
                      why="'very poor' read as below half of IM's mean"))
     piv = im.pivot_table(index=["theta_s1_deg", "theta_s2_deg"], columns="laura2_deg",
                          values="kappa_per_s").dropna()
     same = r2(piv[-15.0], piv[60.0])
     out.append(claim("IM surfaces for the two LAURA angles nearly identical (r2 between "
                      "them)", "§6.2.2", "-", 1.0, float(same), kind="qualitative",
-                     holds=same >= 0.8, note=_SYNTH.rstrip("; "),
+                     holds=same >= 0.8,
+                     note=_SYNTH + f"cause: the design model's own IM surfaces differ as much "
+                     f"(r2 {pr['same_r2']:.2f}, ch6_predicted): not a test-bed effect",
                      why="'nearly identical' read as r2 >= 0.8"))
     f = fig_6_10()
     fim = f[(f.method == "im") & f["map"].isin(["adm", "mim"])].r2
+    pim = [pr["r2"][(a, mp, "im")] for a in LAURA2_DEG for mp in ("adm", "mim")]
+    r_cause = (f"cause: the maps explain the design model's own IM kappa no better (r2 "
+               f"{min(pim):.2f}-{max(pim):.2f}, ch6_predicted): the reconstructed model, not the "
+               "test bed")
     r_lo, r_hi = thesis.CH6_R2_IM_RANGE
     out.append(claim("r2 of ADM and MIM against IM: lowest", "§6.3.2", "-", r_lo,
-                     float(fim.min()), quantity="map_r2", note=_SYNTH.rstrip("; ")))
+                     float(fim.min()), quantity="map_r2", note=_SYNTH + r_cause))
     out.append(claim("r2 of ADM and MIM against IM: highest", "§6.3.2", "-", r_hi,
-                     float(fim.max()), quantity="map_r2", note=_SYNTH.rstrip("; ")))
+                     float(fim.max()), quantity="map_r2", note=_SYNTH + r_cause))
     fp = f[f.method == "pped"].r2
+    ppp = max(pr["r2"][(a, mp, "pped")] for a in LAURA2_DEG for mp in ("cm", "adm", "mim"))
     out.append(claim("r2 of any map against P-PED at most 0.07", "§6.3.2", "-",
                      thesis.CH6_R2_PPED_MAX, float(fp.max()), kind="bound",
                      note=_SYNTH + "a bound: the printed 0.07 and its rounding, no model "
-                     "tolerance"))
+                     f"tolerance; cause: the design model's own P-PED kappa gives up to "
+                     f"{ppp:.2f} (ch6_predicted), and {n_sat} P-PED records saturate"))
     mim_better = f[(f.method == "im") & (f["map"] == "mim")].r2.mean() > \
         f[(f.method == "im") & (f["map"] == "adm")].r2.mean()
     out.append(claim("MIM a slightly better predictor of IM than ADM", "§6.3.2", "-", 1.0,
@@ -278,6 +359,49 @@ def experiment_claims() -> list[dict]:
     out.append(claim("CM a very poor predictor for both methods (largest CM r2)", "§6.3.2", "-",
                      np.nan, float(cm_poor), kind="qualitative", holds=cm_poor <= 0.3,
                      note=_SYNTH.rstrip("; "), why="'very poor' read as CM r2 <= 0.3"))
+    for a in LAURA2_DEG:
+        for meth in ("pped", "im"):
+            kk = k[(k.laura2_deg == a) & (k.method == meth)]
+            out.append(claim(f"{meth} records saturated after the switch, theta_L2 = {a:g} deg "
+                             "(share of records)", "Table 2.1, §6.1", "-", np.nan,
+                             float(kk.saturated.mean()), kind="finding",
+                             note=f"a record is saturated when a SARA torque sits at its "
+                             f"Table 2.1 limit in more than {100 * experiment.SATURATED_SHARE:g} % "
+                             f"of the samples after the switch; median share of the stiff-PD "
+                             f"hold with tau_S1 at its limit {kk.sat_before_S1_share.median():.2f}"
+                             " (the hold's stiff PD is unstable in the discrete loop at most "
+                             "configurations: full_matrix_stability, method stiff)"))
+    return out
+
+
+@claims_group("ch6.predicted")
+def predicted_claims() -> list[dict]:
+    """The §6.2.2 and §6.3.2 numbers on the design model's prediction (``ch6_predicted``).
+
+    Not a measurement: what the compendium's design model, with the experiments'
+    diagonal gains (IM with the 7 % reduction), predicts the experiments would show.
+    """
+    pr = _predicted_claims()
+    note = ("design model, first-mode closed-loop poles, diagonal gains as recorded, 45 deg "
+            "grid (ch6_predicted); the test bed's records are in ch6.experiments")
+    out = []
+    for a, (pk, mn) in thesis.CH6_IM_KAPPA.items():
+        out.append(claim(f"predicted IM peak kappa, theta_L2 = {a:g} deg", "§6.2.2", "1/s", pk,
+                         pr["peak"][(a, "im")], quantity="kappa", note=note))
+        out.append(claim(f"predicted IM mean kappa, theta_L2 = {a:g} deg", "§6.2.2", "1/s", mn,
+                         pr["mean"][(a, "im")], quantity="kappa",
+                         note=note + "; the design model has no structural damping and the "
+                         "records' IM surfaces are flatter"))
+    out.append(claim("predicted IM surfaces for the two LAURA angles nearly identical (r2)",
+                     "§6.2.2", "-", 1.0, pr["same_r2"], kind="qualitative",
+                     holds=pr["same_r2"] >= 0.8, note=note,
+                     why="'nearly identical' read as r2 >= 0.8"))
+    pim = [pr["r2"][(a, mp, "im")] for a in LAURA2_DEG for mp in ("adm", "mim")]
+    r_lo, r_hi = thesis.CH6_R2_IM_RANGE
+    out.append(claim("predicted r2 of ADM and MIM against IM: lowest", "§6.3.2", "-", r_lo,
+                     min(pim), quantity="map_r2", note=note))
+    out.append(claim("predicted r2 of ADM and MIM against IM: highest", "§6.3.2", "-", r_hi,
+                     max(pim), quantity="map_r2", note=note))
     return out
 
 
@@ -302,7 +426,6 @@ def _stiff_gains(M_rr: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 def _reading_case(full, locked, joints) -> list[dict]:
     """All readings of one configuration (model with SARA free, wrist dropped)."""
-    from .. import freqchange  # noqa: PLC0415  (analysis module; local to keep imports lean)
     m = full.drop(["theta_S3"])
     idx = m.index(joints)
     M_rr = m.M[np.ix_(idx, idx)]
@@ -324,7 +447,6 @@ def _reading_case(full, locked, joints) -> list[dict]:
 
 @cached
 def _fig_6_6_cases() -> pd.DataFrame:
-    from ..models import ols  # noqa: PLC0415
     rows = []
     joints = list(SARA_JOINTS[:2])
     for grid, g in _READING_GRIDS.items():
@@ -362,9 +484,10 @@ def fig_6_6_readings() -> pd.DataFrame:
     ``order``), ``reduction`` (0.07 or 0, §3.4.2), ``root`` (eq. 3.37),
     ``grid_deg`` (45: the experiments; 15: Figures 5.11 / 6.7-6.9); and
     ``thesis_pattern`` (OLS >= 15 % and both LAURA-SARA < 5 %, each within the
-    printed rounding), ``n_missing`` (configurations where eq. 3.37 has no root).
+    printed rounding), ``n_missing`` (configurations where eq. 3.37 has no root),
+    ``ols_centre_change_pct``, ``laura_sara_centre_change_pct`` (|change| at the
+    straight-out configuration (0, 0), where §5.2.2 finds the truncation).
     """
-    from .. import freqchange  # noqa: PLC0415
     d = _fig_6_6_cases()
     rows = []
     for (grid, red, root), g in d.groupby(["grid_deg", "reduction", "root"], sort=False):
@@ -385,6 +508,11 @@ def fig_6_6_readings() -> pd.DataFrame:
                             sel &= g.laura2_deg == tL2
                         row[col] = float(ch[sel].abs().max())
                     row["n_missing"] = int(g[f"gains_{freq}_{track}"].isna().sum())
+                    centre = (g.theta_s1_deg == 0) & (g.theta_s2_deg == 0)
+                    row["ols_centre_change_pct"] = float(ch[centre & (g.manipulator == "ols")]
+                                                         .abs().max())
+                    row["laura_sara_centre_change_pct"] = float(
+                        ch[centre & (g.manipulator == "laura_sara")].abs().max())
                     rows.append(row)
     out = pd.DataFrame(rows)
     out["thesis_pattern"] = ((out.ols_max_change_pct >= thesis.OLS_FREQ_CHANGE_MAX_PCT - 0.5)
@@ -425,7 +553,6 @@ PREDICTED_RELEASE = (("y_S0",), (0.01,))
 
 @cached
 def _ch6_predicted() -> pd.DataFrame:
-    from .. import performance  # noqa: PLC0415
     rows = []
     base, q0 = PREDICTED_RELEASE
     for tL2 in LAURA2_DEG:
@@ -510,4 +637,52 @@ def ch6_surface_comparison() -> pd.DataFrame:
     rows.append(dict(quantity="im_surfaces_r2", laura2_deg=np.nan, method="im", map="",
                      thesis=np.nan, records=rec["same_r2"], predicted_poles=pp["same_r2"],
                      predicted_fit=pf["same_r2"]))
+    return pd.DataFrame(rows)
+
+
+# --------------------------------------------------------------------------
+# the truncated central region (issue 13, item 6)
+# --------------------------------------------------------------------------
+#: "Truncated" central performance (§5.2.2): IM κ at the straight-out configuration (0, 0),
+#: where the ADM and MIM peak, below this share of the surface's maximum.
+TRUNCATION = 0.95
+
+
+@register("truncated_centre", description="The truncated central region: IM kappa at (0, 0) "
+          "relative to the peak in the records, the design-model prediction and OLS")
+def truncated_centre() -> pd.DataFrame:
+    """``source, laura2_deg, kappa_centre_per_s, kappa_peak_per_s, share, truncated,
+    freq_change_centre_pct`` (the default Figure 6.6 reading at (0, 0): locked, springs,
+    by shape, 7 % for LAURA-SARA, 0 for OLS as simulated)."""
+    rows = []
+    cases = _fig_6_6_cases()
+    cases = cases[(cases.grid_deg == 45) & (cases.root == "rule_of_thumb")
+                  & (cases.theta_s1_deg == 0) & (cases.theta_s2_deg == 0)]
+
+    def fc(man, a, red):
+        c = cases[(cases.manipulator == man) & (cases.reduction == red)]
+        if man != "ols":
+            c = c[c.laura2_deg == a]
+        return float(100 * (c.gains_springs_shape / c.ref_locked - 1.0).abs().iloc[0])
+
+    k = measured_kappa()
+    k = k[(k.flag == "ok") & (k.method == "im")]
+    p = _ch6_predicted()
+    p = p[p.method == "im"]
+    for src, d, col in (("records", k, "kappa_per_s"), ("predicted_poles", p, "kappa_per_s"),
+                        ("predicted_fit", p, "kappa_fit_per_s")):
+        for a in LAURA2_DEG:
+            s = d[d.laura2_deg == a]
+            c0 = float(s[(s.theta_s1_deg == 0) & (s.theta_s2_deg == 0)][col].iloc[0])
+            pk = float(s[col].max())
+            rows.append(dict(source=src, laura2_deg=a, kappa_centre_per_s=c0,
+                             kappa_peak_per_s=pk, share=c0 / pk, truncated=c0 / pk < TRUNCATION,
+                             freq_change_centre_pct=fc("laura_sara", a, recipes.IM_REDUCTION)))
+    o = ch5.ols_results()
+    o = o[o.method == "im"]
+    c0 = float(o[(o.theta_s1_deg == 0) & (o.theta_s2_deg == 0)].kappa_per_s.iloc[0])
+    pk = float(o.kappa_per_s.max())
+    rows.append(dict(source="ols_simulation", laura2_deg=np.nan, kappa_centre_per_s=c0,
+                     kappa_peak_per_s=pk, share=c0 / pk, truncated=c0 / pk < TRUNCATION,
+                     freq_change_centre_pct=fc("ols", None, 0.0)))
     return pd.DataFrame(rows)

@@ -23,8 +23,8 @@ __all__ = ["conclusions", "TRUNCATION"]
 
 #: "Truncated" central performance (§5.2.2): the ADM and MIM predict their peak at the
 #: straight-out configuration (0, 0); IM performance there below this share of its maximum
-#: counts as truncated.
-TRUNCATION = 0.95
+#: counts as truncated (:data:`mmlib.results.ch6.TRUNCATION`).
+TRUNCATION = ch6.TRUNCATION
 
 
 def _row(conclusion, evidence, supported):
@@ -102,11 +102,17 @@ def conclusions() -> pd.DataFrame:
     c0 = kim[(kim.theta_s1_deg == 0) & (kim.theta_s2_deg == 0)].set_index("laura2_deg").kappa_per_s
     pk = kim.groupby("laura2_deg").kappa_per_s.max()
     share = (c0 / pk).min()
+    tc = ch6.truncated_centre()
+    tc = tc[tc.source == "predicted_poles"]
     out.append(_row("The truncated region of the OLS simulations is absent from the LAURA-SARA "
                     "experiments.",
                     "measured IM kappa at (0, 0) relative to the peak: "
                     + ", ".join(f"{a:g} deg {c0[a] / pk[a]:.2f}" for a in c0.index)
-                    + f" (truncated below {TRUNCATION:.0%})",
+                    + f" (truncated below {TRUNCATION:.0%}); the design model predicts "
+                    + ", ".join(f"{r.laura2_deg:g} deg {r.share:.2f}" for r in tc.itertuples())
+                    + ", with the dominant frequency dropping "
+                    + ", ".join(f"{r.freq_change_centre_pct:.0f} %" for r in tc.itertuples())
+                    + " at (0, 0) as on OLS (truncated_centre, fig_6_6_readings)",
                     "yes" if share >= TRUNCATION else "no"))
     f = ch6.fig_6_10()
     fi = f[(f.method == "im") & f["map"].isin(["adm", "mim"])].r2

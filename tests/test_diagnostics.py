@@ -1,0 +1,77 @@
+"""Tests of the test-bed diagnostics (mmlib.testbed.diagnostics) and saturation shares."""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from mmlib import experiment, gains, kappa, thesis
+from mmlib.data import Record
+from mmlib.models import SARA_JOINTS, laura_sara
+from mmlib.results import ch6
+from mmlib.testbed import diagnostics as dg
+from mmlib.testbed.experiments import StiffPD
+from mmlib.testbed.instruments import Instruments
+
+CFG = (60.0, 0.0, 0.0)
+
+
+def test_stiff_reference_is_the_test_beds():
+    s = StiffPD()
+    assert ch6.STIFF_REFERENCE == (s.freq_hz, s.zeta)
+
+
+def test_design_equivalent_truth_loop_equals_the_design_model():
+    # additions off: the continuous truth loop has the design model's first-mode pole
+    g = dg.deployment_gains("im", *CFG)
+    tp = dg.budget_params("none", "on")
+    A, M, K = dg.truth_closed_loop(*CFG, g.P, g.D, params=tp)
+    m = laura_sara(*CFG, 0.0)
+    cl = gains.closed_loop(m.M, m.K, g.P, g.D, m.index(list(SARA_JOINTS)))
+    k_truth = kappa.kappa_from_poles(A, M, K).kappa
+    k_design = kappa.kappa_from_poles(cl, m.M, m.K).kappa
+    assert k_truth == pytest.approx(k_design, rel=1e-6)
+
+
+def test_discrete_loop_tends_to_the_continuous_one():
+    # without the FIR and at a fast clock the discrete first-mode pole is the continuous one
+    g = dg.deployment_gains("im", *CFG)
+    tp = dg.budget_params("none", "on")
+    inst = Instruments(control_rate_hz=20000.0, fir_order=0)
+    kd, rho = dg.discrete_kappa(*CFG, g.P, g.D, params=tp, inst=inst)
+    kc, _ = dg.first_mode_kappa(*CFG, g.P, g.D, params=tp)
+    assert rho < 1.0 + 1e-5  # the design model has undamped modes: marginal at most
+    assert kd == pytest.approx(kc, rel=0.01)
+
+
+def test_delay_margin_shrinks_with_the_derivative_gain():
+    # more derivative gain: higher crossover, less delay margin
+    g = dg.deployment_gains("im", *CFG)
+    m1 = dg.delay_margin(*CFG, g.P, g.D, omega=dg.MARGIN_OMEGA[::3])
+    m2 = dg.delay_margin(*CFG, g.P, 4 * g.D, omega=dg.MARGIN_OMEGA[::3])
+    assert 0 < m2 < m1 < np.inf
+
+
+def test_full_pped_has_a_direction_without_gains():
+    # P = J^T K J with a 2 x 3 Jacobian (eq. 3.24): rank 2 at most
+    g = dg.deployment_gains("pped", -15.0, 45.0, 90.0, matrices="full")
+    assert np.linalg.matrix_rank(g.P, tol=1e-9 * np.abs(g.P).max()) <= 2
+
+
+def _record(tau):
+    t = np.arange(-5.0, 20.0, 0.01)
+    f = pd.DataFrame({"time_s": t})
+    for j, v in zip(("S1", "S2", "S3"), tau(t)):
+        f[f"tau_{j}_Nm"] = v
+    return Record("x", None, None, {}, f)
+
+
+def test_saturation_share_counts_samples_at_the_limit():
+    lim = thesis.SARA_MAX_TORQUE_NM
+    rec = _record(lambda t: (np.where(t < 0, lim[0], 0.0), np.where(t >= 10, -lim[1], 0.1),
+                             np.zeros_like(t)))
+    s = experiment.saturation_share(rec)
+    assert s["sat_before_S1_share"] == 1.0
+    assert s["sat_after_S1_share"] == 0.0
+    assert s["sat_after_share"] == pytest.approx(0.5, abs=0.01)
