@@ -140,6 +140,32 @@ def test_scorecard_all_reproduced_or_explained():
         "r2 of ADM and MIM against IM: highest",
         # the bound 'a peak r2 of only 0.07' against the test bed's P-PED records
         "r2 of any map against P-PED at most 0.07",
+        # notebook 06, "Why Chapter 6 differs": no reading of Figure 6.6 gives the thesis's
+        # pattern, and SARA's effective mass ratio is as large on LAURA-SARA as on OLS
+        "some reading of Figure 6.6 gives OLS 'as much as 15 %' and LAURA-SARA 'less than 5 %' "
+        "(readings that do)",
+        "the dominant frequency of LAURA-SARA changes less than OLS's because of the extra "
+        "structural mass (ratio of the absorber splits sqrt(mu)/2)",
+        # the design model's prediction: peaks reproduced, means higher, the maps explain its
+        # own IM surfaces no better than the records'
+        "predicted IM mean kappa, theta_L2 = -15 deg",
+        "predicted IM mean kappa, theta_L2 = 60 deg",
+        "predicted IM surfaces for the two LAURA angles nearly identical (r2)",
+        "predicted r2 of ADM and MIM against IM: lowest",
+        "predicted r2 of ADM and MIM against IM: highest",
+        # the test bed: full IM is stable on everything modelled; full P-PED where not unstable
+        # damps better than diagonal; the loss budget; Table 2.5 cannot pin the IM kappa down
+        "§6.2.1: where SARA was stable with the full P-PED matrices, damping worse than with "
+        "the diagonal ones (mean kappa full / diagonal)",
+        "§6.2.2: SARA unstable with the full IM matrices of eq. 3.32 (share of the 45 deg grid "
+        "where the discrete loop is not asymptotically stable)",
+        "Chapter 7: SARA was unstable with the full matrices of both methods",
+        "IM peak kappa of the test bed's continuous truth poles, theta_L2 = -15 deg",
+        "IM peak kappa of the test bed's continuous truth poles, theta_L2 = 60 deg",
+        "spread of the IM peak kappa over the calibrations that fit Table 2.5 within 2 %, "
+        "theta_L2 = -15 deg (max / min)",
+        "spread of the IM peak kappa over the calibrations that fit Table 2.5 within 2 %, "
+        "theta_L2 = 60 deg (max / min)",
     }
     assert set(sc.loc[sc.verdict == "differs", "claim"]) == known
     # Table 2.6 II mode 2 rigid; x_S0 of Table 3.1 mode 2 at -15 deg (complete and reduced);

@@ -25,7 +25,7 @@ Registered tables
 
 Scorecard groups ``ch6.stiffness``, ``ch6.figure_6_6``, ``ch6.experiments`` and
 ``ch6.predicted``; the test-bed diagnostics are in
-:mod:`mmlib.results.testbed_budget` (``ch6.full_matrices``, ``ch6.testbed``).
+:mod:`mmlib.results.testbed_budget` (``testbed.full_matrices``, ``testbed.budget``).
 
 References
 ----------
@@ -272,7 +272,7 @@ def figure_6_6_claims() -> list[dict]:
 
 _SYNTH = "measured on the virtual test bed's records (synthetic); "
 _BUDGET = ("the loss from the design model to the records is the test bed's: mostly the "
-           "calibrated coupler compliances and SARA mass corrections (ch6.testbed rows, "
+           "calibrated coupler compliances and SARA mass corrections (testbed.budget rows, "
            "testbed_loss_budget)")
 
 
@@ -287,7 +287,7 @@ def experiment_claims() -> list[dict]:
 
     Each note names the measured cause where the records differ: the design
     model's prediction of the same number (``ch6_predicted``), the share of
-    saturated records, or the test bed's loss budget (``ch6.testbed``).
+    saturated records, or the test bed's loss budget (``testbed.budget``).
     """
     k = measured_kappa()
     ok = k[k.flag == "ok"]
@@ -424,7 +424,7 @@ def _stiff_gains(M_rr: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return np.diag(J * w * w), np.diag(2 * z * J * w)
 
 
-def _reading_case(full, locked, joints) -> list[dict]:
+def _reading_case(full, locked, joints, roots=ROOTS) -> list[dict]:
     """All readings of one configuration (model with SARA free, wrist dropped)."""
     m = full.drop(["theta_S3"])
     idx = m.index(joints)
@@ -434,7 +434,7 @@ def _reading_case(full, locked, joints) -> list[dict]:
     out = []
     for red in (recipes.IM_REDUCTION, 0.0):
         w = gains.im_tuning_frequencies(locked, 2, reduction=red)
-        for root in ROOTS:
+        for root in roots:
             try:
                 P, D = gains.im_gains_diagonal(M_rr, w[0], w[1], recipes.IM_ZETA, root=root)
             except ValueError:
@@ -450,6 +450,7 @@ def _fig_6_6_cases() -> pd.DataFrame:
     rows = []
     joints = list(SARA_JOINTS[:2])
     for grid, g in _READING_GRIDS.items():
+        roots = ROOTS if grid == 45 else ROOTS[:1]  # 15 deg: the default root only (cost)
         for man, tL2 in (("ols", np.nan), ("laura_sara", -15.0), ("laura_sara", 60.0)):
             for s1 in g:
                 for s2 in g:
@@ -459,7 +460,7 @@ def _fig_6_6_cases() -> pd.DataFrame:
                     else:
                         full = laura_sara(tL2, s1, s2, 0.0)
                         locked = laura_sara(tL2, s1, s2, 0.0, sara="locked")
-                    for r in _reading_case(full, locked, joints):
+                    for r in _reading_case(full, locked, joints, roots):
                         rows.append(dict(grid_deg=grid, manipulator=man, laura2_deg=tL2,
                                          theta_s1_deg=s1, theta_s2_deg=s2, **r))
     return pd.DataFrame(rows)
@@ -482,7 +483,8 @@ def fig_6_6_readings() -> pd.DataFrame:
     §6.1), ``frequency`` (``springs``: P as joint springs; ``abs_pole``: |s| of the
     closed-loop pole with P and D; ``damped``: Im s), ``tracking`` (``shape`` or
     ``order``), ``reduction`` (0.07 or 0, §3.4.2), ``root`` (eq. 3.37),
-    ``grid_deg`` (45: the experiments; 15: Figures 5.11 / 6.7-6.9); and
+    ``grid_deg`` (45: the experiments, every root; 15: Figures 5.11 / 6.7-6.9, the
+    default root); and
     ``thesis_pattern`` (OLS >= 15 % and both LAURA-SARA < 5 %, each within the
     printed rounding), ``n_missing`` (configurations where eq. 3.37 has no root),
     ``ols_centre_change_pct``, ``laura_sara_centre_change_pct`` (|change| at the

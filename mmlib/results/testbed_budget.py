@@ -24,8 +24,10 @@ Registered tables
     Each calibration of :data:`mmlib.testbed.calibrate.ALTERNATIVES`: Table 2.5
     residuals and the IM peak / mean κ and r2 it implies (continuous truth poles).
 
-Scorecard group ``ch6.full_matrices`` (§6.2.1-6.2.2 "unstable with the full
-matrices", §3.3.4, Chapter 7) and ``ch6.testbed`` (the band and the budget).
+Scorecard groups ``testbed.full_matrices`` (§6.2.1-6.2.2 "unstable with the full
+matrices", §3.3.4, Chapter 7) and ``testbed.budget`` (the band and the budget).  They
+are not part of ``results.claims("ch6")``, so that notebook 06 builds its Chapter 6
+rows without the test bed's studies; it reads these from the written scorecard.
 
 References
 ----------
@@ -40,7 +42,7 @@ import numpy as np
 import pandas as pd
 
 from .. import gains as gains_mod
-from .. import kappa
+from .. import kappa, thesis
 from ..cache import cached
 from ..models import SARA_JOINTS, laura_sara
 from ..progress import Progress
@@ -55,7 +57,7 @@ __all__ = ["full_matrix_stability", "testbed_loss_budget", "calibration_band",
 
 _GRID = ch6.EXPERIMENT_GRID_DEG[:-1]
 #: Frequency grid of the delay margins (coarser than the module default, 0.01-2000 Hz).
-_OMEGA = 2 * np.pi * np.logspace(-2, np.log10(2000.0), 700)
+_OMEGA = 2 * np.pi * np.logspace(-2, np.log10(2000.0), 400)
 
 #: Loss-budget items that only a simulated record can show (nonlinear or random):
 #: not computed here (the records of ``data/raw`` carry all of them at once).
@@ -241,3 +243,130 @@ def calibration_band() -> pd.DataFrame:
     the continuous truth poles the IM peak / mean κ, r2 of ADM / MIM against IM and r2
     between the two IM surfaces."""
     return _calibration_band().copy()
+
+
+def _share(mask) -> float:
+    return float(np.mean(mask)) if len(mask) else float("nan")
+
+
+@claims_group("testbed.full_matrices")
+def full_matrix_claims() -> list[dict]:
+    """§6.2.1-6.2.2 and Chapter 7: "SARA was unstable when using the full gain matrices"."""
+    d = _full_matrix_stability()
+    d = d[d.discrete_class.notna()]
+    sel = {(m, x): d[(d.method == m) & (d.matrices == x)] for m in ("pped", "im")
+           for x in dg.MATRICES}
+    stiff = d[d.method == "stiff"]
+    pf, pd_ = sel[("pped", "full")], sel[("pped", "diagonal")]
+    imf, imd = sel[("im", "full")], sel[("im", "diagonal")]
+    n = len(pf)
+    pf_unst = pf.discrete_class == "unstable"
+    pf_marg = pf.discrete_class == "marginal"
+    both = pf.merge(pd_, on=["laura2_deg", "theta_s1_deg", "theta_s2_deg"],
+                    suffixes=("_full", "_diag"))
+    also_diag = int(((both.discrete_class_full == "unstable")
+                     & (both.discrete_class_diag == "unstable")).sum())
+    out = []
+    out.append(claim(
+        "§6.2.1: SARA unstable with the full P-PED matrices (share of the 45 deg grid where "
+        "the test bed's discrete loop is not asymptotically stable)", "§6.2.1, §3.3.4", "-",
+        np.nan, _share(pf.discrete_class != "stable"), kind="qualitative",
+        holds=_share(pf.discrete_class != "stable") >= 0.5,
+        note=f"{int(pf_unst.sum())} of {n} configurations unstable (spectral radius > 1; the "
+        f"diagonal matrices are unstable at {also_diag} of them too: large gains against the "
+        f"FIR rate filter's delay), {int(pf_marg.sum())} marginal: P = J^T K J and D = J^T C J "
+        f"have rank {int(pf.p_rank.max())} of 3 (eq. 3.24 with a 2 x 3 Jacobian), so one SARA "
+        "joint direction has neither stiffness nor damping and drifts; continuous design and "
+        "truth loops: no pole in the right half plane",
+        why="'unstable' read as not asymptotically stable in the discrete 4000 Hz loop"))
+    ok = both[(both.discrete_class_full != "unstable") & (both.discrete_class_diag != "unstable")]
+    kf, kd = float(ok.truth_kappa_per_s_full.mean()), float(ok.truth_kappa_per_s_diag.mean())
+    out.append(claim(
+        "§6.2.1: where SARA was stable with the full P-PED matrices, damping worse than with "
+        "the diagonal ones (mean kappa full / diagonal)", "§6.2.1", "-", np.nan, kf / kd,
+        kind="qualitative", holds=kf < kd,
+        note=f"continuous truth first-mode poles at the {len(ok)} configurations where neither "
+        f"loop is unstable (the full ones marginal): mean kappa {kf:.3f} (full) vs {kd:.3f} "
+        "(diagonal) 1/s; the null-direction drift is not damping"))
+    n_im = len(imf)
+    im_bad = _share(imf.discrete_class != "stable")
+    mf = imf.delay_margin_discrete_ms
+    md = imd.delay_margin_discrete_ms
+    out.append(claim(
+        "§6.2.2: SARA unstable with the full IM matrices of eq. 3.32 (share of the 45 deg grid "
+        "where the discrete loop is not asymptotically stable)", "§6.2.2, §3.4.1", "-", np.nan,
+        im_bad, kind="qualitative", holds=im_bad >= 0.5,
+        note=f"cause: full IM is stable at all {int((imf.discrete_class == 'stable').sum())} of "
+        f"{n_im} configurations on the design model, the continuous truth model and the "
+        f"discrete loop; extra loop delay that destabilises it {mf.min():.1f}-{mf.median():.1f} "
+        f"ms (min-median) beyond the FIR and ZOH, against {md.min():.1f}-{md.median():.1f} ms "
+        "for the diagonal IM that was used: nothing modelled (actuators of kHz bandwidth, "
+        "friction, 8 beam elements, quantisation) comes near; the thesis's instability needs "
+        "an unmodelled effect such as a delay of that size or joint dynamics that the "
+        "'joint torque feedback' of §3.4.1 would address",
+        why="'unstable' read as not asymptotically stable in the discrete 4000 Hz loop"))
+    out.append(claim(
+        "Chapter 7: SARA was unstable with the full matrices of both methods", "Chapter 7", "-",
+        np.nan, float(_share(pf.discrete_class != "stable") >= 0.5 and im_bad >= 0.5),
+        kind="qualitative", holds=_share(pf.discrete_class != "stable") >= 0.5 and im_bad >= 0.5,
+        note="P-PED: yes (rank-deficient P, and unstable where the gains are large); IM: no "
+        "(see the §6.2.2 row)"))
+    out.append(claim(
+        "stiff PD of the deployment hold unstable in the discrete loop (share of the grid)",
+        "§6.1", "-", np.nan, _share(stiff.discrete_class == "unstable"), kind="finding",
+        note="the test bed's StiffPD (5 Hz, zeta 0.7; the thesis prints no values) with the "
+        "51-tap FIR rate filter: delay margin "
+        f"{stiff.delay_margin_continuous_ms.min():.1f}-"
+        f"{stiff.delay_margin_continuous_ms.max():.1f} ms in continuous time, less than the "
+        "FIR's 6.25 ms group delay where it is unstable; this is why tau_S1 sits at its limit "
+        "in the hold; after the switch the IM loops are stable and no IM record saturates"))
+    for a in ch6.LAURA2_DEG:
+        s = pd_[pd_.laura2_deg == a]
+        out.append(claim(
+            f"diagonal P-PED unstable in the discrete loop, theta_L2 = {a:g} deg (share of the "
+            "grid)", "§6.2.1", "-", np.nan, _share(s.discrete_class == "unstable"),
+            kind="finding",
+            note="the recorded decays there are torque-limited limit cycles (flag saturated in "
+            "fig_6_4_6_5); the thesis recorded these configurations, so its loop had more margin"))
+    return out
+
+
+@claims_group("testbed.budget")
+def testbed_claims() -> list[dict]:
+    """The loss budget and the calibration band as scorecard findings."""
+    b = testbed_loss_budget()
+    b = b[(b.method == "im") & (b.source == "poles")]
+    out = []
+
+    def val(item, sw, a, col="peak_kappa_per_s"):
+        r = b[(b["item"] == item) & (b.switched == sw) & (b.laura2_deg == a)]
+        return float(r[col].iloc[0])
+
+    for a in ch6.LAURA2_DEG:
+        cal, des = val("none", "off", a), val("none", "on", a)
+        offs = {it: val(it, "off", a) for it in list(dg.BUDGET_ITEMS) + ["discrete_loop"]}
+        parts = ", ".join(f"{it} {v:.2f}" for it, v in offs.items())
+        out.append(claim(
+            f"IM peak kappa of the test bed's continuous truth poles, theta_L2 = {a:g} deg",
+            "§6.2.2", "1/s", thesis.CH6_IM_KAPPA[a][0], cal, quantity="kappa",
+            note=f"loss budget (testbed_loss_budget): design-equivalent plant {des:.2f}; each "
+            f"addition switched off alone: {parts} (discrete_loop off = continuous); the "
+            "records' fit gives about the calibrated value"))
+    band = calibration_band()
+    adopted = band[band.adopted].iloc[0]
+    comparable = band[band.table_2_5_max_pct <= 2.0]
+    for tag, a in (("m15", -15.0), ("60", 60.0)):
+        col = f"im_peak_{tag}_per_s"
+        lo, hi = float(comparable[col].min()), float(comparable[col].max())
+        out.append(claim(
+            f"spread of the IM peak kappa over the calibrations that fit Table 2.5 within 2 %, "
+            f"theta_L2 = {a:g} deg (max / min)", "§2.4.4, §6.2.2", "-", np.nan, hi / lo,
+            kind="qualitative", holds=hi / lo <= 1.1,
+            note=f"{len(comparable)} calibrations (calibration_band): peak {lo:.2f}-{hi:.2f} 1/s, "
+            f"adopted {adopted[col]:.2f}; Table 2.5 "
+            + ("pins the Chapter 6 kappa down" if hi / lo <= 1.1 else
+               "cannot tell apart calibrations that predict different Chapter 6 kappa")
+            + "; the adopted set is chosen on the Chapter 2 residuals and §2.4.4's suspects, "
+            "never on kappa",
+            why="'determined by Chapter 2' read as a spread of at most 10 %"))
+    return out
