@@ -17,8 +17,8 @@ frequency (what "frequency" is)
     D; ``damped``: its imaginary part ``Im s`` (the frequency a record shows).
 tracking (which mode is "the dominant mode" with gains)
     ``shape``: the mode or pole closest to the locked first mode;
-    ``order``: the lowest one (§3.4.1 "the pole which lies closest to the
-    real axis", taken as the lowest frequency).
+    ``order``: the lowest one (undamped: the lowest mode that strains the
+    structure; poles: the strain-carrying pole of smallest ``|s|``).
 
 :func:`absorber_mass_ratio` gives the physical scale of the change: a
 micro-manipulator tuned to a mode is a tuned vibration absorber on it, and
@@ -72,10 +72,12 @@ def _springs(model: LinearModel, r_idx, P, q0, e_idx):
 
 def _poles(model: LinearModel, r_idx, P, D):
     cl = closed_loop(model.M, model.K, P, D, r_idx)
-    shape = kappa_from_poles(cl, model.M, model.K).pole
-    order = kappa_from_poles(cl, model.M, model.K, dominant="lowest_frequency",
-                             min_share=0.05).pole
-    return shape, order
+    pk = kappa_from_poles(cl, model.M, model.K)
+    # by order: the strain-carrying pole of smallest |s| (the literal "closest to the real
+    # axis" of §3.4.1 can pick a heavily damped joint pole of large |s|)
+    cand = np.nonzero(pk.strain_share >= 0.05)[0]
+    order = pk.poles[cand[np.argmin(np.abs(pk.poles[cand]))]]
+    return pk.pole, order
 
 
 def frequency_readings(model: LinearModel, rigid: Sequence[str], P: np.ndarray, D: np.ndarray,

@@ -224,7 +224,8 @@ def _fig_6_6_cause() -> str:
     ls_mu = float(ab.loc["laura_sara", "mu_max"].max())
     return (f"cause: none of the {len(led)} readings of fig_6_6_readings (reference locked or "
             f"stiff PD, |s|, Im s or springs, by shape or order, 7 % on or off, either root of "
-            f"eq. 3.37, 45 or 15 deg grid) gets LAURA-SARA below {ls.min():.1f} %; the change is "
+            f"eq. 3.37, 45 or 15 deg grid) gets the larger of the two LAURA-SARA angles below "
+            f"{ls.min():.1f} %; the change is "
             f"the tuned-absorber split of the first mode, about sqrt(mu)/2, and SARA's effective "
             f"mass ratio in it is as large on LAURA-SARA (mu up to {ls_mu:.2f}) as on OLS "
             f"({ols_mu:.2f}), so the 'extra mass in the flexible structure' does not shrink it on "
