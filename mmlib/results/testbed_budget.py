@@ -20,6 +20,10 @@ Registered tables
 ``testbed_loss_budget``
     κ (first-mode pole) peak, mean and r2 against ADM / MIM with each truth-model
     addition switched off alone and on alone over the design model.
+``pped_special_configurations``
+    §6.2.1's other experiments predicted without records: the configurations
+    where the stiff direction contributes least to the P-PED gains, and full
+    and undecoupled P-PED against diagonal (design-model poles).
 ``calibration_band``
     Each calibration of :data:`mmlib.testbed.calibrate.ALTERNATIVES`: Table 2.5
     residuals and the IM peak / mean κ and r2 it implies (continuous truth poles).
@@ -44,7 +48,9 @@ import pandas as pd
 from .. import gains as gains_mod
 from .. import kappa, thesis
 from ..cache import cached
-from ..models import SARA_JOINTS, laura_sara
+from ..modal import guyan_model
+from ..models import SARA_BASE, SARA_JOINTS, LauraSaraParameters, laura_sara
+from ..recipes import laura_sara_gains
 from ..progress import Progress
 from ..testbed import calibrate, diagnostics as dg
 from ..testbed.truth import TruthParameters
@@ -53,7 +59,7 @@ from .registry import register
 from .scorecard import claim, claims_group
 
 __all__ = ["full_matrix_stability", "testbed_loss_budget", "calibration_band",
-           "BUDGET_RECORD_ONLY"]
+           "pped_special_configurations", "BUDGET_RECORD_ONLY", "N_SPECIAL"]
 
 _GRID = ch6.EXPERIMENT_GRID_DEG[:-1]
 #: Frequency grid of the delay margins (coarser than the module default, 0.01-2000 Hz).
@@ -369,4 +375,108 @@ def testbed_claims() -> list[dict]:
             + "; the adopted set is chosen on the Chapter 2 residuals and §2.4.4's suspects, "
             "never on kappa",
             why="'determined by Chapter 2' read as a spread of at most 10 %"))
+    return out
+
+
+# --------------------------------------------------------------------------
+# §6.2.1's other experiments, predicted (issue 13, item 7; no new records)
+# --------------------------------------------------------------------------
+#: Special configurations kept per LAURA angle (smallest share of the stiff direction).
+N_SPECIAL = 6
+
+
+def _pped_variants(tL2: float, s1: float, s2: float) -> dict:
+    """Stiff-direction share of diagonal P-PED and κ (design poles) of the P-PED variants."""
+    g = laura_sara_gains("pped", tL2, s1, s2, 0.0, diagonal=True)
+    des = g.info["design"]
+    Zi = np.linalg.inv(des.Z)
+    s = int(np.argmax(des.k_hat))
+    stiff_diag = des.k_r_hat[s] * (des.J_cm.T @ Zi[s]) ** 2
+    share = float(stiff_diag.sum() / np.trace(g.P)) if np.trace(g.P) > 0 else np.nan
+    m = g.model
+    idx = m.index(list(SARA_JOINTS))
+
+    def kap(P, D):
+        cl = gains_mod.closed_loop(m.M, m.K, P, D, idx)
+        return kappa.kappa_from_poles(cl, m.M, m.K).kappa
+
+    base = guyan_model(laura_sara(tL2, sara="base"), SARA_BASE)
+    m_r = sum(LauraSaraParameters().bodies[k].mass for k in ("SARA1", "SARA2", "SARA3"))
+    raw = gains_mod.pped_design_principal(np.eye(2), np.diag(base.M)[:2], np.diag(base.K)[:2],
+                                          m_r, des.J_cm, diagonal=True)
+    gf = laura_sara_gains("pped", tL2, s1, s2, 0.0, diagonal=False)
+    return dict(stiff_share=share, kappa_diagonal_per_s=kap(g.P, g.D),
+                kappa_full_per_s=kap(gf.P, gf.D),
+                kappa_undecoupled_per_s=kap(raw.P, raw.D))
+
+
+@cached
+def _pped_special() -> pd.DataFrame:
+    rows = []
+    bar = Progress("P-PED special configurations", 2 * len(ch6.MAP_GRID_DEG))
+    for tL2 in ch6.LAURA2_DEG:
+        for s1 in ch6.MAP_GRID_DEG:
+            for s2 in ch6.MAP_GRID_DEG:
+                rows.append(dict(laura2_deg=float(tL2), theta_s1_deg=float(s1),
+                                 theta_s2_deg=float(s2), **_pped_variants(tL2, s1, s2)))
+            bar.step()
+    d = pd.DataFrame(rows)
+    d["special"] = False
+    for tL2 in ch6.LAURA2_DEG:
+        sel = d[d.laura2_deg == tL2].nsmallest(N_SPECIAL, "stiff_share").index
+        d.loc[sel, "special"] = True
+    for i in d.index[d.special]:
+        r = d.loc[i]
+        g = dg.deployment_gains("pped", r.laura2_deg, r.theta_s1_deg, r.theta_s2_deg)
+        d.loc[i, "truth_kappa_per_s"] = dg.first_mode_kappa(
+            r.laura2_deg, r.theta_s1_deg, r.theta_s2_deg, g.P, g.D)[0]
+        Ad, _ = dg.discrete_closed_loop(r.laura2_deg, r.theta_s1_deg, r.theta_s2_deg, g.P, g.D)
+        d.loc[i, "discrete_spectral_radius"] = dg.spectral_radius(Ad)
+    return d
+
+
+@register("pped_special_configurations", description="§6.2.1's other experiments, predicted: "
+          "share of the stiff direction in the diagonal P-PED gains, and kappa of diagonal, "
+          "full and undecoupled P-PED on the design model (15 deg grid)")
+def pped_special_configurations() -> pd.DataFrame:
+    """``laura2_deg, theta_s1_deg, theta_s2_deg, stiff_share`` (share of the trace of the
+    diagonal P that the stiff principal direction contributes), ``kappa_diagonal_per_s``,
+    ``kappa_full_per_s``, ``kappa_undecoupled_per_s`` (gains from the diagonal of K_b and M_b,
+    eq. 6.1-6.2, without decoupling; all design-model first-mode poles), ``special`` (the
+    :data:`N_SPECIAL` smallest shares per LAURA angle) and for those the test bed's
+    ``truth_kappa_per_s`` (continuous) and ``discrete_spectral_radius``.  A prediction: the
+    test bed has no records at these configurations."""
+    return _pped_special().copy()
+
+
+@claims_group("testbed.pped_special")
+def pped_special_claims() -> list[dict]:
+    """§6.2.1 and §6.4 on predicted P-PED experiments (no records)."""
+    d = _pped_special()
+    out = []
+    sp, al = d[d.special], d
+    ratio = float(sp.kappa_diagonal_per_s.mean() / al.kappa_diagonal_per_s.mean())
+    out.append(claim(
+        "§6.2.1, §6.4: P-PED much improved where the base reaction lies along the soft "
+        "directions (predicted mean kappa at the special configurations / grid mean)",
+        "§6.2.1, §6.4", "-", np.nan, ratio, kind="qualitative", holds=ratio >= 2.0,
+        note=f"design model, diagonal P-PED; the {N_SPECIAL} configurations per LAURA angle "
+        "where the stiff principal direction contributes least to the trace of P "
+        f"(pped_special_configurations, stiff share {sp.stiff_share.min():.2f}-"
+        f"{sp.stiff_share.max():.2f}); test bed there: continuous kappa "
+        f"{sp.truth_kappa_per_s.min():.2f}-{sp.truth_kappa_per_s.max():.2f} 1/s, discrete loop "
+        f"{'stable' if (sp.discrete_spectral_radius < 1).all() else 'not stable everywhere'}; "
+        "no records (not simulated)",
+        why="'much improved' read as at least twice the grid mean"))
+    ru = float(al.kappa_undecoupled_per_s.mean() / al.kappa_diagonal_per_s.mean())
+    out.append(claim(
+        "§6.2.1: gains from K_b without decoupling the base translations worse than the "
+        "decoupled ones (predicted mean kappa undecoupled / decoupled)", "§6.2.1", "-", np.nan,
+        ru, kind="qualitative", holds=ru < 1.0,
+        note="design model, diagonal P-PED from the diagonals of the Guyan-reduced M_b and K_b "
+        "(eq. 6.1-6.2) as if x and y were principal, 15 deg grid; mean kappa undecoupled / "
+        "decoupled: " + ", ".join(
+            f"{a:g} deg {g.kappa_undecoupled_per_s.mean():.3f} / "
+            f"{g.kappa_diagonal_per_s.mean():.3f} 1/s" for a, g in al.groupby("laura2_deg"))
+        + "; no records"))
     return out
