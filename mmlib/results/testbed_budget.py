@@ -1,0 +1,482 @@
+"""Why Chapter 6 differs, measured on the test bed: full-matrix stability, loss budget, calibration band.
+
+This is the one results module allowed to import :mod:`mmlib.testbed`
+(``tests/test_structure.py``, layer ``results_testbed``).  The other chapter
+modules compare the thesis with what the *records* show, as they would with
+laboratory records; the questions of issue 13 -- is the loop the test bed
+runs stable with the full gain matrices, which truth-model addition costs the
+IM κ, and do the calibrations that Table 2.5 cannot tell apart predict
+different Chapter 6 numbers -- are about the test bed itself and need its
+truth model (:mod:`mmlib.testbed.diagnostics`).  No other results module may
+import this one, so the analysis tables stay free of the test bed.
+
+Registered tables
+-----------------
+``full_matrix_stability``
+    Diagonal and full P-PED and IM, and the stiff PD of the deployment hold,
+    on the design model, the truth model in continuous time and the test bed's
+    discrete 4000 Hz loop, 45 deg grid, both LAURA angles: stable or not,
+    spectral radius, delay margins, rank of P.
+``testbed_loss_budget``
+    κ (first-mode pole) peak, mean and r2 against ADM / MIM with each truth-model
+    addition switched off alone and on alone over the design model.
+``pped_special_configurations``
+    §6.2.1's other experiments predicted without records: the configurations
+    where the stiff direction contributes least to the P-PED gains, and full
+    and undecoupled P-PED against diagonal (design-model poles).
+``calibration_band``
+    Each calibration of :data:`mmlib.testbed.calibrate.ALTERNATIVES`: Table 2.5
+    residuals and the IM peak / mean κ and r2 it implies (continuous truth poles).
+
+Scorecard groups ``testbed.full_matrices`` (§6.2.1-6.2.2 "unstable with the full
+matrices", §3.3.4, Chapter 7) and ``testbed.budget`` (the band and the budget).  They
+are not part of ``results.claims("ch6")``, so that notebook 06 builds its Chapter 6
+rows without the test bed's studies; it reads these from the written scorecard.
+
+References
+----------
+Van Vliet (1997), §2.4.4, §3.3.4, §3.4.1-3.4.2, §6.2.1-6.2.2, Chapter 7.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+import pandas as pd
+
+from .. import gains as gains_mod
+from .. import kappa, thesis
+from ..cache import cached
+from ..modal import guyan_model
+from ..models import SARA_BASE, SARA_JOINTS, LauraSaraParameters, laura_sara
+from ..recipes import laura_sara_gains
+from ..progress import Progress
+from ..testbed import calibrate, diagnostics as dg
+from ..testbed.truth import TruthParameters
+from . import ch6
+from .registry import register
+from .scorecard import claim, claims_group
+
+__all__ = ["full_matrix_stability", "testbed_loss_budget", "calibration_band",
+           "pped_special_configurations", "BUDGET_RECORD_ONLY", "N_SPECIAL"]
+
+_GRID = ch6.EXPERIMENT_GRID_DEG[:-1]
+#: Frequency grid of the delay margins (coarser than the module default, 0.01-2000 Hz).
+_OMEGA = 2 * np.pi * np.logspace(-2, np.log10(2000.0), 400)
+
+#: Loss-budget items that only a simulated record can show (nonlinear or random):
+#: not computed here (the records of ``data/raw`` carry all of them at once).
+BUDGET_RECORD_ONLY = ("torque_limits", "encoder_quantisation", "gauge_noise")
+
+
+def _cases():
+    for tL2 in ch6.LAURA2_DEG:
+        for s1 in _GRID:
+            for s2 in _GRID:
+                yield float(tL2), float(s1), float(s2)
+
+
+@cached
+def _full_matrix_stability() -> pd.DataFrame:
+    rows = []
+    bar = Progress("full-matrix stability", 2 * len(_GRID) ** 2)
+    for tL2, s1, s2 in _cases():
+        for meth in ("pped", "im", "stiff"):
+            for mat in (dg.MATRICES if meth != "stiff" else ("diagonal",)):
+                row = dict(laura2_deg=tL2, theta_s1_deg=s1, theta_s2_deg=s2, method=meth,
+                           matrices=mat)
+                try:
+                    g = dg.deployment_gains("im" if meth == "stiff" else meth, tL2, s1, s2,
+                                            matrices=mat)
+                except ValueError:
+                    rows.append(row)
+                    continue
+                P, D = (g.stiff_P, g.stiff_D) if meth == "stiff" else (g.P, g.D)
+                # design model: the gains on the design model's SARA (all three joints)
+                m = laura_sara(tL2, s1, s2, 0.0)
+                cl = gains_mod.closed_loop(m.M, m.K, P, D, m.index(list(SARA_JOINTS)))
+                row["design_max_real_per_s"] = float(cl.poles.real.max())
+                row["design_stable"] = bool(cl.stable)
+                A, M, K = dg.truth_closed_loop(tL2, s1, s2, P, D)
+                lam = np.linalg.eigvals(A)
+                lam = lam[np.abs(lam) > 1e-9 * np.abs(lam).max()]  # SARA drift poles at 0
+                row["truth_max_real_per_s"] = float(lam.real.max())
+                row["truth_stable"] = bool(row["truth_max_real_per_s"] < 0)
+                row["truth_kappa_per_s"] = kappa.kappa_from_poles(A, M, K).kappa
+                Ad, _ = dg.discrete_closed_loop(tL2, s1, s2, P, D)
+                rho = dg.spectral_radius(Ad)
+                row["discrete_spectral_radius"] = rho
+                row["discrete_stable"] = bool(rho < 1.0 - 1e-7)
+                row["discrete_class"] = ("unstable" if rho > 1.0 + 1e-7 else
+                                         "marginal" if rho >= 1.0 - 1e-7 else "stable")
+                row["p_rank"] = int(np.linalg.matrix_rank(P, tol=1e-9 * np.abs(P).max()))
+                row["delay_margin_continuous_ms"] = 1e3 * dg.delay_margin(
+                    tL2, s1, s2, P, D, omega=_OMEGA)
+                row["delay_margin_discrete_ms"] = (1e3 * dg.delay_margin(
+                    tL2, s1, s2, P, D, controller="discrete", omega=_OMEGA)
+                    if rho < 1.0 + 1e-7 else 0.0)
+                rows.append(row)
+        bar.step()
+    return pd.DataFrame(rows)
+
+
+@register("full_matrix_stability", description="Diagonal and full P-PED and IM (and the "
+          "stiff PD hold) on the design model, the continuous truth model and the discrete "
+          "4000 Hz loop: stability, spectral radius, delay margins (45 deg grid)")
+def full_matrix_stability() -> pd.DataFrame:
+    """``laura2_deg, theta_s1_deg, theta_s2_deg, method`` (``pped``, ``im``, ``stiff``),
+    ``matrices`` (``diagonal``, ``full``), ``design_stable``, ``truth_stable``,
+    ``truth_kappa_per_s``, ``discrete_spectral_radius``, ``discrete_stable``, ``discrete_class`` (``stable``,
+    ``marginal``: an eigenvalue on the unit circle, the drift of a joint direction
+    without gains; ``unstable``), ``p_rank``
+    (rank of P: 2 of 3 for full P-PED, whose P = J^T K J has a null direction),
+    ``delay_margin_continuous_ms`` (extra delay on the SARA torques that destabilises the
+    continuous truth loop), ``delay_margin_discrete_ms`` (the same beyond the FIR rate
+    filter and ZOH; 0 where the discrete loop is already unstable)."""
+    return _full_matrix_stability().copy()
+
+
+def _budget_case(tp: TruthParameters, item: str, switched: str, discrete: bool) -> list[dict]:
+    rows = []
+    for tL2, s1, s2 in _cases():
+        for meth in ("pped", "im"):
+            try:
+                g = dg.deployment_gains(meth, tL2, s1, s2)
+            except ValueError:
+                continue
+            if discrete:
+                k, _ = dg.discrete_kappa(tL2, s1, s2, g.P, g.D, params=tp)
+            else:
+                k, _ = dg.first_mode_kappa(tL2, s1, s2, g.P, g.D, params=tp)
+            rows.append(dict(item=item, switched=switched, laura2_deg=tL2, theta_s1_deg=s1,
+                             theta_s2_deg=s2, method=meth, kappa_per_s=k))
+    return rows
+
+
+@cached
+def _budget_points() -> pd.DataFrame:
+    rows = []
+    items = ["none"] + list(dg.BUDGET_ITEMS) + ["discrete_loop"]
+    bar = Progress("loss budget", 2 * len(items))
+    for item in items:
+        for sw in ("off", "on"):
+            if item == "discrete_loop":
+                # off alone: the calibrated truth in continuous time; on alone: the
+                # design-equivalent plant in the discrete loop
+                tp = dg.budget_params("none", "off" if sw == "off" else "on")
+                rows += _budget_case(tp, item, sw, discrete=sw == "on")
+            else:
+                rows += _budget_case(dg.budget_params(item, sw), item, sw, discrete=False)
+            bar.step()
+    return pd.DataFrame(rows)
+
+
+def budget_points() -> pd.DataFrame:
+    """Per configuration κ of every loss-budget case (``testbed_loss_budget`` summarises)."""
+    return _budget_points().copy()
+
+
+@register("testbed_loss_budget", description="Loss budget of the test bed's kappa: each "
+          "truth-model addition switched off alone and on alone over the design model, "
+          "first-mode pole kappa, 45 deg grid")
+def testbed_loss_budget() -> pd.DataFrame:
+    """``item, switched, laura2_deg, method, peak_kappa_per_s, mean_kappa_per_s, r2_adm,
+    r2_mim, source``.
+
+    ``item`` ``none`` with ``off`` is the calibrated test bed (continuous poles), with
+    ``on`` the design-equivalent plant (the design model with the LAURA gains as
+    springs); ``discrete_loop`` ``off`` is the calibrated truth in continuous time
+    and ``on`` the design plant in the discrete 4000 Hz loop (ZOH, FIR rate).
+    ``source`` is ``poles`` (κ of the first-mode pole); the items of
+    :data:`BUDGET_RECORD_ONLY` need simulated records and are listed with NaN
+    (``source`` ``not computed``).
+    """
+    d = _budget_points()
+    rows = []
+    for (item, sw), g in d.groupby(["item", "switched"], sort=False):
+        sc = ch6.surface_claims(g)
+        for a in ch6.LAURA2_DEG:
+            for meth in ("pped", "im"):
+                rows.append(dict(item=item, switched=sw, laura2_deg=a, method=meth,
+                                 peak_kappa_per_s=sc["peak"][(a, meth)],
+                                 mean_kappa_per_s=sc["mean"][(a, meth)],
+                                 r2_adm=sc["r2"][(a, "adm", meth)],
+                                 r2_mim=sc["r2"][(a, "mim", meth)], source="poles"))
+    for item in BUDGET_RECORD_ONLY:
+        for sw in ("off", "on"):
+            for a in ch6.LAURA2_DEG:
+                for meth in ("pped", "im"):
+                    rows.append(dict(item=item, switched=sw, laura2_deg=a, method=meth,
+                                     peak_kappa_per_s=np.nan, mean_kappa_per_s=np.nan,
+                                     r2_adm=np.nan, r2_mim=np.nan, source="not computed"))
+    return pd.DataFrame(rows)
+
+
+@cached
+def _calibration_band() -> pd.DataFrame:
+    fits = calibrate.fit_alternatives()
+    rows = []
+    bar = Progress("calibration band", len(fits))
+    for label, fit in fits.items():
+        tp = replace(TruthParameters(), **fit.values)
+        tp = replace(tp, c_air_bearing=calibrate.fit_air_bearing_drag(tp))
+        pts = pd.DataFrame(_budget_case(tp, label, "", discrete=False))
+        sc = ch6.surface_claims(pts)
+        row = dict(calibration=label, adopted=label == calibrate.ADOPTED,
+                   table_2_5_rms_pct=100 * fit.rms, table_2_5_max_pct=100 * fit.max_abs,
+                   c_air_bearing=tp.c_air_bearing)
+        for c, cfg in enumerate(("I", "II", "III", "IV")):
+            for mnum in (0, 1):
+                row[f"residual_{cfg}_mode{mnum + 1}_pct"] = 100 * fit.residuals[c, mnum]
+        for a in ch6.LAURA2_DEG:
+            tag = "m15" if a < 0 else "60"
+            row[f"im_peak_{tag}_per_s"] = sc["peak"][(a, "im")]
+            row[f"im_mean_{tag}_per_s"] = sc["mean"][(a, "im")]
+            row[f"r2_adm_im_{tag}"] = sc["r2"][(a, "adm", "im")]
+            row[f"r2_mim_im_{tag}"] = sc["r2"][(a, "mim", "im")]
+        row["im_surfaces_r2"] = sc["same_r2"]
+        rows.append(row)
+        bar.step()
+    return pd.DataFrame(rows)
+
+
+@register("calibration_band", description="Calibrations that fit Table 2.5 comparably: their "
+          "residuals and the Chapter 6 IM peak / mean kappa and r2 each implies")
+def calibration_band() -> pd.DataFrame:
+    """One row per calibration of :data:`mmlib.testbed.calibrate.ALTERNATIVES`, each with its
+    air-bearing drag refitted to the 0.04 1/s of §6.2: Table 2.5 residuals (%), and from
+    the continuous truth poles the IM peak / mean κ, r2 of ADM / MIM against IM and r2
+    between the two IM surfaces."""
+    return _calibration_band().copy()
+
+
+def _share(mask) -> float:
+    return float(np.mean(mask)) if len(mask) else float("nan")
+
+
+@claims_group("testbed.full_matrices")
+def full_matrix_claims() -> list[dict]:
+    """§6.2.1-6.2.2 and Chapter 7: "SARA was unstable when using the full gain matrices"."""
+    d = _full_matrix_stability()
+    d = d[d.discrete_class.notna()]
+    sel = {(m, x): d[(d.method == m) & (d.matrices == x)] for m in ("pped", "im")
+           for x in dg.MATRICES}
+    stiff = d[d.method == "stiff"]
+    pf, pd_ = sel[("pped", "full")], sel[("pped", "diagonal")]
+    imf, imd = sel[("im", "full")], sel[("im", "diagonal")]
+    n = len(pf)
+    pf_unst = pf.discrete_class == "unstable"
+    pf_marg = pf.discrete_class == "marginal"
+    both = pf.merge(pd_, on=["laura2_deg", "theta_s1_deg", "theta_s2_deg"],
+                    suffixes=("_full", "_diag"))
+    also_diag = int(((both.discrete_class_full == "unstable")
+                     & (both.discrete_class_diag == "unstable")).sum())
+    out = []
+    out.append(claim(
+        "§6.2.1: SARA unstable with the full P-PED matrices (share of the 45 deg grid where "
+        "the test bed's discrete loop is not asymptotically stable)", "§6.2.1, §3.3.4", "-",
+        np.nan, _share(pf.discrete_class != "stable"), kind="qualitative",
+        holds=_share(pf.discrete_class != "stable") >= 0.5,
+        note=f"{int(pf_unst.sum())} of {n} configurations unstable (spectral radius > 1; the "
+        f"diagonal matrices are unstable at {also_diag} of them too: large gains against the "
+        f"FIR rate filter's delay), {int(pf_marg.sum())} marginal: P = J^T K J and D = J^T C J "
+        f"have rank {int(pf.p_rank.max())} of 3 (eq. 3.24 with a 2 x 3 Jacobian), so one SARA "
+        "joint direction has neither stiffness nor damping and drifts; continuous design and "
+        "truth loops: no pole in the right half plane",
+        why="'unstable' read as not asymptotically stable in the discrete 4000 Hz loop"))
+    ok = both[(both.discrete_class_full != "unstable") & (both.discrete_class_diag != "unstable")]
+    kf, kd = float(ok.truth_kappa_per_s_full.mean()), float(ok.truth_kappa_per_s_diag.mean())
+    out.append(claim(
+        "§6.2.1: where SARA was stable with the full P-PED matrices, damping worse than with "
+        "the diagonal ones (mean kappa full / diagonal)", "§6.2.1", "-", np.nan, kf / kd,
+        kind="qualitative", holds=kf < kd,
+        note=f"continuous truth first-mode poles at the {len(ok)} configurations where neither "
+        f"loop is unstable (the full ones marginal): mean kappa {kf:.3f} (full) vs {kd:.3f} "
+        "(diagonal) 1/s; the null-direction drift is not damping"))
+    n_im = len(imf)
+    im_bad = _share(imf.discrete_class != "stable")
+    mf = imf.delay_margin_discrete_ms
+    md = imd.delay_margin_discrete_ms
+    out.append(claim(
+        "§6.2.2: SARA unstable with the full IM matrices of eq. 3.32 (share of the 45 deg grid "
+        "where the discrete loop is not asymptotically stable)", "§6.2.2, §3.4.1", "-", np.nan,
+        im_bad, kind="qualitative", holds=im_bad >= 0.5,
+        note=f"cause: full IM is stable at all {int((imf.discrete_class == 'stable').sum())} of "
+        f"{n_im} configurations on the design model, the continuous truth model and the "
+        f"discrete loop; extra loop delay that destabilises it {mf.min():.1f}-{mf.median():.1f} "
+        f"ms (min-median) beyond the FIR and ZOH, against {md.min():.1f}-{md.median():.1f} ms "
+        "for the diagonal IM that was used: nothing modelled (actuators of kHz bandwidth, "
+        "friction, 8 beam elements, quantisation) comes near; the thesis's instability needs "
+        "an unmodelled effect such as a delay of that size or joint dynamics that the "
+        "'joint torque feedback' of §3.4.1 would address",
+        why="'unstable' read as not asymptotically stable in the discrete 4000 Hz loop"))
+    out.append(claim(
+        "Chapter 7: SARA was unstable with the full matrices of both methods", "Chapter 7", "-",
+        np.nan, float(_share(pf.discrete_class != "stable") >= 0.5 and im_bad >= 0.5),
+        kind="qualitative", holds=_share(pf.discrete_class != "stable") >= 0.5 and im_bad >= 0.5,
+        note="P-PED: yes (rank-deficient P, and unstable where the gains are large); IM: no "
+        "(see the §6.2.2 row)"))
+    out.append(claim(
+        "stiff PD of the deployment hold unstable in the discrete loop (share of the grid)",
+        "§6.1", "-", np.nan, _share(stiff.discrete_class == "unstable"), kind="finding",
+        note="the test bed's StiffPD (5 Hz, zeta 0.7; the thesis prints no values) with the "
+        "51-tap FIR rate filter: delay margin "
+        f"{stiff.delay_margin_continuous_ms.min():.1f}-"
+        f"{stiff.delay_margin_continuous_ms.max():.1f} ms in continuous time, less than the "
+        "FIR's 6.25 ms group delay where it is unstable; this is why tau_S1 sits at its limit "
+        "in the hold; after the switch the IM loops are stable and no IM record saturates"))
+    for a in ch6.LAURA2_DEG:
+        s = pd_[pd_.laura2_deg == a]
+        out.append(claim(
+            f"diagonal P-PED unstable in the discrete loop, theta_L2 = {a:g} deg (share of the "
+            "grid)", "§6.2.1", "-", np.nan, _share(s.discrete_class == "unstable"),
+            kind="finding",
+            note="the recorded decays there are torque-limited limit cycles (flag saturated in "
+            "fig_6_4_6_5); the thesis recorded these configurations, so its loop had more margin"))
+    return out
+
+
+@claims_group("testbed.budget")
+def testbed_claims() -> list[dict]:
+    """The loss budget and the calibration band as scorecard findings."""
+    b = testbed_loss_budget()
+    b = b[(b.method == "im") & (b.source == "poles")]
+    out = []
+
+    def val(item, sw, a, col="peak_kappa_per_s"):
+        r = b[(b["item"] == item) & (b.switched == sw) & (b.laura2_deg == a)]
+        return float(r[col].iloc[0])
+
+    for a in ch6.LAURA2_DEG:
+        cal, des = val("none", "off", a), val("none", "on", a)
+        offs = {it: val(it, "off", a) for it in list(dg.BUDGET_ITEMS) + ["discrete_loop"]}
+        parts = ", ".join(f"{it} {v:.2f}" for it, v in offs.items())
+        out.append(claim(
+            f"IM peak kappa of the test bed's continuous truth poles, theta_L2 = {a:g} deg",
+            "§6.2.2", "1/s", thesis.CH6_IM_KAPPA[a][0], cal, quantity="kappa",
+            note=f"loss budget (testbed_loss_budget): design-equivalent plant {des:.2f}; each "
+            f"addition switched off alone: {parts} (discrete_loop off = continuous); the "
+            "records' fit gives about the calibrated value"))
+    band = calibration_band()
+    adopted = band[band.adopted].iloc[0]
+    comparable = band[band.table_2_5_max_pct <= 2.0]
+    for tag, a in (("m15", -15.0), ("60", 60.0)):
+        col = f"im_peak_{tag}_per_s"
+        lo, hi = float(comparable[col].min()), float(comparable[col].max())
+        out.append(claim(
+            f"spread of the IM peak kappa over the calibrations that fit Table 2.5 within 2 %, "
+            f"theta_L2 = {a:g} deg (max / min)", "§2.4.4, §6.2.2", "-", np.nan, hi / lo,
+            kind="qualitative", holds=hi / lo <= 1.1,
+            note=f"{len(comparable)} calibrations (calibration_band): peak {lo:.2f}-{hi:.2f} 1/s, "
+            f"adopted {adopted[col]:.2f}; Table 2.5 "
+            + ("pins the Chapter 6 kappa down" if hi / lo <= 1.1 else
+               "cannot tell apart calibrations that predict different Chapter 6 kappa")
+            + "; the adopted set is chosen on the Chapter 2 residuals and §2.4.4's suspects, "
+            "never on kappa",
+            why="'determined by Chapter 2' read as a spread of at most 10 %"))
+    return out
+
+
+# --------------------------------------------------------------------------
+# §6.2.1's other experiments, predicted (issue 13, item 7; no new records)
+# --------------------------------------------------------------------------
+#: Special configurations kept per LAURA angle (smallest share of the stiff direction).
+N_SPECIAL = 6
+
+
+def _pped_variants(tL2: float, s1: float, s2: float) -> dict:
+    """Stiff-direction share of diagonal P-PED and κ (design poles) of the P-PED variants."""
+    g = laura_sara_gains("pped", tL2, s1, s2, 0.0, diagonal=True)
+    des = g.info["design"]
+    Zi = np.linalg.inv(des.Z)
+    s = int(np.argmax(des.k_hat))
+    stiff_diag = des.k_r_hat[s] * (des.J_cm.T @ Zi[s]) ** 2
+    share = float(stiff_diag.sum() / np.trace(g.P)) if np.trace(g.P) > 0 else np.nan
+    m = g.model
+    idx = m.index(list(SARA_JOINTS))
+
+    def kap(P, D):
+        cl = gains_mod.closed_loop(m.M, m.K, P, D, idx)
+        return kappa.kappa_from_poles(cl, m.M, m.K).kappa
+
+    base = guyan_model(laura_sara(tL2, sara="base"), SARA_BASE)
+    m_r = sum(LauraSaraParameters().bodies[k].mass for k in ("SARA1", "SARA2", "SARA3"))
+    raw = gains_mod.pped_design_principal(np.eye(2), np.diag(base.M)[:2], np.diag(base.K)[:2],
+                                          m_r, des.J_cm, diagonal=True)
+    gf = laura_sara_gains("pped", tL2, s1, s2, 0.0, diagonal=False)
+    return dict(stiff_share=share, kappa_diagonal_per_s=kap(g.P, g.D),
+                kappa_full_per_s=kap(gf.P, gf.D),
+                kappa_undecoupled_per_s=kap(raw.P, raw.D))
+
+
+@cached
+def _pped_special() -> pd.DataFrame:
+    rows = []
+    bar = Progress("P-PED special configurations", 2 * len(ch6.MAP_GRID_DEG))
+    for tL2 in ch6.LAURA2_DEG:
+        for s1 in ch6.MAP_GRID_DEG:
+            for s2 in ch6.MAP_GRID_DEG:
+                rows.append(dict(laura2_deg=float(tL2), theta_s1_deg=float(s1),
+                                 theta_s2_deg=float(s2), **_pped_variants(tL2, s1, s2)))
+            bar.step()
+    d = pd.DataFrame(rows)
+    d["special"] = False
+    for tL2 in ch6.LAURA2_DEG:
+        sel = d[d.laura2_deg == tL2].nsmallest(N_SPECIAL, "stiff_share").index
+        d.loc[sel, "special"] = True
+    for i in d.index[d.special]:
+        r = d.loc[i]
+        g = dg.deployment_gains("pped", r.laura2_deg, r.theta_s1_deg, r.theta_s2_deg)
+        d.loc[i, "truth_kappa_per_s"] = dg.first_mode_kappa(
+            r.laura2_deg, r.theta_s1_deg, r.theta_s2_deg, g.P, g.D)[0]
+        Ad, _ = dg.discrete_closed_loop(r.laura2_deg, r.theta_s1_deg, r.theta_s2_deg, g.P, g.D)
+        d.loc[i, "discrete_spectral_radius"] = dg.spectral_radius(Ad)
+    return d
+
+
+@register("pped_special_configurations", description="§6.2.1's other experiments, predicted: "
+          "share of the stiff direction in the diagonal P-PED gains, and kappa of diagonal, "
+          "full and undecoupled P-PED on the design model (15 deg grid)")
+def pped_special_configurations() -> pd.DataFrame:
+    """``laura2_deg, theta_s1_deg, theta_s2_deg, stiff_share`` (share of the trace of the
+    diagonal P that the stiff principal direction contributes), ``kappa_diagonal_per_s``,
+    ``kappa_full_per_s``, ``kappa_undecoupled_per_s`` (gains from the diagonal of K_b and M_b,
+    eq. 6.1-6.2, without decoupling; all design-model first-mode poles), ``special`` (the
+    :data:`N_SPECIAL` smallest shares per LAURA angle) and for those the test bed's
+    ``truth_kappa_per_s`` (continuous) and ``discrete_spectral_radius``.  A prediction: the
+    test bed has no records at these configurations."""
+    return _pped_special().copy()
+
+
+@claims_group("testbed.pped_special")
+def pped_special_claims() -> list[dict]:
+    """§6.2.1 and §6.4 on predicted P-PED experiments (no records)."""
+    d = _pped_special()
+    out = []
+    sp, al = d[d.special], d
+    ratio = float(sp.kappa_diagonal_per_s.mean() / al.kappa_diagonal_per_s.mean())
+    out.append(claim(
+        "§6.2.1, §6.4: P-PED much improved where the base reaction lies along the soft "
+        "directions (predicted mean kappa at the special configurations / grid mean)",
+        "§6.2.1, §6.4", "-", np.nan, ratio, kind="qualitative", holds=ratio >= 2.0,
+        note=f"design model, diagonal P-PED; the {N_SPECIAL} configurations per LAURA angle "
+        "where the stiff principal direction contributes least to the trace of P "
+        f"(pped_special_configurations, stiff share {sp.stiff_share.min():.2f}-"
+        f"{sp.stiff_share.max():.2f}); test bed there: continuous kappa "
+        f"{sp.truth_kappa_per_s.min():.2f}-{sp.truth_kappa_per_s.max():.2f} 1/s, discrete loop "
+        f"{'stable' if (sp.discrete_spectral_radius < 1).all() else 'not stable everywhere'}; "
+        "no records (not simulated)",
+        why="'much improved' read as at least twice the grid mean"))
+    ru = float(al.kappa_undecoupled_per_s.mean() / al.kappa_diagonal_per_s.mean())
+    out.append(claim(
+        "§6.2.1: gains from K_b without decoupling the base translations worse than the "
+        "decoupled ones (predicted mean kappa undecoupled / decoupled)", "§6.2.1", "-", np.nan,
+        ru, kind="qualitative", holds=ru < 1.0,
+        note="design model, diagonal P-PED from the diagonals of the Guyan-reduced M_b and K_b "
+        "(eq. 6.1-6.2) as if x and y were principal, 15 deg grid; mean kappa undecoupled / "
+        "decoupled: " + ", ".join(
+            f"{a:g} deg {g.kappa_undecoupled_per_s.mean():.3f} / "
+            f"{g.kappa_diagonal_per_s.mean():.3f} 1/s" for a, g in al.groupby("laura2_deg"))
+        + "; no records"))
+    return out
