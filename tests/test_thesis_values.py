@@ -125,6 +125,19 @@ def test_scorecard_all_reproduced_or_explained():
         "VS2: peak mode-shape error",
         # notebook 05: P-PED_A peak on OLS 13 % above the printed 1.08 1/s
         "OLS pped_a: peak kappa (full matrices)",
+        # notebook 06, "Why Chapter 6 differs" (design model): no reading of Figure 6.6 gives the thesis's
+        # pattern, and SARA's effective mass ratio is as large on LAURA-SARA as on OLS
+        "some reading of Figure 6.6 gives OLS 'as much as 15 %' and LAURA-SARA 'less than 5 %' "
+        "(readings that do)",
+        "the dominant frequency of LAURA-SARA changes less than OLS's because of the extra "
+        "structural mass (ratio of the absorber splits sqrt(mu)/2)",
+        # the design model's prediction: peaks reproduced, means higher, the maps explain its
+        # own IM surfaces no better than the records'
+        "predicted IM mean kappa, theta_L2 = -15 deg",
+        "predicted IM mean kappa, theta_L2 = 60 deg",
+        "predicted IM surfaces for the two LAURA angles nearly identical (r2)",
+        "predicted r2 of ADM and MIM against IM: lowest",
+        "predicted r2 of ADM and MIM against IM: highest",
     }
     assert set(sc.loc[sc.verdict == "differs", "claim"]) == known
     # Measured on the synthetic records of the virtual test bed: differences from the
@@ -144,19 +157,6 @@ def test_scorecard_all_reproduced_or_explained():
         "r2 of ADM and MIM against IM: highest",
         # the bound 'a peak r2 of only 0.07' against the test bed's P-PED records
         "r2 of any map against P-PED at most 0.07",
-        # notebook 06, "Why Chapter 6 differs": no reading of Figure 6.6 gives the thesis's
-        # pattern, and SARA's effective mass ratio is as large on LAURA-SARA as on OLS
-        "some reading of Figure 6.6 gives OLS 'as much as 15 %' and LAURA-SARA 'less than 5 %' "
-        "(readings that do)",
-        "the dominant frequency of LAURA-SARA changes less than OLS's because of the extra "
-        "structural mass (ratio of the absorber splits sqrt(mu)/2)",
-        # the design model's prediction: peaks reproduced, means higher, the maps explain its
-        # own IM surfaces no better than the records'
-        "predicted IM mean kappa, theta_L2 = -15 deg",
-        "predicted IM mean kappa, theta_L2 = 60 deg",
-        "predicted IM surfaces for the two LAURA angles nearly identical (r2)",
-        "predicted r2 of ADM and MIM against IM: lowest",
-        "predicted r2 of ADM and MIM against IM: highest",
         # the test bed: full IM is stable on everything modelled; full P-PED where not unstable
         # damps better than diagonal; the loss budget; Table 2.5 cannot pin the IM kappa down
         "§6.2.1: where SARA was stable with the full P-PED matrices, damping worse than with "

@@ -255,7 +255,7 @@ def _share(mask) -> float:
     return float(np.mean(mask)) if len(mask) else float("nan")
 
 
-@claims_group("testbed.full_matrices")
+@claims_group("testbed.full_matrices", evidence="test bed")
 def full_matrix_claims() -> list[dict]:
     """§6.2.1-6.2.2 and Chapter 7: "SARA was unstable when using the full gain matrices"."""
     d = _full_matrix_stability()
@@ -337,7 +337,7 @@ def full_matrix_claims() -> list[dict]:
     return out
 
 
-@claims_group("testbed.budget")
+@claims_group("testbed.budget", evidence="test bed")
 def testbed_claims() -> list[dict]:
     """The loss budget and the calibration band as scorecard findings."""
     b = testbed_loss_budget()
