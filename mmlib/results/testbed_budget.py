@@ -53,6 +53,7 @@ from ..models import SARA_BASE, SARA_JOINTS, LauraSaraParameters, laura_sara
 from ..recipes import laura_sara_gains
 from ..progress import Progress
 from ..testbed import calibrate, diagnostics as dg
+from ..testbed.experiments import strain_energy_check
 from ..testbed.truth import TruthParameters
 from . import ch6
 from .registry import register
@@ -480,3 +481,44 @@ def pped_special_claims() -> list[dict]:
             f"{g.kappa_diagonal_per_s.mean():.3f} 1/s" for a, g in al.groupby("laura2_deg"))
         + "; no records"))
     return out
+
+
+# --------------------------------------------------------------------------
+# the two-gauge strain-energy reconstruction against the truth model
+# --------------------------------------------------------------------------
+#: Configurations of the reconstruction check: (theta_L2, theta_S1, theta_S2, method), IM and
+#: P-PED records of both LAURA angles, the Figure 6.2 case first.
+RECONSTRUCTION_CASES = ((60.0, -45.0, -90.0, "im"), (60.0, -45.0, 135.0, "im"),
+                        (-15.0, 45.0, -90.0, "im"), (-15.0, 0.0, -45.0, "pped"),
+                        (60.0, -45.0, 135.0, "pped"), (-15.0, 135.0, 90.0, "im"))
+#: The comparison starts this long after the switch (s), as the κ window does.
+RECONSTRUCTION_T0_S = 1.0
+
+
+@cached
+def _reconstruction() -> pd.DataFrame:
+    rows = []
+    for a, s1, s2, meth in RECONSTRUCTION_CASES:
+        c = strain_energy_check(a, s1, s2, meth)
+        err = c.ratio[c.t >= RECONSTRUCTION_T0_S] - 1.0
+        rows.append(dict(laura2_deg=a, theta_s1_deg=s1, theta_s2_deg=s2, method=meth,
+                         V_err_median_pct=100 * np.median(np.abs(err)),
+                         V_err_max_pct=100 * np.abs(err).max(),
+                         kappa_truth_per_s=c.kappa_truth, kappa_gauges_per_s=c.kappa_gauges,
+                         kappa_err_pct=100 * (c.kappa_gauges / c.kappa_truth - 1)))
+    return pd.DataFrame(rows)
+
+
+@register("strain_energy_reconstruction", description="the two-gauge strain energy of the "
+          "Chapter 6 analysis against the truth model's link strain energy (error in V and "
+          "in kappa) on simulated deployment responses")
+def strain_energy_reconstruction() -> pd.DataFrame:
+    """``laura2_deg, theta_s1_deg, theta_s2_deg, method, V_err_median_pct, V_err_max_pct,
+    kappa_truth_per_s, kappa_gauges_per_s, kappa_err_pct``.
+
+    :func:`mmlib.testbed.experiments.strain_energy_check` at each of
+    :data:`RECONSTRUCTION_CASES`: ``V_gauges / V_truth - 1`` from
+    :data:`RECONSTRUCTION_T0_S` after the switch (median and largest absolute value), and κ
+    fitted to each energy with the compendium's window.
+    """
+    return _reconstruction().copy()
