@@ -39,7 +39,7 @@ import scipy.linalg as sla
 
 from .gains import closed_loop_matrices
 from .kappa import kappa_from_poles, kappa_from_poles_batch
-from .modal import check_symmetric_pd
+from .modal import check_symmetric_pd, stiff_coordinates
 from .structures import LinearModel
 
 __all__ = ["DEFAULT_STARTS", "Bound", "damping_bound", "damping_bound_batch", "LQRReference",
@@ -86,8 +86,7 @@ def reference_gains(model: LinearModel, joints: Sequence[str]) -> tuple[np.ndarr
     """
     r = model.index(list(joints))
     K = model.K
-    scale = max(np.abs(K).max(), 1e-300)
-    e = [i for i in range(model.n) if i not in r and np.abs(K[i]).max() > 1e-12 * scale]
+    e = stiff_coordinates(model, joints)
     Mee, Kee = model.M[np.ix_(e, e)], K[np.ix_(e, e)]
     check_symmetric_pd("M_ee", Mee)
     w1 = float(np.sqrt(max(sla.eigh(Kee, Mee, eigvals_only=True)[0], 0.0)))

@@ -47,7 +47,7 @@ from typing import Callable, Sequence
 import numpy as np
 
 from .kappa import kappa_from_poles
-from .modal import check_symmetric_pd
+from .modal import check_symmetric_pd, stiff_coordinates
 from .structures import LinearModel
 
 __all__ = ["STIFF_FACTOR", "STIFF_ZETA", "INERTIAL_BUDGET", "SHARF_PD_FACTOR", "SHARF_PD_ZETA",
@@ -73,8 +73,7 @@ SHARF_PD_ZETA = 0.7
 def _parts(model: LinearModel, joints: Sequence[str]):
     r = model.index(list(joints))
     K = model.K
-    scale = max(np.abs(K).max(), 1e-300)
-    e = [i for i in range(model.n) if i not in r and np.abs(K[i]).max() > 1e-12 * scale]
+    e = stiff_coordinates(model, joints)
     Mee, Kee = model.M[np.ix_(e, e)], K[np.ix_(e, e)]
     check_symmetric_pd("M_ee", Mee)
     L = np.linalg.cholesky(Mee)

@@ -408,6 +408,32 @@ def split(model: LinearModel, rigid: Sequence[str]) -> Partition:
                      K[np.ix_(e_idx, e_idx)])
 
 
+def stiff_coordinates(model: LinearModel, joints: Sequence[str], *, rtol: float = 1e-12
+                      ) -> list[int]:
+    """Indices of the coordinates that are not ``joints`` and carry stiffness.
+
+    The elastic coordinates of a plant whose micro-manipulator joints are free:
+    a row of ``K`` whose largest entry is below ``rtol`` times the largest of
+    ``K`` belongs to a coordinate with no stiffness (a free joint) and is left
+    out, so that ``K_ee`` is positive definite (eq. 3.2).
+
+    Parameters
+    ----------
+    model : LinearModel
+    joints : sequence of str
+        The micro-manipulator joints (left out).
+    rtol : float
+
+    Returns
+    -------
+    list of int
+    """
+    r = set(model.index(list(joints)))
+    K = model.K
+    scale = max(np.abs(K).max(), 1e-300)
+    return [i for i in range(model.n) if i not in r and np.abs(K[i]).max() > rtol * scale]
+
+
 def dominant_mode(M_ee: np.ndarray, K_ee: np.ndarray, *, mode: int = 0,
                   shape_norm: str = "unit", norm_rows: Sequence[int] | None = None):
     """Dominant elastic mode with the micro-manipulator locked (§3.4.1, §4.3.2).
