@@ -70,6 +70,11 @@ def _gauges(rec: Record) -> dict:
                         "must name at least one gauge: {name: {link, position_m, "
                         "half_thickness_m}}")
     have = set(rec.gauges)
+    unplaced = sorted(have - set(gpos))
+    if unplaced:  # a strain channel the energy would silently leave out
+        raise DataError(rec.json_path, f"gauge_positions.{unplaced[0]}",
+                        f"missing: the record has a strain channel {unplaced[0]}_microstrain "
+                        "but no position for it (give its link, position_m and half_thickness_m)")
     used = {g: gpos[g] for g in gpos if g in have}
     if not used:
         raise DataError(rec.json_path, "gauge_positions",

@@ -309,6 +309,15 @@ def test_gauge_positions_empty_and_missing_position(tmp_path, capsys):
     _one_line_error(err, "gauge_positions.S1.position_m", "required field missing")
 
 
+def test_a_strain_channel_without_a_position_is_refused(tmp_path, capsys):
+    # dropping the gauge would change the energy silently (one gauge on link 1 instead of two)
+    rec = _edit(_copy(tmp_path, DEPLOY, "deployment"),
+                meta=lambda m: m["gauge_positions"].pop("S2"))
+    code, _, err = _run(capsys, "kappa", str(rec))
+    assert code == 1
+    _one_line_error(err, "gauge_positions.S2", "S2_microstrain")
+
+
 def test_directory_path_says_so(tmp_path, capsys):
     code, _, err = _run(capsys, "kappa", str(tmp_path))
     assert code == 1
