@@ -33,7 +33,7 @@ from .strain import gauge_strain_energy
 
 __all__ = ["KappaWindow", "KAPPA_WINDOW", "record_strain_energy", "record_links",
            "default_links", "strain_zero", "ZERO_PASSES", "ExperimentKappa",
-           "experiment_kappa", "kappa_table"]
+           "experiment_kappa", "kappa_table", "SATURATED_SHARE", "saturation_share"]
 
 #: Gauge channels of the LAURA-SARA records.
 GAUGES = ("S1", "S2", "S3", "S4")
@@ -427,5 +427,3 @@ def saturation_share(rec: Record, limits: Sequence[float] = thesis.SARA_MAX_TORQ
                 sat_after_share=float(at[after].any(axis=1).mean()),
                 sat_after_S1_share=float(at[after, 0].mean()))
 
-
-__all__ += ["SATURATED_SHARE", "saturation_share"]

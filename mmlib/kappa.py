@@ -358,6 +358,19 @@ class PoleKappa:
     first_mode_overlap: np.ndarray
 
 
+#: The rules :func:`kappa_from_poles` and :func:`kappa_from_poles_batch` pick the pole by.
+DOMINANT_RULES = ("first_mode", "slowest_strain", "least_damped", "lowest_frequency")
+
+
+def _check_inputs(A, M, K, dominant: str) -> None:
+    """Finite ``A``, ``M``, ``K`` and a known pole rule, or ValueError."""
+    for nm, X in (("A", A), ("M", M), ("K", K)):
+        if not np.all(np.isfinite(X)):
+            raise ValueError(f"{nm} contains non-finite entries")
+    if dominant not in DOMINANT_RULES:
+        raise ValueError(f"dominant must be one of {DOMINANT_RULES}, got {dominant!r}")
+
+
 def kappa_from_poles(A, M, K, *, dominant: str = "first_mode", e_idx=None, mode: int = 0,
                      min_share: float = 0.05, zero_tol: float = 1e-8) -> PoleKappa:
     """``kappa = 2 sigma`` of the dominant closed-loop pole (eq. 4.17-4.18).
@@ -420,12 +433,7 @@ def kappa_from_poles(A, M, K, *, dominant: str = "first_mode", e_idx=None, mode:
     if M.ndim != 2 or K.shape != M.shape or A.shape != (2 * n, 2 * n):
         raise ValueError(f"need M, K of shape (n, n) and A of shape (2n, 2n); got M {M.shape}, "
                          f"K {K.shape}, A {A.shape}")
-    for nm, X in (("A", A), ("M", M), ("K", K)):
-        if not np.all(np.isfinite(X)):
-            raise ValueError(f"{nm} contains non-finite entries")
-    rules = ("first_mode", "slowest_strain", "least_damped", "lowest_frequency")
-    if dominant not in rules:
-        raise ValueError(f"dominant must be one of {rules}, got {dominant!r}")
+    _check_inputs(A, M, K, dominant)
     if e_idx is None:
         scale = max(np.abs(K).max(), 1e-300)
         e_idx = [i for i in range(n) if np.abs(K[i]).max() > 1e-12 * scale]
@@ -536,12 +544,7 @@ def kappa_from_poles_batch(A, M, K, *, dominant: str = "first_mode", e_idx=None,
     K = np.broadcast_to(np.asarray(K, float), (N, n, n))
     if A.shape != (N, 2 * n, 2 * n) or m != 2 * n:
         raise ValueError(f"need A of shape (N, 2n, 2n) and M, K of (N, n, n); got A {A.shape}")
-    for nm, X in (("A", A), ("M", M), ("K", K)):
-        if not np.all(np.isfinite(X)):
-            raise ValueError(f"{nm} contains non-finite entries")
-    rules = ("first_mode", "slowest_strain", "least_damped", "lowest_frequency")
-    if dominant not in rules:
-        raise ValueError(f"dominant must be one of {rules}, got {dominant!r}")
+    _check_inputs(A, M, K, dominant)
     if e_idx is None:
         scale = np.maximum(np.abs(K).max(axis=(1, 2)), 1e-300)
         nz = np.abs(K).max(axis=2) > 1e-12 * scale[:, None]
