@@ -234,7 +234,7 @@ def configuration_kappa(gs: GainSet) -> dict:
     """
     m = gs.plant()
     cl = closed_loop(m.M, m.K, gs.P, gs.D, m.index(gs.joints))
-    stable = bool(cl.poles.real.max() <= UNSTABLE_RTOL * np.abs(cl.poles).max())
+    stable = cl.stable_within(UNSTABLE_RTOL)
     try:
         pk = kappa.kappa_from_poles(cl, m.M, m.K)
     except ValueError:

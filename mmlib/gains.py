@@ -299,6 +299,17 @@ class ClosedLoop:
         nz = np.abs(self.poles) > 1e-9 * max(1.0, np.abs(self.poles).max())
         return bool(np.all(self.poles.real[nz] < 0))
 
+    def stable_within(self, rtol: float) -> bool:
+        """No pole's real part above ``rtol`` times the largest pole magnitude.
+
+        A looser test than :attr:`stable` for gains of deficient rank: full
+        P-PED on three joints (eq. 3.20, rank two) leaves a joint direction
+        without stiffness or damping, a double zero pole that rounding splits
+        into real parts of about 1e-8 of the largest pole, which is not an
+        instability.
+        """
+        return bool(self.poles.real.max() <= rtol * np.abs(self.poles).max())
+
 
 def closed_loop(M: np.ndarray, K: np.ndarray, P: np.ndarray, D: np.ndarray,
                 idx: Sequence[int], C: np.ndarray | None = None, *,

@@ -163,3 +163,15 @@ def test_unstable_gains_are_a_clear_error():
     with pytest.raises(ValueError, match="unstable gains"):
         gains.closed_loop(np.eye(1), np.zeros((1, 1)), np.eye(1), -np.eye(1), [0],
                           require_stable=True)
+
+
+def test_stable_within_tolerates_split_zero_poles_only():
+    # one free coordinate of a 2-DOF chain: a double zero pole, split by rounding
+    M = np.diag([1.0, 2.0])
+    K = np.array([[4.0, -4.0], [-4.0, 4.0]])
+    cl = gains.closed_loop(M, K, np.zeros((1, 1)), np.array([[0.5]]), [1])
+    assert np.abs(cl.poles).min() < 1e-6
+    assert cl.stable_within(1e-6)
+    # a negative damping gain is an instability at any tolerance
+    bad = gains.closed_loop(M, K, np.zeros((1, 1)), np.array([[-0.5]]), [1])
+    assert not bad.stable and not bad.stable_within(1e-6)
