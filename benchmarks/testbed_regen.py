@@ -18,7 +18,7 @@ import time
 for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_var, "1")
 
-from mmlib.testbed import experiments, records  # noqa: E402
+from mmlib.testbed import campaign, experiments, records  # noqa: E402
 
 
 def main() -> int:
@@ -26,7 +26,7 @@ def main() -> int:
     ap.add_argument("--full", action="store_true", help="time the full regeneration")
     ap.add_argument("--jobs", type=int, default=2)
     args = ap.parse_args()
-    specs = experiments.all_specs()
+    specs = campaign.all_specs()
     if args.full:
         t0 = time.perf_counter()
         with tempfile.TemporaryDirectory() as tmp:

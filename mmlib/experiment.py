@@ -342,13 +342,16 @@ def experiment_kappa(rec: Record, window: KappaWindow = KappaWindow()) -> Experi
 
 
 def kappa_table(records: Sequence | None = None, window: KappaWindow = KappaWindow(), *,
-                progress=None) -> pd.DataFrame:
+                series: str | None = None, progress=None) -> pd.DataFrame:
     """κ of many deployment records (default: all under ``data/raw/deployment``).
 
     Parameters
     ----------
     records : sequence of path or Record, optional
     window : KappaWindow
+    series : str, optional
+        Only the records of this series (the sidecar's ``configuration.series``,
+        ``"grid"`` when absent), e.g. ``"grid"`` for the §6.1 grid; default all.
     progress : file-like or False, optional
         Where progress lines go (default the terminal, :func:`mmlib.progress.terminal`);
         ``False`` for none.
@@ -356,10 +359,13 @@ def kappa_table(records: Sequence | None = None, window: KappaWindow = KappaWind
     Returns
     -------
     DataFrame
-        ``record, laura2_deg, theta_s1_deg, theta_s2_deg, method, kappa_per_s,
+        ``record, laura2_deg, theta_s1_deg, theta_s2_deg, method, series, kappa_per_s,
         kappa_stderr, fit_r2, freq_hz, flag``, the saturation shares of
         :func:`saturation_share` and ``saturated`` (``sat_after_share`` above
         :data:`SATURATED_SHARE`: the decay is not the linear κ the maps predict).
+        ``series`` is the sidecar's ``configuration.series`` (which experiments
+        the record belongs to, e.g. ``"grid"``, ``"special"``, ``"full"``,
+        ``"undecoupled"``); a record without the field counts as ``"grid"``.
     """
     paths = list_records("deployment") if records is None else list(records)
     rows = []
@@ -367,16 +373,19 @@ def kappa_table(records: Sequence | None = None, window: KappaWindow = KappaWind
     for p in paths:
         rec = p if isinstance(p, Record) else read_record(p)
         cfg = rec.meta["configuration"]
+        bar.step()
+        if series is not None and (cfg.get("series") or "grid") != series:
+            continue
         r = experiment_kappa(rec, window)
         sat = saturation_share(rec)
         rows.append(dict(record=rec.meta["record_id"], laura2_deg=float(cfg["theta_L2_deg"]),
                          theta_s1_deg=float(cfg["theta_S1_deg"]),
                          theta_s2_deg=float(cfg["theta_S2_deg"]), method=cfg["method"],
+                         series=cfg.get("series") or "grid",
                          kappa_per_s=r.kappa, kappa_stderr=r.stderr, fit_r2=r.r2,
                          freq_hz=r.freq_hz,
                          flag=f"refused: {r.reason}" if r.refused else r.flag, **sat,
                          saturated=bool(sat["sat_after_share"] > SATURATED_SHARE)))  # NaN: False
-        bar.step()
     return pd.DataFrame(rows)
 
 

@@ -34,7 +34,8 @@ import numpy as np
 import pandas as pd
 
 from .gains import (GainSet, im_gains_diagonal, im_gains_full, im_tuning_frequencies,
-                    pped_design, pped_design_axially_rigid, virtual_jacobian,
+                    pped_design, pped_design_axially_rigid, pped_design_principal,
+                    virtual_jacobian,
                     virtual_link_lengths)
 from .maps import evaluate_grid
 from .modal import guyan_model
@@ -47,6 +48,7 @@ __all__ = [
     "IM_ZETA",
     "METHODS",
     "laura_sara_gains",
+    "pped_stiff_share",
     "ols_gains",
     "ols_gain_sets",
     "vs_gains",
@@ -118,7 +120,7 @@ def _im_sara(full: LinearModel, *, diagonal: bool, zeta: float, reduction: float
 
 def laura_sara_gains(method: str, theta_L2: float, theta_S1: float, theta_S2: float,
                      theta_S3: float = 0.0, *, diagonal: bool = True, zeta: float = IM_ZETA,
-                     reduction: float = IM_REDUCTION,
+                     reduction: float = IM_REDUCTION, decouple: bool = True,
                      params: LauraSaraParameters | None = None) -> GainSet:
     """P-PED or IM gains for LAURA-SARA as the experimenters computed them (§6.2).
 
@@ -141,13 +143,22 @@ def laura_sara_gains(method: str, theta_L2: float, theta_S1: float, theta_S2: fl
     reduction : float
         Fractional reduction of the model frequencies for IM
         (:data:`IM_REDUCTION` for the experiments, §3.4.2; 0 for simulations).
+    decouple : bool
+        P-PED only.  ``True`` (the experiments, §6.2.1): diagonalise the
+        translational block of the reduced ``K_b`` first (eq. 6.1-6.2 to
+        6.3-6.4, §3.3.4).  ``False``: "gains calculated directly from
+        K_b,-15 and K_b,60 (without first decoupling the base translation
+        terms)" (§6.2.1) -- read as taking the base x and y as if they were
+        principal, with ``m_hat``, ``k_hat`` the diagonals of the reduced
+        ``M_b`` and ``K_b``, the coupling terms ignored.
     params : LauraSaraParameters, optional
         Model numbers; default the thesis values.
 
     Returns
     -------
     GainSet
-        With ``model`` the complete LAURA-SARA model of the configuration.
+        With ``model`` the complete LAURA-SARA model of the configuration;
+        ``info["decoupled"]`` for P-PED.
 
     Raises
     ------
@@ -167,8 +178,45 @@ def laura_sara_gains(method: str, theta_L2: float, theta_S1: float, theta_S2: fl
     base = guyan_model(laura_sara(theta_L2, sara="base", params=p), SARA_BASE)
     Lv, m_r = _sara_virtual(p.bodies)
     J = virtual_jacobian(Lv, [theta_S1, theta_S2, theta_S3], degrees=True)
-    d = pped_design(base.M, base.K, m_r, J, variant="both", diagonal=diagonal)
-    return GainSet("pped", list(SARA_JOINTS), d.P, d.D, [], dict(design=d), model=full)
+    if decouple:
+        d = pped_design(base.M, base.K, m_r, J, variant="both", diagonal=diagonal)
+    else:
+        d = pped_design_principal(np.eye(2), np.diag(base.M)[:2], np.diag(base.K)[:2], m_r, J,
+                                  variant="both", diagonal=diagonal)
+    return GainSet("pped", list(SARA_JOINTS), d.P, d.D, [], dict(design=d, decoupled=decouple),
+                   model=full)
+
+
+def pped_stiff_share(g: GainSet) -> float:
+    """Share of the stiff principal direction in a diagonal P-PED gain set (§6.2.1).
+
+    §6.2.1 explains the poor P-PED grid by "the dominance of the stiff
+    translational direction in calculating the P-PED gains" and finds good
+    damping "in certain SARA configurations [where] the stiff translation
+    direction has little effect on the gains calculation".  This measures
+    that effect: the stiff direction's contribution to the diagonal joint
+    stiffness, ``k_r,s (J_cm^T z_s)^2`` summed over the joints (eq. 3.20,
+    3.24 with ``z_s`` the row of ``Z^-1`` of the stiffest direction), over
+    ``trace(P)``.  Small values mark the configurations where SARA's base
+    reaction lies along the soft direction.
+
+    Parameters
+    ----------
+    g : GainSet
+        From :func:`laura_sara_gains` with ``method="pped"`` (its
+        ``info["design"]``).
+
+    Returns
+    -------
+    float
+        In [0, 1]; NaN when ``trace(P)`` is not positive.
+    """
+    des = g.info["design"]
+    Zi = np.linalg.inv(des.Z)
+    s = int(np.argmax(des.k_hat))
+    stiff_diag = des.k_r_hat[s] * (des.J_cm.T @ Zi[s]) ** 2
+    tr = float(np.trace(g.P))
+    return float(stiff_diag.sum() / tr) if tr > 0 else float("nan")
 
 
 def ols_gains(method: str, theta_S1: float, theta_S2: float, theta_S3: float = 0.0, *,

@@ -11,6 +11,7 @@ from mmlib.data import Record
 from mmlib.models import SARA_JOINTS, laura_sara
 from mmlib.results import ch6
 from mmlib.testbed import diagnostics as dg
+from mmlib.testbed import experiments
 from mmlib.testbed.experiments import StiffPD
 from mmlib.testbed.instruments import Instruments
 
@@ -20,6 +21,19 @@ CFG = (60.0, 0.0, 0.0)
 def test_stiff_reference_is_the_test_beds():
     s = StiffPD()
     assert ch6.STIFF_REFERENCE == (s.freq_hz, s.zeta)
+
+
+def test_the_stiff_hold_keeps_a_6_db_gain_margin_in_the_discrete_loop():
+    # StiffPD's rule: the largest zeta (0.01 steps) at 5 Hz with which the discrete loop
+    # (FIR rate filter, 4000 Hz) stays stable at every grid configuration with both hold
+    # gains doubled; one step more loses it, and so did test bed 1.2's zeta = 0.7 unscaled
+    s = StiffPD()
+    assert experiments.HOLD_GAIN_MARGIN == 2.0 and s.freq_hz == 5.0
+    assert dg.hold_spectral_radius(s, scale=experiments.HOLD_GAIN_MARGIN).max() < 1.0
+    assert dg.hold_spectral_radius(StiffPD(s.freq_hz, round(s.zeta + 0.01, 2)),
+                                   scale=experiments.HOLD_GAIN_MARGIN).max() > 1.0
+    old = dg.hold_spectral_radius(StiffPD(5.0, 0.7))
+    assert (old > 1.0).sum() >= 64  # most of the 128 configurations
 
 
 def test_design_equivalent_truth_loop_equals_the_design_model():

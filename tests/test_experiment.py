@@ -192,3 +192,38 @@ def test_cli_kappa_wrong_sampling_rate(tmp_path, capsys):
 def test_cli_kappa_missing_record(tmp_path, capsys):
     assert main(["kappa", str(tmp_path / "nope")]) == 1
     assert "nope.json" in capsys.readouterr().err
+
+
+def test_kappa_table_reads_the_series_and_a_record_without_it_is_grid(tmp_path):
+    from mmlib.experiment import kappa_table
+
+    special = "deploy_L2-015_pped-special_S1+015_S2-015"
+    _copy_record(special, tmp_path)
+    plain = _copy_record(REC0, tmp_path)
+    side = plain.with_suffix(".json")
+    meta = json.loads(side.read_text())
+    del meta["configuration"]["series"]  # a laboratory record that never heard of series
+    side.write_text(json.dumps(meta))
+    k = kappa_table([tmp_path / (special + ".json"), side], progress=False)
+    assert list(k.series) == ["special", "grid"]
+    assert list(k.method) == ["pped", "im"]
+    only = kappa_table([tmp_path / (special + ".json"), side], series="grid", progress=False)
+    assert list(only.record) == [REC0]
+
+
+def test_other_experiments_pair_each_record_with_its_grid_twin():
+    from mmlib.results import ch6
+
+    o = ch6.pped_other_experiments()
+    ids = {p.name[:-5] for p in DEPLOY.glob("*.json") if "-" in p.name.split("_")[2]}
+    assert set(o.record) == ids and len(o) == len(ids)
+    assert set(o.series) == set(ch6.OTHER_SERIES)
+    keys = ["laura2_deg", "theta_s1_deg", "theta_s2_deg"]
+    g = ch6.measured_kappa()
+    g = g[g.method == "pped"]
+    on = o[o.series != "special"].merge(g, on=keys, suffixes=("", "_twin"))
+    assert len(on) == (o.series != "special").sum()
+    np.testing.assert_array_equal(on.kappa_grid_per_s, on.kappa_per_s_twin)
+    # the special configurations lie off the 45 degree grid: no twin
+    assert o[o.series == "special"].kappa_grid_per_s.isna().all()
+    assert (g.series == "grid").all()

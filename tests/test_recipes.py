@@ -168,6 +168,39 @@ def test_laura_sara_pped_uses_eq_6_3_6_4(a):
     assert np.allclose(d.Z.T @ d.K_r @ d.Z, np.diag(d.k_r_hat), rtol=1e-10, atol=1e-8)
 
 
+@pytest.mark.parametrize("a", [-15, 60])
+def test_laura_sara_pped_without_decoupling_uses_the_raw_diagonals_of_eq_6_1_6_2(a):
+    # §6.2.1 "gains calculated directly from K_b,-15 and K_b,60": the base x and y taken as
+    # principal, their masses and stiffnesses the diagonals of the reduced M_b and K_b; the
+    # printed eq. 6.1-6.2 diagonals (1.648e5 and 3.296e3 at -15 deg) are what enters
+    g = recipes.laura_sara_gains("pped", a, 45.0, -90.0, decouple=False)
+    d = g.info["design"]
+    assert g.info["decoupled"] is False
+    np.testing.assert_array_equal(d.Z, np.eye(2))
+    kb = thesis.EQ_6_1_6_2[a]
+    assert_rel_close(d.k_hat, [kb["k_xx"], kb["k_yy"]], 0.003, f"k_hat = diag K_b at {a} deg")
+    # decoupling changes the design wherever x and y are coupled (they are, strongly)
+    dec = recipes.laura_sara_gains("pped", a, 45.0, -90.0)
+    assert dec.info["decoupled"] is True
+    assert not np.allclose(dec.P, g.P, rtol=1e-3)
+
+
+def _share_case(J_cm):
+    # a base with principal directions x (stiff) and y (soft), Z = I, on a 2-joint micro
+    d = gains.pped_design_principal(np.eye(2), [5.0, 5.0], [1e5, 1e3], 4.0, np.asarray(J_cm),
+                                    diagonal=True)
+    return gains.GainSet("pped", ["S1", "S2"], d.P, d.D, [], dict(design=d))
+
+
+def test_pped_stiff_share_is_zero_when_the_reaction_misses_the_stiff_direction():
+    # J_cm rows are the base x and y: joints that move the centre of mass along y only put
+    # no reaction into the stiff x direction, so the stiff share is 0; along x only, it is 1
+    assert recipes.pped_stiff_share(_share_case([[0.0, 0.0], [0.3, 0.1]])) == 0.0
+    assert abs(recipes.pped_stiff_share(_share_case([[0.3, 0.1], [0.0, 0.0]])) - 1.0) < 1e-12
+    mixed = recipes.pped_stiff_share(_share_case([[0.3, 0.1], [0.2, 0.2]]))
+    assert 0.0 < mixed < 1.0
+
+
 def test_full_and_diagonal_gains_differ_and_are_stable_for_ols():
     full = recipes.ols_gains("im", 30.0, 60.0, diagonal=False)
     diag = recipes.ols_gains("im", 30.0, 60.0, diagonal=True)

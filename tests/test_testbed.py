@@ -18,7 +18,7 @@ from mmlib import models
 from mmlib.models import laura_sara
 from mmlib.paths import DATA_RAW, ROOT
 from mmlib.thesis import IMPACT_CONFIGS, TABLE_2_5_AVG_HZ
-from mmlib.testbed import calibrate, experiments, records
+from mmlib.testbed import calibrate, campaign, experiments, records
 from mmlib.testbed import truth as truth_module
 from mmlib.testbed.truth import CALIBRATED, TruthParameters, truth_frequencies, truth_model
 
@@ -151,7 +151,7 @@ def test_bad_parameters_name_the_field():
 # -- simulation ---------------------------------------------------------------
 def test_batch_does_not_change_a_record(monkeypatch):
     monkeypatch.setattr(experiments, "DEPLOYMENT_END_S", -4.0)
-    specs = [s for s in experiments.all_specs() if s.kind == "deployment"][:3]
+    specs = [s for s in campaign.all_specs() if s.kind == "deployment"][:3]
     together = experiments.simulate(specs)
     alone = experiments.simulate([specs[1]])
     np.testing.assert_array_equal(together[1].data.to_numpy(), alone[0].data.to_numpy())
@@ -188,8 +188,10 @@ def test_manifest_is_sha256sum_format():
 
 @needs_records
 def test_records_small_enough():
+    # 473 records of about 100 kB: the §6.1 grid (258) and §6.2.1's other P-PED series
+    # (215, test bed 1.3); the bound keeps an accidental finer grid or longer record out
     total = sum(p.stat().st_size for p in DATA_RAW.rglob("*") if p.is_file())
-    assert total < 30e6
+    assert total < 55e6
 
 
 @needs_records
@@ -280,3 +282,58 @@ def test_gauge_energy_close_on_the_truth_model():
     r = c.ratio[c.t >= 1.0]
     assert np.median(np.abs(r - 1.0)) < 0.02
     assert c.kappa_gauges == pytest.approx(c.kappa_truth, rel=0.01)
+
+
+# -- the campaign: §6.2.1's other experiments ----------------------------------------
+def test_campaign_keeps_the_grid_seeds_and_unique_ids():
+    specs = campaign.all_specs()
+    ids = [s.record_id for s in specs]
+    assert len(ids) == len(set(ids))
+    base = experiments.impact_specs() + experiments.deployment_specs()
+    # the grid records keep the seed index (position) they had before the new series
+    assert [s.record_id for s in specs[:len(base)]] == [s.record_id for s in base]
+    assert [s.index for s in specs] == list(range(len(specs)))
+    assert {s.series for s in specs[len(base):]} == {"special", "full", "undecoupled"}
+    assert all(s.method == "pped" for s in specs[len(base):])
+
+
+def test_special_configurations_have_the_smallest_stiff_share():
+    # the special points are chosen on the gain design alone; each has a smaller stiff
+    # share than every 45 degree grid configuration of its LAURA angle
+    from mmlib import recipes
+
+    sp = campaign.special_configurations()
+    assert len(sp) == 2 * campaign.N_SPECIAL
+    for tL2 in experiments.TABLE_6_1:
+        grid = [recipes.pped_stiff_share(recipes.laura_sara_gains("pped", tL2, a, b))
+                for a in experiments.GRID_DEG for b in experiments.GRID_DEG]
+        mine = [c[3] for c in sp if c[0] == tL2]
+        assert max(mine) <= min(grid) + 1e-12
+
+
+def test_full_pped_records_sit_where_the_loop_is_marginal_not_stable():
+    # eq. 3.24's P and D have rank 2 of 3: the discrete loop keeps an eigenvalue on the
+    # unit circle, so the "stable" configurations of the full series are all marginal
+    from mmlib.testbed import diagnostics as dg
+
+    full = campaign.full_specs()
+    assert 0 < len(full) < 128
+    for s in full[::15]:
+        g = dg.deployment_gains("pped", s.theta_L2, s.theta_S1, s.theta_S2, matrices="full")
+        Ad, _ = dg.discrete_closed_loop(s.theta_L2, s.theta_S1, s.theta_S2, g.P, g.D)
+        rho = dg.spectral_radius(Ad)
+        assert 1.0 - 1e-9 < rho <= 1.0 + campaign.STABLE_TOL
+
+
+@needs_records
+def test_other_series_sidecars_say_what_they_are():
+    for rid, series, diagonal, decoupled in (
+            ("deploy_L2-015_pped-special_S1+015_S2-015", "special", True, True),
+            (campaign.full_specs()[0].record_id, "full", False, True),
+            ("deploy_L2+060_pped-undecoupled_S1+045_S2-090", "undecoupled", True, False)):
+        _, meta = records.read_record(DATA_RAW / "deployment" / f"{rid}.csv.gz")
+        assert meta["configuration"]["series"] == series
+        d = meta["controller"]["damping"]
+        assert (d["diagonal"], d["decoupled"]) == (diagonal, decoupled)
+        P = np.asarray(d["P_Nm_per_rad"])
+        assert np.count_nonzero(P - np.diag(np.diag(P))) == (0 if diagonal else 6)

@@ -164,6 +164,12 @@ def test_scorecard_all_reproduced_or_explained():
         "§6.2.2: SARA unstable with the full IM matrices of eq. 3.32 (share of the 45 deg grid "
         "where the discrete loop is not asymptotically stable)",
         "Chapter 7: SARA was unstable with the full matrices of both methods",
+        # notebook 06, part 7, on the records of §6.2.1's other experiments: full P-PED runs
+        # (marginally) at most configurations and damps better than diagonal there
+        "§6.2.1: SARA stable with the full P-PED matrices 'in a few configurations' (share of "
+        "the grid where the full matrices' discrete loop is not unstable)",
+        "§6.2.1: where stable, damping with the full P-PED matrices worse than with the "
+        "diagonal ones (share of those configurations where full kappa < diagonal kappa)",
         "IM peak kappa of the test bed's continuous truth poles, theta_L2 = -15 deg",
         "IM peak kappa of the test bed's continuous truth poles, theta_L2 = 60 deg",
         "spread of the IM peak kappa over the calibrations that fit Table 2.5 within 2 %, "

@@ -48,7 +48,9 @@ from . import ch5
 from .registry import register
 from .scorecard import claim, claims_group
 
-__all__ = ["EXPERIMENT_GRID_DEG", "LAURA2_DEG", "MAP_GRID_DEG", "measured_kappa", "map_grid",
+__all__ = ["EXPERIMENT_GRID_DEG", "LAURA2_DEG", "MAP_GRID_DEG", "measured_kappa",
+           "all_measured_kappa", "OTHER_SERIES", "pped_other_experiments",
+           "other_experiment_claims", "map_grid",
            "table_6_2", "stiffness_6_1_to_6_4", "dominant_mode_change", "fig_6_4_6_5",
            "fig_6_7_to_6_9", "fig_6_10", "fig_6_6_readings", "fig_6_6_absorber",
            "fig_6_6_cases", "ch6_predicted", "ch6_surface_comparison", "surface_claims",
@@ -127,9 +129,17 @@ def dominant_mode_change() -> pd.DataFrame:
 
 
 @cached
-def measured_kappa() -> pd.DataFrame:
-    """κ of every deployment record (``experiment.kappa_table`` with ``KAPPA_WINDOW``)."""
+def all_measured_kappa() -> pd.DataFrame:
+    """κ of every deployment record (``experiment.kappa_table`` with ``KAPPA_WINDOW``),
+    every series."""
     return experiment.kappa_table(window=experiment.KAPPA_WINDOW)
+
+
+def measured_kappa() -> pd.DataFrame:
+    """κ of the grid records (§6.1: diagonal gains on the 45 deg grid), the Figures 6.4-6.5
+    experiments; the other series of §6.2.1 are in :func:`other_experiments`."""
+    k = all_measured_kappa()
+    return k[k.series == "grid"].reset_index(drop=True)
 
 
 @cached
@@ -371,8 +381,120 @@ def experiment_claims() -> list[dict]:
                              f"Table 2.1 limit in more than {100 * experiment.SATURATED_SHARE:g} % "
                              f"of the samples after the switch; median share of the stiff-PD "
                              f"hold with tau_S1 at its limit {kk.sat_before_S1_share.median():.2f}"
-                             " (the hold's stiff PD is unstable in the discrete loop at most "
-                             "configurations: full_matrix_stability, method stiff)"))
+                             " (the hold's stability in the discrete loop: "
+                             "full_matrix_stability, method stiff)"))
+    return out
+
+
+# --------------------------------------------------------------------------
+# §6.2.1's other experiments, recorded (issue 13, item 7)
+# --------------------------------------------------------------------------
+#: The series of §6.2.1 beside the grid (the records' ``configuration.series``).
+OTHER_SERIES = ("special", "full", "undecoupled")
+
+
+@register("pped_other_experiments", description="§6.2.1's other P-PED experiments from the "
+          "records: special configurations, full matrices, gains without decoupling; "
+          "beside the grid's diagonal P-PED kappa")
+def pped_other_experiments() -> pd.DataFrame:
+    """One row per record of the series ``special``, ``full`` and ``undecoupled``:
+    ``record, series, laura2_deg, theta_s1_deg, theta_s2_deg, kappa_per_s, fit_r2, flag,
+    saturated``, and ``kappa_grid_per_s`` (the diagonal P-PED grid record at the same
+    configuration, NaN off the 45 deg grid) with its ``flag_grid`` and ``saturated_grid``,
+    ``grid_mean_kappa_per_s`` (mean accepted grid P-PED κ at that LAURA angle).  Only
+    accepted, unsaturated records (and grid records) enter the claims."""
+    k = all_measured_kappa()
+    grid = k[(k.series == "grid") & (k.method == "pped")]
+    gok = grid[grid.flag == "ok"]
+    keys = ["laura2_deg", "theta_s1_deg", "theta_s2_deg"]
+    o = k[k.series.isin(OTHER_SERIES)][["record", "series", *keys, "kappa_per_s", "fit_r2",
+                                        "flag", "saturated"]]
+    g = grid[keys + ["kappa_per_s", "flag", "saturated"]].rename(
+        columns={"kappa_per_s": "kappa_grid_per_s", "flag": "flag_grid",
+                 "saturated": "saturated_grid"})
+    o = o.merge(g, on=keys, how="left")
+    o["grid_mean_kappa_per_s"] = o.laura2_deg.map(gok.groupby("laura2_deg").kappa_per_s.mean())
+    order = {s: i for i, s in enumerate(OTHER_SERIES)}
+    return o.sort_values(["series", *keys], key=lambda c: c.map(order) if c.name == "series"
+                         else c).reset_index(drop=True)
+
+
+def _design_pped_kappa(tL2: float, s1: float, s2: float) -> tuple[float, float]:
+    """κ (1/s) of the design model's first-mode pole under diagonal and full P-PED."""
+    out = []
+    for diagonal in (True, False):
+        g = recipes.laura_sara_gains("pped", tL2, s1, s2, 0.0, diagonal=diagonal)
+        m = g.model
+        cl = gains.closed_loop(m.M, m.K, g.P, g.D, m.index(list(SARA_JOINTS)))
+        out.append(kappa.kappa_from_poles(cl, m.M, m.K).kappa)
+    return out[0], out[1]
+
+
+@claims_group("ch6.other_experiments", evidence="test bed")
+def other_experiment_claims() -> list[dict]:
+    """Each sentence of §6.2.1 and §6.4 about the experiments beside the grid, on the records.
+
+    The special configurations and the series are the test bed's reading of
+    §6.2.1 (:mod:`mmlib.testbed.campaign`); the design-model prediction of the
+    same sentences is the ``testbed.pped_special`` group.
+    """
+    d = pped_other_experiments()
+    ok = d[(d.flag == "ok") & ~d.saturated]
+    out = []
+    sp = ok[ok.series == "special"]
+    ratios = {a: float(g.kappa_per_s.mean() / g.grid_mean_kappa_per_s.iloc[0])
+              for a, g in sp.groupby("laura2_deg")}
+    ratio = float(sp.kappa_per_s.mean() / d[d.series == "special"].grid_mean_kappa_per_s.mean())
+    n_sp = int((d.series == "special").sum())
+    out.append(claim(
+        "§6.2.1, §6.4: P-PED much improved at the special configurations (mean kappa of the "
+        "special records / mean of the grid's diagonal P-PED)", "§6.2.1, §6.4", "-", np.nan,
+        ratio, kind="qualitative", holds=ratio >= 2.0,
+        note=_SYNTH + f"{len(sp)} of {n_sp} special records accepted (fit ok, not saturated); "
+        "per LAURA angle " + ", ".join(f"{a:g} deg {r:.2f}x" for a, r in ratios.items())
+        + "; the configurations are chosen on the gain design alone (smallest share of the "
+        "stiff direction, mmlib.testbed.campaign); §6.4 takes this as evidence for the poor "
+        "condition of the LAURA stiffness matrix",
+        why="'much improved' read as at least twice the grid mean"))
+    full = d[d.series == "full"]
+    n_grid = len(EXPERIMENT_GRID_DEG[:-1]) ** 2 * len(LAURA2_DEG)
+    share = len(full) / n_grid
+    out.append(claim(
+        "§6.2.1: SARA stable with the full P-PED matrices 'in a few configurations' (share of "
+        "the grid where the full matrices' discrete loop is not unstable)", "§6.2.1", "-",
+        np.nan, share, kind="qualitative", holds=share <= 0.25,
+        note=_SYNTH + f"{len(full)} of {n_grid} configurations, all marginal, none asymptotically "
+        "stable (eq. 3.24's P and D have rank 2 of 3: testbed.full_matrices); cause: the "
+        "thesis's loop was unstable where the test bed's is only marginal, which needs an "
+        "effect the test bed does not model (as for the full IM rows)",
+        why="'a few' read as at most a quarter of the grid"))
+    pair = (ok.flag_grid == "ok") & (ok.saturated_grid == False)  # noqa: E712 (NaN off-grid)
+    fk = ok[(ok.series == "full") & pair]
+    worse = float((fk.kappa_per_s < fk.kappa_grid_per_s).mean()) if len(fk) else np.nan
+    fr = float(fk.kappa_per_s.mean() / fk.kappa_grid_per_s.mean()) if len(fk) else np.nan
+    dm = [_design_pped_kappa(r.laura2_deg, r.theta_s1_deg, r.theta_s2_deg) for r in
+          fk.itertuples()]
+    d_worse = float(np.mean([f < g for g, f in dm])) if dm else np.nan
+    out.append(claim(
+        "§6.2.1: where stable, damping with the full P-PED matrices worse than with the "
+        "diagonal ones (share of those configurations where full kappa < diagonal kappa)",
+        "§6.2.1", "-", np.nan, worse, kind="qualitative", holds=bool(worse > 0.5),
+        note=_SYNTH + f"{len(fk)} configurations with both records accepted and unsaturated; "
+        f"mean kappa full / diagonal {fr:.2f}; cause: the design model's first-mode poles agree "
+        f"(full worse at {100 * d_worse:.0f} % of these configurations): full P-PED damps the "
+        "first mode better wherever its loop is not unstable, so the thesis's 'worse' needs an "
+        "effect neither model has",
+        why="'worse' read as worse at most of the configurations"))
+    un = ok[(ok.series == "undecoupled") & pair]
+    ur = float(un.kappa_per_s.mean() / un.kappa_grid_per_s.mean())
+    uw = float((un.kappa_per_s < un.kappa_grid_per_s).mean())
+    out.append(claim(
+        "§6.2.1: gains from K_b without decoupling the base translations worse than the "
+        "decoupled ones (mean kappa undecoupled / decoupled, same configurations)", "§6.2.1",
+        "-", np.nan, ur, kind="qualitative", holds=ur < 1.0,
+        note=_SYNTH + f"{len(un)} configurations of the 45 deg grid with both records accepted "
+        f"and unsaturated (the saturated grid records are limit cycles); undecoupled worse at "
+        f"{100 * uw:.0f} % of them"))
     return out
 
 
@@ -412,8 +534,9 @@ def predicted_claims() -> list[dict]:
 # --------------------------------------------------------------------------
 #: Stiff PD reference of the ``stiff`` reading: the deployment phase's gains of §6.1,
 #: ``P_i = J_i w^2``, ``D_i = 2 zeta J_i w`` with ``J_i`` the diagonal of ``M_rr``; the
-#: same numbers as :class:`mmlib.testbed.experiments.StiffPD` (5 Hz, 0.7; a test checks).
-STIFF_REFERENCE = (5.0, 0.7)
+#: same numbers as :class:`mmlib.testbed.experiments.StiffPD` (5 Hz, 0.05, the hold with a
+#: 6 dB gain margin in the discrete loop; a test checks).
+STIFF_REFERENCE = (5.0, 0.05)
 #: Roots of eq. 3.37 read (see :func:`mmlib.gains.im_gains_diagonal`).
 ROOTS = ("rule_of_thumb", "printed", "other")
 _READING_GRIDS = {45: EXPERIMENT_GRID_DEG[:-1], 15: MAP_GRID_DEG}

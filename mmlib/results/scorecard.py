@@ -175,7 +175,8 @@ QUANTITIES: dict[str, Tolerance] = {
 #: Order of the claim groups in the scorecard (groups not listed follow in
 #: registration order).
 ORDER = ("ch2.table_2_6", "ch3.table_3_1", "ch6.stiffness", "ch3.eq_3_25", "appc",
-         "ch2.table_2_5", "ch3.appendix_b", "ch6.figure_6_6", "ch5", "ch6.experiments", "beyond")
+         "ch2.table_2_5", "ch3.appendix_b", "ch6.figure_6_6", "ch5", "ch6.experiments",
+         "ch6.other_experiments", "beyond")
 
 _GROUPS: dict[str, Callable[[], list[dict]]] = {}
 

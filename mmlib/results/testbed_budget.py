@@ -21,9 +21,11 @@ Registered tables
     κ (first-mode pole) peak, mean and r2 against ADM / MIM with each truth-model
     addition switched off alone and on alone over the design model.
 ``pped_special_configurations``
-    §6.2.1's other experiments predicted without records: the configurations
+    §6.2.1's other experiments predicted on the design model: the configurations
     where the stiff direction contributes least to the P-PED gains, and full
-    and undecoupled P-PED against diagonal (design-model poles).
+    and undecoupled P-PED against diagonal (design-model poles).  The test bed
+    records the same experiments (:mod:`mmlib.testbed.campaign`); their κ is
+    ``pped_other_experiments`` of :mod:`mmlib.results.ch6`.
 ``calibration_band``
     Each calibration of :data:`mmlib.testbed.calibrate.ALTERNATIVES`: Table 2.5
     residuals and the IM peak / mean κ and r2 it implies (continuous truth poles).
@@ -40,6 +42,7 @@ Van Vliet (1997), §2.4.4, §3.3.4, §3.4.1-3.4.2, §6.2.1-6.2.2, Chapter 7.
 
 from __future__ import annotations
 
+import tempfile
 from dataclasses import replace
 
 import numpy as np
@@ -48,12 +51,17 @@ import pandas as pd
 from .. import gains as gains_mod
 from .. import kappa, thesis
 from ..cache import cached
-from ..modal import guyan_model
-from ..models import SARA_BASE, SARA_JOINTS, LauraSaraParameters, laura_sara
-from ..recipes import laura_sara_gains
+from ..models import SARA_JOINTS, laura_sara
+from ..recipes import laura_sara_gains, pped_stiff_share
 from ..progress import Progress
-from ..testbed import calibrate, diagnostics as dg
+from ..stats import r2
+from ..testbed import calibrate, campaign, diagnostics as dg
+from .. import experiment
+from ..data import read_record
+from ..testbed import experiments as tb_experiments
+from ..testbed import records as tb_records
 from ..testbed.experiments import strain_energy_check
+from ..testbed.instruments import ENCODER_PPR, Instruments
 from ..testbed.truth import TruthParameters
 from . import ch6
 from .registry import register
@@ -67,8 +75,13 @@ _GRID = ch6.EXPERIMENT_GRID_DEG[:-1]
 _OMEGA = 2 * np.pi * np.logspace(-2, np.log10(2000.0), 400)
 
 #: Loss-budget items that only a simulated record can show (nonlinear or random):
-#: not computed here (the records of ``data/raw`` carry all of them at once).
-BUDGET_RECORD_ONLY = ("torque_limits", "encoder_quantisation", "gauge_noise")
+#: label -> (TruthParameters changes, Instruments changes) that switch the effect *off*.
+#: Measured on simulated IM records (:func:`budget_records`).
+BUDGET_RECORD_ONLY = {
+    "torque_limits": (dict(torque_limits=False), {}),
+    "encoder_quantisation": ({}, dict(encoder_ppr={j: 2 ** 48 for j in ENCODER_PPR})),
+    "gauge_noise": ({}, dict(gauge_noise_microstrain=0.0)),
+}
 
 
 def _cases():
@@ -178,6 +191,82 @@ def budget_points() -> pd.DataFrame:
     return _budget_points().copy()
 
 
+def _record_budget_specs():
+    """The IM grid records on the checkerboard half of the 45 deg grid (seeds as recorded)."""
+    grid = list(_GRID)
+    return [s for s in campaign.all_specs()
+            if s.kind == "deployment" and s.series == "grid" and s.method == "im"
+            and (grid.index(s.theta_S1) + grid.index(s.theta_S2)) % 2 == 0]
+
+
+def _record_variant(item: str) -> tuple[TruthParameters, Instruments]:
+    """Truth parameters and instruments of the calibrated test bed with ``item`` switched off
+    (``none``: as recorded).
+
+    Only ``off`` is simulated.  Switched on alone over the design-equivalent plant would
+    need that plant in the discrete loop, and there it is linearly unstable (spectral
+    radius about 1.0002 at (60, 0, 0) under the hold and under IM: with no damping at all,
+    the phase lag of the held torques and the FIR wins), so its records diverge.
+    """
+    tp, inst = TruthParameters.calibrated(), Instruments()
+    if item != "none":
+        tc, ic = BUDGET_RECORD_ONLY[item]
+        tp, inst = replace(tp, **tc), replace(inst, **ic)
+    return tp, inst
+
+
+@cached
+def _budget_records() -> pd.DataFrame:
+    specs = _record_budget_specs()
+    rows = []
+    cases = [(it, "off") for it in ("none", *BUDGET_RECORD_ONLY)]
+    bar = Progress("loss budget: simulated records", len(cases))
+    for item, sw in cases:
+        tp, inst = _record_variant(item)
+        stiff = tb_experiments.StiffPD()
+        recs = []
+        for tL2 in ch6.LAURA2_DEG:
+            recs += tb_experiments.simulate([s for s in specs if s.theta_L2 == tL2], params=tp,
+                                            inst=inst, stiff=stiff)
+        with tempfile.TemporaryDirectory(prefix="mmlib-budget-") as tmp:
+            for r in recs:
+                csv, _ = tb_records.write_record(tmp, r, params=tp, inst=inst,
+                                                 pulse=tb_experiments.ImpactPulse(), stiff=stiff)
+                k = experiment.experiment_kappa(read_record(csv), experiment.KAPPA_WINDOW)
+                sat = experiment.saturation_share(read_record(csv))
+                rows.append(dict(item=item, switched=sw, laura2_deg=r.spec.theta_L2,
+                                 theta_s1_deg=r.spec.theta_S1, theta_s2_deg=r.spec.theta_S2,
+                                 method="im", kappa_per_s=k.kappa if k.flag == "ok" else np.nan,
+                                 flag=k.flag, sat_after_share=sat["sat_after_share"]))
+        bar.step()
+    return pd.DataFrame(rows)
+
+
+def budget_records() -> pd.DataFrame:
+    """Per record κ of the record-budget cases: IM on the checkerboard half of the 45 deg
+    grid, as recorded (``none``) and with each of :data:`BUDGET_RECORD_ONLY` switched off
+    alone, simulated, written to a scratch folder and fitted like the records (on alone is
+    not simulated: :func:`_record_variant`)."""
+    return _budget_records().copy()
+
+
+def _im_summary(g: pd.DataFrame) -> dict:
+    """Peak, mean and r2 against ADM / MIM of an IM κ table, per LAURA angle."""
+    m = ch6.map_grid()
+    out = {}
+    for a in ch6.LAURA2_DEG:
+        s = g[g.laura2_deg == a].dropna(subset=["kappa_per_s"])
+        r = {}
+        for mp in ("adm", "mim"):
+            j = s.merge(m[(m.laura2_deg == a) & (m["map"] == mp)],
+                        on=["laura2_deg", "theta_s1_deg", "theta_s2_deg"])
+            r[mp] = r2(j.value, j.kappa_per_s)
+        out[a] = dict(peak_kappa_per_s=float(s.kappa_per_s.max()),
+                      mean_kappa_per_s=float(s.kappa_per_s.mean()), r2_adm=r["adm"],
+                      r2_mim=r["mim"])
+    return out
+
+
 @register("testbed_loss_budget", description="Loss budget of the test bed's kappa: each "
           "truth-model addition switched off alone and on alone over the design model, "
           "first-mode pole kappa, 45 deg grid")
@@ -189,9 +278,11 @@ def testbed_loss_budget() -> pd.DataFrame:
     ``on`` the design-equivalent plant (the design model with the LAURA gains as
     springs); ``discrete_loop`` ``off`` is the calibrated truth in continuous time
     and ``on`` the design plant in the discrete 4000 Hz loop (ZOH, FIR rate).
-    ``source`` is ``poles`` (κ of the first-mode pole); the items of
-    :data:`BUDGET_RECORD_ONLY` need simulated records and are listed with NaN
-    (``source`` ``not computed``).
+    ``source`` is ``poles`` (κ of the first-mode pole) or ``records``: the items of
+    :data:`BUDGET_RECORD_ONLY` (and ``none`` as their reference) from simulated IM
+    records on the checkerboard half of the grid (:func:`budget_records`), switched off
+    alone only: ``not simulated`` rows (NaN) for on alone, whose design-equivalent plant
+    diverges in the discrete loop (:func:`_record_variant`).  P-PED is not simulated.
     """
     d = _budget_points()
     rows = []
@@ -204,13 +295,17 @@ def testbed_loss_budget() -> pd.DataFrame:
                                  mean_kappa_per_s=sc["mean"][(a, meth)],
                                  r2_adm=sc["r2"][(a, "adm", meth)],
                                  r2_mim=sc["r2"][(a, "mim", meth)], source="poles"))
+    rb = _budget_records()
+    for (item, sw), g in rb.groupby(["item", "switched"], sort=False):
+        summ = _im_summary(g)
+        for a in ch6.LAURA2_DEG:
+            rows.append(dict(item=item, switched=sw, laura2_deg=a, method="im", **summ[a],
+                             source="records"))
+    nan = dict(peak_kappa_per_s=np.nan, mean_kappa_per_s=np.nan, r2_adm=np.nan, r2_mim=np.nan)
     for item in BUDGET_RECORD_ONLY:
-        for sw in ("off", "on"):
-            for a in ch6.LAURA2_DEG:
-                for meth in ("pped", "im"):
-                    rows.append(dict(item=item, switched=sw, laura2_deg=a, method=meth,
-                                     peak_kappa_per_s=np.nan, mean_kappa_per_s=np.nan,
-                                     r2_adm=np.nan, r2_mim=np.nan, source="not computed"))
+        for a in ch6.LAURA2_DEG:
+            rows.append(dict(item=item, switched="on", laura2_deg=a, method="im", **nan,
+                             source="not simulated"))
     return pd.DataFrame(rows)
 
 
@@ -341,18 +436,22 @@ def full_matrix_claims() -> list[dict]:
 @claims_group("testbed.budget", evidence="test bed")
 def testbed_claims() -> list[dict]:
     """The loss budget and the calibration band as scorecard findings."""
-    b = testbed_loss_budget()
-    b = b[(b.method == "im") & (b.source == "poles")]
+    full = testbed_loss_budget()
+    b = full[(full.method == "im") & (full.source == "poles")]
+    br = full[(full.method == "im") & (full.source == "records")]
     out = []
 
-    def val(item, sw, a, col="peak_kappa_per_s"):
-        r = b[(b["item"] == item) & (b.switched == sw) & (b.laura2_deg == a)]
+    def val(item, sw, a, col="peak_kappa_per_s", t=b):
+        r = t[(t["item"] == item) & (t.switched == sw) & (t.laura2_deg == a)]
         return float(r[col].iloc[0])
 
     for a in ch6.LAURA2_DEG:
         cal, des = val("none", "off", a), val("none", "on", a)
         offs = {it: val(it, "off", a) for it in list(dg.BUDGET_ITEMS) + ["discrete_loop"]}
         parts = ", ".join(f"{it} {v:.2f}" for it, v in offs.items())
+        rec = ", ".join(f"{it} {val(it, 'off', a, t=br):.2f}" for it in BUDGET_RECORD_ONLY)
+        parts += (f"; simulated IM records, checkerboard half of the grid: as recorded "
+                  f"{val('none', 'off', a, t=br):.2f}, off alone {rec}")
         out.append(claim(
             f"IM peak kappa of the test bed's continuous truth poles, theta_L2 = {a:g} deg",
             "§6.2.2", "1/s", thesis.CH6_IM_KAPPA[a][0], cal, quantity="kappa",
@@ -382,18 +481,14 @@ def testbed_claims() -> list[dict]:
 # --------------------------------------------------------------------------
 # §6.2.1's other experiments, predicted (issue 13, item 7; no new records)
 # --------------------------------------------------------------------------
-#: Special configurations kept per LAURA angle (smallest share of the stiff direction).
-N_SPECIAL = 6
+#: Special configurations per LAURA angle (smallest share of the stiff direction): the
+#: test bed's campaign records them (:data:`mmlib.testbed.campaign.N_SPECIAL`).
+N_SPECIAL = campaign.N_SPECIAL
 
 
 def _pped_variants(tL2: float, s1: float, s2: float) -> dict:
     """Stiff-direction share of diagonal P-PED and κ (design poles) of the P-PED variants."""
     g = laura_sara_gains("pped", tL2, s1, s2, 0.0, diagonal=True)
-    des = g.info["design"]
-    Zi = np.linalg.inv(des.Z)
-    s = int(np.argmax(des.k_hat))
-    stiff_diag = des.k_r_hat[s] * (des.J_cm.T @ Zi[s]) ** 2
-    share = float(stiff_diag.sum() / np.trace(g.P)) if np.trace(g.P) > 0 else np.nan
     m = g.model
     idx = m.index(list(SARA_JOINTS))
 
@@ -401,14 +496,11 @@ def _pped_variants(tL2: float, s1: float, s2: float) -> dict:
         cl = gains_mod.closed_loop(m.M, m.K, P, D, idx)
         return kappa.kappa_from_poles(cl, m.M, m.K).kappa
 
-    base = guyan_model(laura_sara(tL2, sara="base"), SARA_BASE)
-    m_r = sum(LauraSaraParameters().bodies[k].mass for k in ("SARA1", "SARA2", "SARA3"))
-    raw = gains_mod.pped_design_principal(np.eye(2), np.diag(base.M)[:2], np.diag(base.K)[:2],
-                                          m_r, des.J_cm, diagonal=True)
     gf = laura_sara_gains("pped", tL2, s1, s2, 0.0, diagonal=False)
-    return dict(stiff_share=share, kappa_diagonal_per_s=kap(g.P, g.D),
+    gu = laura_sara_gains("pped", tL2, s1, s2, 0.0, diagonal=True, decouple=False)
+    return dict(stiff_share=pped_stiff_share(g), kappa_diagonal_per_s=kap(g.P, g.D),
                 kappa_full_per_s=kap(gf.P, gf.D),
-                kappa_undecoupled_per_s=kap(raw.P, raw.D))
+                kappa_undecoupled_per_s=kap(gu.P, gu.D))
 
 
 @cached
@@ -422,10 +514,9 @@ def _pped_special() -> pd.DataFrame:
                                  theta_s2_deg=float(s2), **_pped_variants(tL2, s1, s2)))
             bar.step()
     d = pd.DataFrame(rows)
-    d["special"] = False
-    for tL2 in ch6.LAURA2_DEG:
-        sel = d[d.laura2_deg == tL2].nsmallest(N_SPECIAL, "stiff_share").index
-        d.loc[sel, "special"] = True
+    special = {c[:3] for c in campaign.special_configurations()}
+    d["special"] = [(a, b, c) in special for a, b, c in
+                    zip(d.laura2_deg, d.theta_s1_deg, d.theta_s2_deg)]
     for i in d.index[d.special]:
         r = d.loc[i]
         g = dg.deployment_gains("pped", r.laura2_deg, r.theta_s1_deg, r.theta_s2_deg)
@@ -445,14 +536,14 @@ def pped_special_configurations() -> pd.DataFrame:
     ``kappa_full_per_s``, ``kappa_undecoupled_per_s`` (gains from the diagonal of K_b and M_b,
     eq. 6.1-6.2, without decoupling; all design-model first-mode poles), ``special`` (the
     :data:`N_SPECIAL` smallest shares per LAURA angle) and for those the test bed's
-    ``truth_kappa_per_s`` (continuous) and ``discrete_spectral_radius``.  A prediction: the
-    test bed has no records at these configurations."""
+    ``truth_kappa_per_s`` (continuous) and ``discrete_spectral_radius``.  A prediction; the
+    test bed's records of these experiments are ``pped_other_experiments``."""
     return _pped_special().copy()
 
 
 @claims_group("testbed.pped_special")
 def pped_special_claims() -> list[dict]:
-    """§6.2.1 and §6.4 on predicted P-PED experiments (no records)."""
+    """§6.2.1 and §6.4 predicted on the design model (the records: ``ch6.other_experiments``)."""
     d = _pped_special()
     out = []
     sp, al = d[d.special], d
@@ -467,8 +558,18 @@ def pped_special_claims() -> list[dict]:
         f"{sp.stiff_share.max():.2f}); test bed there: continuous kappa "
         f"{sp.truth_kappa_per_s.min():.2f}-{sp.truth_kappa_per_s.max():.2f} 1/s, discrete loop "
         f"{'stable' if (sp.discrete_spectral_radius < 1).all() else 'not stable everywhere'}; "
-        "no records (not simulated)",
+        "the records: ch6.other_experiments",
         why="'much improved' read as at least twice the grid mean"))
+    mins = al.groupby("laura2_deg").stiff_share.min()
+    out.append(claim(
+        "§6.2.1: in certain SARA configurations the base reaction forces are primarily aligned "
+        "with the 'soft' translational direction (smallest share of the stiff direction in the "
+        "diagonal P-PED gains, the larger over the two LAURA angles)", "§6.2.1", "-", np.nan,
+        float(mins.max()), kind="qualitative", holds=bool(mins.max() < 0.5),
+        note="design model, 15 deg grid (pped_special_configurations): smallest stiff share "
+        + ", ".join(f"{a:g} deg {v:.2f}" for a, v in mins.items())
+        + f"; over the whole grid the median is {al.stiff_share.median():.2f}",
+        why="'primarily aligned with the soft directions' read as a stiff share below one half"))
     ru = float(al.kappa_undecoupled_per_s.mean() / al.kappa_diagonal_per_s.mean())
     out.append(claim(
         "§6.2.1: gains from K_b without decoupling the base translations worse than the "
@@ -479,7 +580,7 @@ def pped_special_claims() -> list[dict]:
         "decoupled: " + ", ".join(
             f"{a:g} deg {g.kappa_undecoupled_per_s.mean():.3f} / "
             f"{g.kappa_diagonal_per_s.mean():.3f} 1/s" for a, g in al.groupby("laura2_deg"))
-        + "; no records"))
+        + "; the records: ch6.other_experiments"))
     return out
 
 

@@ -18,7 +18,13 @@ Modules
 :mod:`~mmlib.testbed.instruments`
     Encoders, FIR rate filter, strain gauges, exact ZOH discretisation.
 :mod:`~mmlib.testbed.experiments`
-    The record list and the batched discrete closed-loop simulation.
+    The experiments, the stiff-PD hold and the batched discrete closed-loop
+    simulation.
+:mod:`~mmlib.testbed.campaign`
+    Every record in seed order: the §6.1 grid and §6.2.1's other P-PED
+    experiments (special configurations, full matrices, undecoupled gains).
+:mod:`~mmlib.testbed.diagnostics`
+    The loop taken apart: closed loops, delay margins, the loss budget.
 :mod:`~mmlib.testbed.records`
     Record files, sidecars, manifest, regeneration
     (``python -m mmlib testbed [--check | --write]``).

@@ -38,7 +38,7 @@ import scipy.linalg as sla
 from ..kappa import kappa_from_poles
 from ..models import SARA_JOINTS
 from ..recipes import IM_REDUCTION, IM_ZETA, laura_sara_gains
-from .experiments import LAURA_GAINS, StiffPD
+from .experiments import GRID_DEG, LAURA_GAINS, TABLE_6_1, StiffPD
 from .instruments import Instruments, discretise, rate_filter_taps
 from .truth import TruthParameters, truth_model
 
@@ -72,14 +72,17 @@ class GainCase:
 
 
 def deployment_gains(method: str, theta_L2: float, theta_S1: float, theta_S2: float, *,
-                     matrices: str = "diagonal", stiff: StiffPD | None = None) -> GainCase:
+                     matrices: str = "diagonal", stiff: StiffPD | None = None,
+                     decouple: bool = True) -> GainCase:
     """The SARA gains of a deployment experiment, diagonal or full.
 
     ``diagonal`` reproduces the recorded experiments (diagonal P-PED of §3.3.4;
     diagonal IM on S1-S2, eq. 3.33-3.39, with the wrist held by the stiff
     gains).  ``full``: the full P-PED matrices (eq. 3.24 with both base
     translations, §6.2.1) or the full IM matrices of eq. 3.32 on all three
-    joints, each with the 7 % reduction for IM (§3.4.2).
+    joints, each with the 7 % reduction for IM (§3.4.2).  ``decouple=False``:
+    P-PED from ``K_b`` without decoupling the base translations (§6.2.1,
+    :func:`mmlib.recipes.laura_sara_gains`).
 
     Raises
     ------
@@ -92,7 +95,8 @@ def deployment_gains(method: str, theta_L2: float, theta_S1: float, theta_S2: fl
     stiff = stiff or StiffPD()
     g = laura_sara_gains(method, theta_L2, theta_S1, theta_S2, 0.0,
                          diagonal=matrices == "diagonal", zeta=IM_ZETA,
-                         reduction=IM_REDUCTION if method == "im" else 0.0)
+                         reduction=IM_REDUCTION if method == "im" else 0.0,
+                         decouple=decouple)
     idx = g.model.index(SARA_JOINTS)
     J = np.diag(g.model.M[np.ix_(idx, idx)])
     P0, D0 = stiff.gains(J)
@@ -318,4 +322,30 @@ def _design_switches() -> dict:
                 joint_friction=False, torque_limits=False)
 
 
-__all__ += ["spectral_radius", "first_mode_kappa", "discrete_kappa", "MARGIN_OMEGA"]
+def hold_spectral_radius(stiff: StiffPD | None = None, *, scale: float = 1.0,
+                         configurations=None, params: TruthParameters | None = None,
+                         inst: Instruments | None = None) -> np.ndarray:
+    """Spectral radius of the discrete loop under the stiff-PD hold, per configuration.
+
+    The hold of :class:`mmlib.testbed.experiments.StiffPD` (both gains times
+    ``scale``) on all three SARA joints, in the loop of
+    :func:`discrete_closed_loop`.  ``configurations``: ``(theta_L2, theta_S1,
+    theta_S2)`` triples, default the 45 degree grid at both LAURA angles.
+    The loop is stable where the value is below one; the structural first
+    mode, lightly damped, sits just below one.
+    """
+    stiff = stiff or StiffPD()
+    if configurations is None:
+        configurations = [(float(a), s1, s2) for a in TABLE_6_1 for s1 in GRID_DEG
+                          for s2 in GRID_DEG]
+    out = []
+    for tL2, s1, s2 in configurations:
+        g = deployment_gains("pped", tL2, s1, s2, stiff=stiff)
+        Ad, _ = discrete_closed_loop(tL2, s1, s2, scale * g.stiff_P, scale * g.stiff_D,
+                                     params=params, inst=inst)
+        out.append(spectral_radius(Ad))
+    return np.array(out)
+
+
+__all__ += ["spectral_radius", "first_mode_kappa", "discrete_kappa", "MARGIN_OMEGA",
+            "hold_spectral_radius"]

@@ -15,7 +15,10 @@ Deployment experiments
     computes from the *design* model (diagonal, ``zeta = 0.5``, IM with the
     wrist locked by the stiff gains and the 7 % reduction, §3.4.2, §6.2), over
     the 45 degree grid of ``(theta_S1, theta_S2)`` with ``theta_S3 = 0``.
-    Recorded from ``t = -5`` s to :data:`DEPLOYMENT_END_S`.
+    Recorded from ``t = -5`` s to :data:`DEPLOYMENT_END_S`.  §6.2.1's other
+    P-PED experiments (special configurations, full matrices, gains without
+    decoupling) run the same loop with other gains (:attr:`Spec.series`,
+    :func:`damping_gains`); :mod:`mmlib.testbed.campaign` lists them all.
 
 **Limitation.**  The truth plant is linearised about the *final*
 configuration: the 20-30 degree LAURA motion of the deployment is applied as
@@ -53,8 +56,8 @@ from .truth import GAUGES, TruthParameters, truth_model
 
 __all__ = [
     "SEED", "DEPLOYMENT_END_S", "IMPACT_DURATION_S", "TABLE_6_1", "GRID_DEG",
-    "ImpactPulse", "StiffPD", "Spec", "impact_specs", "deployment_specs", "all_specs",
-    "gains_exist",
+    "ImpactPulse", "StiffPD", "HOLD_GAIN_MARGIN", "SERIES", "Spec", "impact_specs",
+    "deployment_specs", "record_id", "gains_exist", "damping_gains",
     "simulate", "Record", "StrainEnergyCheck", "strain_energy_check",
 ]
 
@@ -72,6 +75,11 @@ DEPLOY_TIMES = (-5.0, -2.0, 0.0)
 GRID_DEG = tuple(float(a) for a in range(-180, 180, 45))
 #: LAURA proportional gains (Nm/rad), §2.4.1 and §6.1.
 LAURA_GAINS = (8000.0, 4000.0)
+#: The series of deployment experiments (:attr:`Spec.series`), §6.1-6.2.1.
+SERIES = ("grid", "special", "full", "undecoupled")
+#: Gain margin the stiff-PD hold keeps in the discrete loop at every grid configuration
+#: (:class:`StiffPD`): the loop stays stable with both hold gains multiplied by it.
+HOLD_GAIN_MARGIN = 2.0
 #: LAURA harmonic-drive peak torques (Nm), §2.1 (saturation with ``torque_limits``).
 LAURA_TORQUE_LIMITS = (215.0, 100.0)
 
@@ -111,16 +119,37 @@ class StiffPD:
     configuration and ``w = 2 pi freq_hz``.  The same gains lock the wrist in
     the IM experiments (§3.4.2, "locked with a stiff proportional gain").
 
+    **How the values were chosen (stability only).**  The thesis prints no
+    stiff gains.  The stiffness is 5 Hz, above the 0.5 and 2-3 Hz modes that
+    are damped after the switch (Table 2.5).  The derivative gain is bounded
+    by the loop, not by a Chapter 6 number: the joint rate is a backward
+    difference through the 50th-order FIR of §2.5.2 (25 samples, 6.25 ms of
+    group delay), and that delay turns derivative feedback into energy
+    *input* near the plant's 40-60 Hz modes (the lost loop oscillates at
+    about 51 Hz; the modes stay with one element per link and rigid
+    couplers, so they are joint modes, not link modes).
+    ``zeta`` is the largest value (0.01 steps) at which the test bed's
+    discrete loop (:func:`mmlib.testbed.diagnostics.discrete_closed_loop`)
+    stays stable at every configuration of the 45 degree grid at both LAURA
+    angles with **both hold gains doubled** (a 6 dB gain margin):
+    :data:`HOLD_GAIN_MARGIN`.  That is 0.05; the loop with the gains as they
+    are loses stability only at ``zeta`` = 0.16.
+
+    Test-bed version 1.2 used ``zeta = 0.7`` (textbook, no margin check); the
+    discrete loop was then unstable near 51 Hz at 80 of the 128
+    configurations, and ``tau_S1`` sat at its 1.36 Nm limit for about half of
+    the hold (issue 13, item 8).  ``StiffPD(5.0, 0.7)`` reproduces that hold.
+
     Attributes
     ----------
     freq_hz : float
-        5 Hz: well above the 0.4-4 Hz structural modes.
+        5 Hz.
     zeta : float
-        0.7.
+        0.05 (the 6 dB rule above).
     """
 
     freq_hz: float = 5.0
-    zeta: float = 0.7
+    zeta: float = 0.05
 
     def gains(self, J: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Diagonal ``P`` (Nm/rad) and ``D`` (Nm s/rad) for joint inertias ``J``."""
@@ -138,13 +167,21 @@ class Spec:
     record_id : str
     kind : {"impact", "deployment"}
     index : int
-        Position in :func:`all_specs` (the record's seed component).
+        Position in :func:`mmlib.testbed.campaign.all_specs` (the record's
+        seed component).
     theta_L2, theta_S1, theta_S2, theta_S3 : float
         Nominal (final) configuration, degrees.
     config : str
         "I"-"IV" for the impact tests; "" otherwise.
     method : str
         "pped" or "im" (deployments); "" for impact tests.
+    series : str
+        Which experiments of §6.1-6.2 the record belongs to (:data:`SERIES`):
+        ``"grid"`` the 45 degree grid of diagonal gains; the other experiments
+        of §6.2.1 (P-PED only): ``"special"`` diagonal gains at the special
+        configurations, ``"full"`` the full eq. 3.24 matrices, and
+        ``"undecoupled"`` diagonal gains computed from ``K_b`` without
+        decoupling the base translations.
     """
 
     record_id: str
@@ -156,6 +193,7 @@ class Spec:
     theta_S3: float = 0.0
     config: str = ""
     method: str = ""
+    series: str = "grid"
 
 
 def _fmt(a: float) -> str:
@@ -166,6 +204,38 @@ def impact_specs() -> list[Spec]:
     """The four impact tests of §2.4.1 (configurations I-IV)."""
     return [Spec(f"impact_{c}", "impact", 0, tL2, tS1, config=c)
             for c, (tL2, tS1) in IMPACT_CONFIGS.items()]
+
+
+def record_id(theta_L2: float, method: str, theta_S1: float, theta_S2: float,
+              series: str = "grid") -> str:
+    """Record id of a deployment, e.g. ``deploy_L2-015_pped_S1+045_S2-090``.
+
+    The grid series keeps the plain method; the others append it
+    (``deploy_L2-015_pped-full_S1+045_S2-090``).
+    """
+    if series not in SERIES:
+        raise ValueError(f"series must be one of {SERIES}, got {series!r}")
+    tag = method if series == "grid" else f"{method}-{series}"
+    return f"deploy_L2{_fmt(theta_L2)}_{tag}_S1{_fmt(theta_S1)}_S2{_fmt(theta_S2)}"
+
+
+def damping_gains(method: str, theta_L2: float, theta_S1: float, theta_S2: float,
+                  theta_S3: float = 0.0, series: str = "grid"):
+    """The damping gains of a deployment record (:func:`mmlib.recipes.laura_sara_gains`).
+
+    Diagonal, ``zeta = 0.5``, IM with the 7 % reduction (§3.4.2, §6.2) for
+    the grid and special series; the full eq. 3.24 matrices for ``"full"``;
+    diagonal gains without decoupling the base translations for
+    ``"undecoupled"`` (§6.2.1).
+    """
+    if series not in SERIES:
+        raise ValueError(f"series must be one of {SERIES}, got {series!r}")
+    if series != "grid" and method != "pped":
+        raise ValueError(f"the {series!r} series is a P-PED experiment (§6.2.1), got {method!r}")
+    return laura_sara_gains(method, theta_L2, theta_S1, theta_S2, theta_S3,
+                            diagonal=series != "full", zeta=IM_ZETA,
+                            reduction=IM_REDUCTION if method == "im" else 0.0,
+                            decouple=series != "undecoupled")
 
 
 def gains_exist(method: str, theta_L2: float, theta_S1: float, theta_S2: float) -> bool:
@@ -197,20 +267,12 @@ def deployment_specs(*, skip_missing_gains: bool = True) -> list[Spec]:
         for method in ("pped", "im"):
             for s1 in GRID_DEG:
                 for s2 in GRID_DEG:
-                    rid = f"deploy_L2{_fmt(tL2)}_{method}_S1{_fmt(s1)}_S2{_fmt(s2)}"
+                    rid = record_id(tL2, method, s1, s2)
                     if skip_missing_gains and not gains_exist(method, tL2, s1, s2):
                         continue
                     out.append(Spec(rid, "deployment", 0, float(tL2), s1, s2, 0.0,
                                     method=method))
     return out
-
-
-def all_specs() -> list[Spec]:
-    """Every record, impact tests first, with their seed indices set."""
-    specs = impact_specs() + deployment_specs()
-    for i, s in enumerate(specs):
-        s.index = i
-    return specs
 
 
 @dataclass
@@ -226,9 +288,8 @@ class Record:
 # controller gains of one deployment record
 # --------------------------------------------------------------------------
 def _deployment_gains(spec: Spec, stiff: StiffPD) -> dict:
-    g = laura_sara_gains(spec.method, spec.theta_L2, spec.theta_S1, spec.theta_S2,
-                         spec.theta_S3, diagonal=True, zeta=IM_ZETA,
-                         reduction=IM_REDUCTION if spec.method == "im" else 0.0)
+    g = damping_gains(spec.method, spec.theta_L2, spec.theta_S1, spec.theta_S2,
+                      spec.theta_S3, spec.series)
     design = g.model  # the design model of the configuration, SARA free
     idx = design.index(SARA_JOINTS)
     J = np.diag(design.M[np.ix_(idx, idx)])

@@ -38,9 +38,10 @@ import pandas as pd
 from ..data import sha256_file  # the test bed may use the analysis side, never the reverse
 from ..io import write_bytes_atomic, write_json_atomic, write_text_atomic
 from ..recipes import IM_REDUCTION, IM_ZETA
+from .campaign import all_specs
 from .experiments import (DEPLOY_TIMES, DEPLOYMENT_END_S, IMPACT_DURATION_S, LAURA_GAINS,
                           LAURA_TORQUE_LIMITS, TABLE_6_1, ImpactPulse, Record, StiffPD, Spec,
-                          all_specs, simulate)
+                          simulate)
 from ..models import FlexibleLink
 from .instruments import Instruments
 from .truth import GAUGES, TruthParameters
@@ -51,7 +52,7 @@ __all__ = ["TESTBED_VERSION", "MANIFEST", "REQUIRED_META", "record_path", "write
            "terminate_on_sigterm"]
 
 #: Version of the test bed; changes whenever the records would change.
-TESTBED_VERSION = "1.2.0"
+TESTBED_VERSION = "1.3.0"
 #: Manifest file name.
 MANIFEST = "MANIFEST.sha256"
 #: Sidecar fields every record must have.
@@ -137,6 +138,7 @@ def _sidecar(rec: Record, *, params: TruthParameters, inst: Instruments, pulse: 
         configuration=dict(theta_L2_deg=s.theta_L2, theta_S1_deg=s.theta_S1,
                            theta_S2_deg=s.theta_S2, theta_S3_deg=s.theta_S3,
                            config=s.config or None, method=s.method or None,
+                           series=s.series if s.kind == "deployment" else None,
                            sara="locked (mechanically)" if s.kind == "impact" else "actuated"),
         sampling_rate_hz=inst.record_rate_hz,
         control_rate_hz=inst.control_rate_hz,
@@ -175,11 +177,10 @@ def _sidecar(rec: Record, *, params: TruthParameters, inst: Instruments, pulse: 
             stiff_pd=dict(freq_hz=stiff.freq_hz, zeta=stiff.zeta,
                           P_Nm_per_rad=np.asarray(g["stiff_P"]).tolist(),
                           D_Nm_s_per_rad=np.asarray(g["stiff_D"]).tolist()),
-            # computed_by keeps the name the committed sidecars (hashed in the
-            # manifest) were written with; the recipe is mmlib.recipes.laura_sara_gains
-            damping=dict(method=s.method, diagonal=True, zeta=IM_ZETA,
+            damping=dict(method=s.method, diagonal=s.series != "full", zeta=IM_ZETA,
                          reduction=IM_REDUCTION if s.method == "im" else None,
-                         computed_by="mmlib.gains.laura_sara_gains (design model)",
+                         decoupled=(s.series != "undecoupled") if s.method == "pped" else None,
+                         computed_by="mmlib.recipes.laura_sara_gains (design model)",
                          joints=g["joints"], locked_by_stiff_pd=g["locked"],
                          P_Nm_per_rad=np.asarray(g["P"]).tolist(),
                          D_Nm_s_per_rad=np.asarray(g["D"]).tolist(), **g["info"]),
@@ -436,13 +437,13 @@ def generate(root: str | os.PathLike, specs: list[Spec] | None = None, *, jobs: 
              progress=print) -> list[Path]:
     """Simulate ``specs`` (default: all) and write their records under ``root``.
 
-    Deployments are simulated in groups of one LAURA angle and method (64
+    Deployments are simulated in groups of one LAURA angle, method and series (up to 64
     records per batched loop), spread over ``jobs`` processes.
     """
     specs = all_specs() if specs is None else specs
     groups = {}
     for s in specs:
-        key = (s.kind, s.theta_L2 if s.kind == "deployment" else 0, s.method)
+        key = (s.kind, s.theta_L2 if s.kind == "deployment" else 0, s.method, s.series)
         groups.setdefault(key, []).append(s)
     tasks = [(g, str(root), progress is not None) for g in groups.values()]
     written = []

@@ -1,0 +1,131 @@
+"""The test bed's experiment campaign: every record it writes, in seed order.
+
+§6.1 describes the grid experiments; §6.2.1 mentions three more kinds of
+P-PED experiment that §6.4 uses as evidence, without their numbers.  The
+campaign records all of them (issue 13, item 7):
+
+``grid`` (:func:`mmlib.testbed.experiments.deployment_specs`)
+    Diagonal P-PED and IM over the 45 degree grid at both LAURA angles.
+``special`` (:func:`special_specs`)
+    Diagonal P-PED "in certain SARA configurations [where] the stiff
+    translation direction has little effect on the gains calculation ... the
+    'soft' translational directions.  Additional experiments, marked by
+    individual points above the surface plots" (§6.2.1).  The thesis does not
+    say how the configurations were found.  Here: on the 15 degree grid of
+    the prediction maps, the :data:`N_SPECIAL` configurations per LAURA angle
+    with the smallest share of the stiff principal direction in the diagonal
+    P-PED gains (:func:`mmlib.recipes.pped_stiff_share`), a property of the
+    *design* (no κ is looked at).  A special configuration that lies on the
+    45 degree grid is already recorded there and is not repeated.
+``full`` (:func:`full_specs`)
+    The full eq. 3.24 P-PED matrices "in a few configurations [where] SARA
+    was stable using full gain matrices" (§6.2.1): the 45 degree grid
+    configurations where the test bed's linear discrete loop under the full
+    matrices has no eigenvalue outside the unit circle
+    (:func:`mmlib.testbed.diagnostics.discrete_closed_loop`, tolerance
+    :data:`STABLE_TOL`).  Full P-PED has rank 2 of 3 (one joint direction with
+    neither stiffness nor damping), so "stable" here is at best marginal.
+``undecoupled`` (:func:`undecoupled_specs`)
+    "Some experiments were also conducted using gains calculated directly
+    from K_b,-15 and K_b,60 (without first decoupling the base translation
+    terms)" (§6.2.1): diagonal P-PED from the diagonals of the reduced
+    ``M_b``, ``K_b`` (``decouple=False`` of :func:`mmlib.recipes.laura_sara_gains`)
+    over the whole 45 degree grid at both LAURA angles.
+
+The record index -- each record's seed component -- is its position in
+:func:`all_specs`; the new series come after the grid, so the grid's seeds
+are those of test bed 1.2.
+
+References
+----------
+Van Vliet (1997), §6.1, §6.2.1, §6.4, eq. 3.24, 6.1-6.4.
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+
+import numpy as np
+
+from ..recipes import laura_sara_gains, pped_stiff_share
+from . import diagnostics
+from .experiments import GRID_DEG, TABLE_6_1, Spec, deployment_specs, impact_specs, record_id
+
+__all__ = ["N_SPECIAL", "SPECIAL_GRID_DEG", "STABLE_TOL", "special_configurations",
+           "special_specs", "full_specs", "undecoupled_specs", "all_specs"]
+
+#: Special configurations per LAURA angle (§6.2.1 "some of these configurations").
+N_SPECIAL = 6
+#: The grid the special configurations are chosen on: the prediction maps' 15 degrees (§6.3.1).
+SPECIAL_GRID_DEG = tuple(float(a) for a in range(-180, 180, 15))
+#: Spectral-radius tolerance above one that still counts as "not unstable" (marginal).
+STABLE_TOL = 1e-9
+
+
+def special_configurations() -> list[tuple[float, float, float, float]]:
+    """``(theta_L2, theta_S1, theta_S2, stiff_share)`` of the special configurations.
+
+    The :data:`N_SPECIAL` smallest :func:`mmlib.recipes.pped_stiff_share` per
+    LAURA angle on :data:`SPECIAL_GRID_DEG` (ties broken by grid order).
+    """
+    return list(_special())
+
+
+@lru_cache(maxsize=1)
+def _special() -> tuple:
+    out = []
+    for tL2 in TABLE_6_1:
+        rows = [(pped_stiff_share(laura_sara_gains("pped", tL2, s1, s2, 0.0, diagonal=True)),
+                 s1, s2) for s1 in SPECIAL_GRID_DEG for s2 in SPECIAL_GRID_DEG]
+        order = sorted(range(len(rows)), key=lambda i: (rows[i][0], i))[:N_SPECIAL]
+        out += [(float(tL2), rows[i][1], rows[i][2], float(rows[i][0])) for i in order]
+    return tuple(out)
+
+
+def special_specs() -> list[Spec]:
+    """Diagonal P-PED at the special configurations not on the 45 degree grid."""
+    out = []
+    for tL2, s1, s2, _ in special_configurations():
+        if s1 in GRID_DEG and s2 in GRID_DEG:
+            continue  # recorded by the grid series
+        out.append(Spec(record_id(tL2, "pped", s1, s2, "special"), "deployment", 0, tL2, s1,
+                        s2, 0.0, method="pped", series="special"))
+    return out
+
+
+@lru_cache(maxsize=1)
+def _full_stable() -> tuple:
+    out = []
+    for tL2 in TABLE_6_1:
+        for s1 in GRID_DEG:
+            for s2 in GRID_DEG:
+                g = diagnostics.deployment_gains("pped", float(tL2), s1, s2, matrices="full")
+                Ad, _ = diagnostics.discrete_closed_loop(float(tL2), s1, s2, g.P, g.D)
+                if np.abs(np.linalg.eigvals(Ad)).max() <= 1.0 + STABLE_TOL:
+                    out.append((float(tL2), s1, s2))
+    return tuple(out)
+
+
+def full_specs() -> list[Spec]:
+    """Full P-PED at the grid configurations where its discrete loop is not unstable."""
+    return [Spec(record_id(tL2, "pped", s1, s2, "full"), "deployment", 0, tL2, s1, s2, 0.0,
+                 method="pped", series="full") for tL2, s1, s2 in _full_stable()]
+
+
+def undecoupled_specs() -> list[Spec]:
+    """Diagonal P-PED without decoupling over the 45 degree grid at both LAURA angles."""
+    return [Spec(record_id(tL2, "pped", s1, s2, "undecoupled"), "deployment", 0, float(tL2), s1,
+                 s2, 0.0, method="pped", series="undecoupled")
+            for tL2 in TABLE_6_1 for s1 in GRID_DEG for s2 in GRID_DEG]
+
+
+def all_specs() -> list[Spec]:
+    """Every record, impact tests first, then the grid, then §6.2.1's other series.
+
+    The seed index of each record is set to its position.
+    """
+    specs = (impact_specs() + deployment_specs() + special_specs() + full_specs()
+             + undecoupled_specs())
+    for i, s in enumerate(specs):
+        s.index = i
+    return specs
