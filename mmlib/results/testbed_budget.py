@@ -42,7 +42,9 @@ Van Vliet (1997), §2.4.4, §3.3.4, §3.4.1-3.4.2, §6.2.1-6.2.2, Chapter 7.
 
 from __future__ import annotations
 
+import os
 import tempfile
+from concurrent.futures import ProcessPoolExecutor
 from dataclasses import replace
 
 import numpy as np
@@ -215,30 +217,46 @@ def _record_variant(item: str) -> tuple[TruthParameters, Instruments]:
     return tp, inst
 
 
+#: Worker processes of the record budget (its eight simulations are independent).
+BUDGET_JOBS = min(2, os.cpu_count() or 1)
+
+
+def _budget_task(task: tuple[str, float]) -> list[dict]:
+    """Simulate, write, read and fit the IM records of one (item, LAURA angle) case."""
+    item, tL2 = task
+    tp, inst = _record_variant(item)
+    stiff = tb_experiments.StiffPD()
+    recs = tb_experiments.simulate([s for s in _record_budget_specs() if s.theta_L2 == tL2],
+                                   params=tp, inst=inst, stiff=stiff)
+    rows = []
+    with tempfile.TemporaryDirectory(prefix="mmlib-budget-") as tmp:
+        for r in recs:
+            csv, _ = tb_records.write_record(tmp, r, params=tp, inst=inst,
+                                             pulse=tb_experiments.ImpactPulse(), stiff=stiff)
+            rec = read_record(csv)
+            k = experiment.experiment_kappa(rec, experiment.KAPPA_WINDOW)
+            sat = experiment.saturation_share(rec)
+            rows.append(dict(item=item, switched="off", laura2_deg=r.spec.theta_L2,
+                             theta_s1_deg=r.spec.theta_S1, theta_s2_deg=r.spec.theta_S2,
+                             method="im", kappa_per_s=k.kappa if k.flag == "ok" else np.nan,
+                             flag=k.flag, sat_after_share=sat["sat_after_share"]))
+    return rows
+
+
 @cached
 def _budget_records() -> pd.DataFrame:
-    specs = _record_budget_specs()
+    tasks = [(it, tL2) for it in ("none", *BUDGET_RECORD_ONLY) for tL2 in ch6.LAURA2_DEG]
+    bar = Progress("loss budget: simulated records", len(tasks))
     rows = []
-    cases = [(it, "off") for it in ("none", *BUDGET_RECORD_ONLY)]
-    bar = Progress("loss budget: simulated records", len(cases))
-    for item, sw in cases:
-        tp, inst = _record_variant(item)
-        stiff = tb_experiments.StiffPD()
-        recs = []
-        for tL2 in ch6.LAURA2_DEG:
-            recs += tb_experiments.simulate([s for s in specs if s.theta_L2 == tL2], params=tp,
-                                            inst=inst, stiff=stiff)
-        with tempfile.TemporaryDirectory(prefix="mmlib-budget-") as tmp:
-            for r in recs:
-                csv, _ = tb_records.write_record(tmp, r, params=tp, inst=inst,
-                                                 pulse=tb_experiments.ImpactPulse(), stiff=stiff)
-                k = experiment.experiment_kappa(read_record(csv), experiment.KAPPA_WINDOW)
-                sat = experiment.saturation_share(read_record(csv))
-                rows.append(dict(item=item, switched=sw, laura2_deg=r.spec.theta_L2,
-                                 theta_s1_deg=r.spec.theta_S1, theta_s2_deg=r.spec.theta_S2,
-                                 method="im", kappa_per_s=k.kappa if k.flag == "ok" else np.nan,
-                                 flag=k.flag, sat_after_share=sat["sat_after_share"]))
-        bar.step()
+    if BUDGET_JOBS > 1:
+        with ProcessPoolExecutor(max_workers=BUDGET_JOBS) as pool:
+            for part in pool.map(_budget_task, tasks):  # in task order: deterministic
+                rows += part
+                bar.step()
+    else:
+        for t in tasks:
+            rows += _budget_task(t)
+            bar.step()
     return pd.DataFrame(rows)
 
 
