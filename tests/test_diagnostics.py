@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pandas as pd
 import pytest
@@ -89,3 +91,20 @@ def test_saturation_share_counts_samples_at_the_limit():
     assert s["sat_before_S1_share"] == 1.0
     assert s["sat_after_S1_share"] == 0.0
     assert s["sat_after_share"] == pytest.approx(0.5, abs=0.01)
+
+
+def test_record_budget_switches_exactly_one_effect_off():
+    # each record-budget case is the calibrated test bed with one instrument effect off
+    from mmlib.results import testbed_budget as tb
+    from mmlib.testbed.truth import TruthParameters
+
+    tp0, inst0 = tb._record_variant("none")
+    assert tp0 == TruthParameters.calibrated() and inst0 == Instruments()
+    tp, inst = tb._record_variant("torque_limits")
+    assert not tp.torque_limits and tp == replace(tp0, torque_limits=False) and inst == inst0
+    tp, inst = tb._record_variant("encoder_quantisation")
+    assert tp == tp0 and min(inst.encoder_ppr.values()) >= 2 ** 48
+    assert replace(inst, encoder_ppr=inst0.encoder_ppr) == inst0
+    tp, inst = tb._record_variant("gauge_noise")
+    assert tp == tp0 and inst == replace(inst0, gauge_noise_microstrain=0.0)
+    assert len(tb._record_budget_specs()) == 254  # the whole grid, both methods

@@ -194,11 +194,8 @@ def budget_points() -> pd.DataFrame:
 
 
 def _record_budget_specs():
-    """The IM grid records on the checkerboard half of the 45 deg grid (seeds as recorded)."""
-    grid = list(_GRID)
-    return [s for s in campaign.all_specs()
-            if s.kind == "deployment" and s.series == "grid" and s.method == "im"
-            and (grid.index(s.theta_S1) + grid.index(s.theta_S2)) % 2 == 0]
+    """The grid records of :mod:`mmlib.testbed.campaign` (both methods, seeds as recorded)."""
+    return [s for s in campaign.all_specs() if s.kind == "deployment" and s.series == "grid"]
 
 
 def _record_variant(item: str) -> tuple[TruthParameters, Instruments]:
@@ -221,33 +218,47 @@ def _record_variant(item: str) -> tuple[TruthParameters, Instruments]:
 BUDGET_JOBS = min(2, os.cpu_count() or 1)
 
 
-def _budget_task(task: tuple[str, float]) -> list[dict]:
-    """Simulate, write, read and fit the IM records of one (item, LAURA angle) case."""
-    item, tL2 = task
+def _budget_task(task: tuple[str, float, str]) -> list[dict]:
+    """Simulate, write, read and fit the grid records of one (item, LAURA angle, method)."""
+    item, tL2, method = task
     tp, inst = _record_variant(item)
     stiff = tb_experiments.StiffPD()
-    recs = tb_experiments.simulate([s for s in _record_budget_specs() if s.theta_L2 == tL2],
-                                   params=tp, inst=inst, stiff=stiff)
+    specs = [s for s in _record_budget_specs() if s.theta_L2 == tL2 and s.method == method]
+    with np.errstate(over="ignore", invalid="ignore"):  # a loop without limits may diverge
+        recs = tb_experiments.simulate(specs, params=tp, inst=inst, stiff=stiff)
     rows = []
     with tempfile.TemporaryDirectory(prefix="mmlib-budget-") as tmp:
         for r in recs:
+            row = dict(item=item, switched="off", laura2_deg=r.spec.theta_L2,
+                       theta_s1_deg=r.spec.theta_S1, theta_s2_deg=r.spec.theta_S2,
+                       method=method)
+            if not np.isfinite(r.data.to_numpy()).all():
+                rows.append(dict(row, kappa_per_s=np.nan, flag="diverged",
+                                 sat_after_share=np.nan))
+                continue
             csv, _ = tb_records.write_record(tmp, r, params=tp, inst=inst,
                                              pulse=tb_experiments.ImpactPulse(), stiff=stiff)
             rec = read_record(csv)
-            k = experiment.experiment_kappa(rec, experiment.KAPPA_WINDOW)
+            with np.errstate(over="ignore", invalid="ignore"):  # huge, growing records
+                k = experiment.experiment_kappa(rec, experiment.KAPPA_WINDOW)
             sat = experiment.saturation_share(rec)
-            rows.append(dict(item=item, switched="off", laura2_deg=r.spec.theta_L2,
-                             theta_s1_deg=r.spec.theta_S1, theta_s2_deg=r.spec.theta_S2,
-                             method="im", kappa_per_s=k.kappa if k.flag == "ok" else np.nan,
+            rows.append(dict(row, kappa_per_s=k.kappa if k.flag == "ok" else np.nan,
                              flag=k.flag, sat_after_share=sat["sat_after_share"]))
     return rows
 
 
 @cached
 def _budget_records() -> pd.DataFrame:
-    tasks = [(it, tL2) for it in ("none", *BUDGET_RECORD_ONLY) for tL2 in ch6.LAURA2_DEG]
+    # as recorded: the committed records themselves (the same simulation, written and read)
+    k = ch6.measured_kappa()
+    rows = [dict(item="none", switched="off", laura2_deg=r.laura2_deg,
+                 theta_s1_deg=r.theta_s1_deg, theta_s2_deg=r.theta_s2_deg, method=r.method,
+                 kappa_per_s=r.kappa_per_s if r.flag == "ok" else np.nan,
+                 flag="ok" if r.flag == "ok" else r.flag, sat_after_share=r.sat_after_share)
+            for r in k.itertuples()]
+    tasks = [(it, tL2, m) for it in BUDGET_RECORD_ONLY for tL2 in ch6.LAURA2_DEG
+             for m in ("pped", "im")]
     bar = Progress("loss budget: simulated records", len(tasks))
-    rows = []
     if BUDGET_JOBS > 1:
         with ProcessPoolExecutor(max_workers=BUDGET_JOBS) as pool:
             for part in pool.map(_budget_task, tasks):  # in task order: deterministic
@@ -261,27 +272,28 @@ def _budget_records() -> pd.DataFrame:
 
 
 def budget_records() -> pd.DataFrame:
-    """Per record κ of the record-budget cases: IM on the checkerboard half of the 45 deg
-    grid, as recorded (``none``) and with each of :data:`BUDGET_RECORD_ONLY` switched off
-    alone, simulated, written to a scratch folder and fitted like the records (on alone is
-    not simulated: :func:`_record_variant`)."""
+    """Per record κ of the record-budget cases over the 45 deg grid, P-PED and IM: as
+    recorded (``none``, the committed records) and with each of :data:`BUDGET_RECORD_ONLY`
+    switched off alone, simulated, written to a scratch folder and fitted like the records
+    (``flag`` ``diverged`` where the simulated loop overflowed; on alone is not simulated:
+    :func:`_record_variant`)."""
     return _budget_records().copy()
 
 
-def _im_summary(g: pd.DataFrame) -> dict:
-    """Peak, mean and r2 against ADM / MIM of an IM κ table, per LAURA angle."""
+def _record_summary(g: pd.DataFrame, method: str) -> dict:
+    """Peak, mean, r2 against ADM / MIM and accepted count of one method's κ, per LAURA angle."""
     m = ch6.map_grid()
     out = {}
     for a in ch6.LAURA2_DEG:
-        s = g[g.laura2_deg == a].dropna(subset=["kappa_per_s"])
+        s = g[(g.laura2_deg == a) & (g.method == method)].dropna(subset=["kappa_per_s"])
         r = {}
         for mp in ("adm", "mim"):
             j = s.merge(m[(m.laura2_deg == a) & (m["map"] == mp)],
                         on=["laura2_deg", "theta_s1_deg", "theta_s2_deg"])
-            r[mp] = r2(j.value, j.kappa_per_s)
-        out[a] = dict(peak_kappa_per_s=float(s.kappa_per_s.max()),
-                      mean_kappa_per_s=float(s.kappa_per_s.mean()), r2_adm=r["adm"],
-                      r2_mim=r["mim"])
+            r[mp] = r2(j.value, j.kappa_per_s) if len(j) >= 3 else np.nan
+        out[a] = dict(peak_kappa_per_s=float(s.kappa_per_s.max()) if len(s) else np.nan,
+                      mean_kappa_per_s=float(s.kappa_per_s.mean()) if len(s) else np.nan,
+                      r2_adm=r["adm"], r2_mim=r["mim"], n_accepted=len(s))
     return out
 
 
@@ -290,17 +302,18 @@ def _im_summary(g: pd.DataFrame) -> dict:
           "first-mode pole kappa, 45 deg grid")
 def testbed_loss_budget() -> pd.DataFrame:
     """``item, switched, laura2_deg, method, peak_kappa_per_s, mean_kappa_per_s, r2_adm,
-    r2_mim, source``.
+    r2_mim, n_accepted, source``.
 
     ``item`` ``none`` with ``off`` is the calibrated test bed (continuous poles), with
     ``on`` the design-equivalent plant (the design model with the LAURA gains as
     springs); ``discrete_loop`` ``off`` is the calibrated truth in continuous time
     and ``on`` the design plant in the discrete 4000 Hz loop (ZOH, FIR rate).
     ``source`` is ``poles`` (κ of the first-mode pole) or ``records``: the items of
-    :data:`BUDGET_RECORD_ONLY` (and ``none`` as their reference) from simulated IM
-    records on the checkerboard half of the grid (:func:`budget_records`), switched off
-    alone only: ``not simulated`` rows (NaN) for on alone, whose design-equivalent plant
-    diverges in the discrete loop (:func:`_record_variant`).  P-PED is not simulated.
+    :data:`BUDGET_RECORD_ONLY` from simulated records of the whole grid, P-PED and IM
+    (:func:`budget_records`; ``none`` is the committed records), switched off alone only:
+    ``not simulated`` rows (NaN) for on alone, whose design-equivalent plant diverges in
+    the discrete loop (:func:`_record_variant`).  ``n_accepted``: configurations with a κ
+    (records: accepted fits; a diverged or refused record has none).
     """
     d = _budget_points()
     rows = []
@@ -312,18 +325,24 @@ def testbed_loss_budget() -> pd.DataFrame:
                                  peak_kappa_per_s=sc["peak"][(a, meth)],
                                  mean_kappa_per_s=sc["mean"][(a, meth)],
                                  r2_adm=sc["r2"][(a, "adm", meth)],
-                                 r2_mim=sc["r2"][(a, "mim", meth)], source="poles"))
+                                 r2_mim=sc["r2"][(a, "mim", meth)],
+                                 n_accepted=int(g[(g.laura2_deg == a) & (g.method == meth)]
+                                                .kappa_per_s.notna().sum()),
+                                 source="poles"))
     rb = _budget_records()
     for (item, sw), g in rb.groupby(["item", "switched"], sort=False):
-        summ = _im_summary(g)
-        for a in ch6.LAURA2_DEG:
-            rows.append(dict(item=item, switched=sw, laura2_deg=a, method="im", **summ[a],
-                             source="records"))
-    nan = dict(peak_kappa_per_s=np.nan, mean_kappa_per_s=np.nan, r2_adm=np.nan, r2_mim=np.nan)
+        for meth in ("pped", "im"):
+            summ = _record_summary(g, meth)
+            for a in ch6.LAURA2_DEG:
+                rows.append(dict(item=item, switched=sw, laura2_deg=a, method=meth, **summ[a],
+                                 source="records"))
+    nan = dict(peak_kappa_per_s=np.nan, mean_kappa_per_s=np.nan, r2_adm=np.nan, r2_mim=np.nan,
+               n_accepted=0)
     for item in BUDGET_RECORD_ONLY:
         for a in ch6.LAURA2_DEG:
-            rows.append(dict(item=item, switched="on", laura2_deg=a, method="im", **nan,
-                             source="not simulated"))
+            for meth in ("pped", "im"):
+                rows.append(dict(item=item, switched="on", laura2_deg=a, method=meth, **nan,
+                                 source="not simulated"))
     return pd.DataFrame(rows)
 
 
@@ -468,14 +487,33 @@ def testbed_claims() -> list[dict]:
         offs = {it: val(it, "off", a) for it in list(dg.BUDGET_ITEMS) + ["discrete_loop"]}
         parts = ", ".join(f"{it} {v:.2f}" for it, v in offs.items())
         rec = ", ".join(f"{it} {val(it, 'off', a, t=br):.2f}" for it in BUDGET_RECORD_ONLY)
-        parts += (f"; simulated IM records, checkerboard half of the grid: as recorded "
-                  f"{val('none', 'off', a, t=br):.2f}, off alone {rec}")
+        parts += (f"; IM peak of the records, whole grid: as recorded "
+                  f"{val('none', 'off', a, t=br):.2f}, simulated with one instrument effect "
+                  f"off alone: {rec}")
         out.append(claim(
             f"IM peak kappa of the test bed's continuous truth poles, theta_L2 = {a:g} deg",
             "§6.2.2", "1/s", thesis.CH6_IM_KAPPA[a][0], cal, quantity="kappa",
             note=f"loss budget (testbed_loss_budget): design-equivalent plant {des:.2f}; each "
             f"addition switched off alone: {parts} (discrete_loop off = continuous); the "
             "records' fit gives about the calibrated value"))
+    pr = full[(full.method == "pped") & (full.source == "records")]
+    kk = ch6.measured_kappa()
+    n_sat = {a: int(kk[(kk.laura2_deg == a) & (kk.method == "pped")].saturated.sum())
+             for a in ch6.LAURA2_DEG}
+    rb = budget_records()
+    for a in ch6.LAURA2_DEG:
+        n0 = int(val("none", "off", a, "n_accepted", pr))
+        n1 = int(val("torque_limits", "off", a, "n_accepted", pr))
+        nd = int(((rb["item"] == "torque_limits") & (rb.method == "pped") & (rb.laura2_deg == a)
+                  & (rb.flag == "diverged")).sum())
+        out.append(claim(
+            f"P-PED grid records without the Table 2.1 torque limits, theta_L2 = {a:g} deg "
+            "(share of the grid's configurations whose record no longer decays)",
+            "Table 2.1, §6.2.1", "-", np.nan, (n0 - n1) / max(n0, 1), kind="finding",
+            note=f"simulated records (budget_records): {nd} of {n0} overflow and {n0 - n1 - nd} "
+            f"more are refused (not decaying); {n1} give a kappa, against {n_sat[a]} saturated "
+            "records with the limits (fig_6_4_6_5): the torque limits are what holds the "
+            "linearly unstable diagonal P-PED loops in the bounded limit cycles of the records"))
     band = calibration_band()
     adopted = band[band.adopted].iloc[0]
     comparable = band[band.table_2_5_max_pct <= 2.0]
