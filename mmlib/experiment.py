@@ -372,21 +372,45 @@ def kappa_table(records: Sequence | None = None, window: KappaWindow = KappaWind
     bar = Progress("kappa: records", len(paths), stream=progress, every=50)
     for p in paths:
         rec = p if isinstance(p, Record) else read_record(p)
-        cfg = rec.meta["configuration"]
+        cfg = _table_configuration(rec)
         bar.step()
-        if series is not None and (cfg.get("series") or "grid") != series:
+        if series is not None and cfg["series"] != series:
             continue
         r = experiment_kappa(rec, window)
         sat = saturation_share(rec)
         rows.append(dict(record=rec.meta["record_id"], laura2_deg=float(cfg["theta_L2_deg"]),
                          theta_s1_deg=float(cfg["theta_S1_deg"]),
                          theta_s2_deg=float(cfg["theta_S2_deg"]), method=cfg["method"],
-                         series=cfg.get("series") or "grid",
+                         series=cfg["series"],
                          kappa_per_s=r.kappa, kappa_stderr=r.stderr, fit_r2=r.r2,
                          freq_hz=r.freq_hz,
                          flag=f"refused: {r.reason}" if r.refused else r.flag, **sat,
                          saturated=bool(sat["sat_after_share"] > SATURATED_SHARE)))  # NaN: False
     return pd.DataFrame(rows)
+
+
+def _table_configuration(rec: Record) -> dict:
+    """The sidecar's ``configuration`` fields :func:`kappa_table` needs, checked.
+
+    Raises :class:`mmlib.data.DataError` naming the file and the field when one is
+    missing or of the wrong type; ``series`` defaults to ``"grid"``.
+    """
+    cfg = rec.meta.get("configuration")
+    if not isinstance(cfg, dict):
+        raise DataError(rec.json_path, "configuration", "an object is needed for a kappa table")
+    for name in ("theta_L2_deg", "theta_S1_deg", "theta_S2_deg"):
+        v = cfg.get(name)
+        if isinstance(v, bool) or not isinstance(v, (int, float)):
+            raise DataError(rec.json_path, f"configuration.{name}",
+                            f"a number is needed for a kappa table, got {v!r}")
+    for name, default in (("method", None), ("series", "grid")):
+        v = cfg.get(name, default)
+        if v is None and default is not None:
+            v = default
+        if not isinstance(v, str) or not v:
+            raise DataError(rec.json_path, f"configuration.{name}",
+                            f"a non-empty string is needed for a kappa table, got {v!r}")
+    return dict(cfg, series=cfg.get("series") or "grid")
 
 
 #: Share of samples after the switch with a SARA torque at its limit above which a

@@ -227,3 +227,20 @@ def test_other_experiments_pair_each_record_with_its_grid_twin():
     # the special configurations lie off the 45 degree grid: no twin
     assert o[o.series == "special"].kappa_grid_per_s.isna().all()
     assert (g.series == "grid").all()
+
+
+@pytest.mark.parametrize("field, value", [("series", 5), ("method", None), ("theta_S1_deg", "x")])
+def test_kappa_table_names_the_file_and_field_of_a_bad_configuration(tmp_path, field, value):
+    from mmlib.data import DataError
+    from mmlib.experiment import kappa_table
+
+    side = _copy_record(REC0, tmp_path).with_suffix(".json")
+    meta = json.loads(side.read_text())
+    if value is None:
+        del meta["configuration"][field]
+    else:
+        meta["configuration"][field] = value
+    side.write_text(json.dumps(meta))
+    with pytest.raises(DataError, match=f"configuration.{field}") as e:
+        kappa_table([side], progress=False)
+    assert str(side) in str(e.value)
