@@ -45,8 +45,9 @@ reproduce: $(VENV)/.stamp
 test: $(VENV)/.stamp
 	$(PY) -m pytest tests
 	@if compgen -G 'notebooks/*.ipynb' >/dev/null; then \
-	    echo "$(PY) -m pytest --nbval-lax --nbval-current-env --nbval-sanitize-with nbval_sanitize.cfg notebooks"; \
-	    $(PY) -m pytest --nbval-lax --nbval-current-env --nbval-sanitize-with nbval_sanitize.cfg notebooks; \
+	    figs=$$(mktemp -d); trap 'rm -rf "$$figs"' EXIT; \
+	    echo "MMLIB_FIGURES=$$figs $(PY) -m pytest --nbval-lax --nbval-current-env --nbval-sanitize-with nbval_sanitize.cfg notebooks"; \
+	    MMLIB_FIGURES=$$figs $(PY) -m pytest --nbval-lax --nbval-current-env --nbval-sanitize-with nbval_sanitize.cfg notebooks; \
 	else \
 	    echo "no notebooks in notebooks/ yet: skipping the nbval step"; \
 	fi

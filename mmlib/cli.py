@@ -11,7 +11,7 @@ tables [NAME ...] [--out DIR] [--list] [--quiet] [--show]
     ``data/derived/tables/``).
 notebooks [NAME ...] [--timeout S]
     Execute notebooks in place, in sorted order.
-testbed [--check | --write] [--only TEXT] [--jobs N]
+testbed [--check | --write] [--only TEXT] [--jobs N] [--json]
     Regenerate the virtual test bed's records (``data/raw/``) into a scratch
     folder and compare them with ``data/raw/MANIFEST.sha256`` (default), or
     replace ``data/raw/`` with them (``--write``).
@@ -174,7 +174,11 @@ def _add_testbed(sub: argparse._SubParsersAction) -> None:
         description=(
             "Simulate every record of the virtual LAURA-SARA test bed (impact tests of "
             "thesis 2.4.1, deployment experiments of 6.1) deterministically into a scratch "
-            "folder and compare with data/raw/MANIFEST.sha256 (--check, the default); "
+            "folder and compare it with the committed record (--check, the default): "
+            "'identical' when its checksums are the manifest's (the same machine), 'equal "
+            "within tolerance' when every channel, its kappa or impact fit and its sidecar "
+            "agree within the measured cross-machine tolerances (mmlib.testbed.compare), "
+            "and a failure otherwise; the committed files must match data/raw/MANIFEST.sha256. "
             "--write replaces data/raw/ with the regenerated records and a new manifest."
         ),
     )
@@ -187,6 +191,8 @@ def _add_testbed(sub: argparse._SubParsersAction) -> None:
                    help="worker processes (default: %(default)s)")
     p.add_argument("--out", metavar="DIR", default=None,
                    help="records root (default: data/raw in the repository)")
+    p.add_argument("--json", action="store_true",
+                   help="with --check: print the per-record comparison as JSON")
     p.set_defaults(func=_run_testbed)
 
 
@@ -196,15 +202,32 @@ def _run_testbed(args: argparse.Namespace) -> int:
     # one BLAS thread per worker process: the loop is many small products
     for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
         os.environ.setdefault(var, "1")
+    import json
+
     from .paths import DATA_RAW
-    from .testbed.records import RecordError, Terminated, regenerate, terminate_on_sigterm
+    from .testbed.records import (RecordError, Terminated, check_regeneration, regenerate,
+                                  terminate_on_sigterm)
 
     if args.jobs < 1:
         raise CLIError("--jobs must be at least 1", exit_code=2)
+    if args.json and args.write:
+        raise CLIError("--json goes with --check", exit_code=2)
     target = args.out or DATA_RAW
     terminate_on_sigterm()  # SIGTERM cleans up like Ctrl-C: workers stopped, staging removed
+    progress = (lambda m: print(m, file=sys.stderr)) if args.json else print
     try:
-        problems = regenerate(target, write=args.write, pattern=args.only, jobs=args.jobs)
+        if args.write:
+            regenerate(target, write=True, jobs=args.jobs, progress=progress)
+            return 0
+        if args.json:  # progress (workers' too) to stderr: stdout carries the JSON alone
+            import contextlib
+
+            with contextlib.redirect_stdout(sys.stderr):
+                report = check_regeneration(target, pattern=args.only, jobs=args.jobs,
+                                            progress=progress)
+        else:
+            report = check_regeneration(target, pattern=args.only, jobs=args.jobs,
+                                        progress=progress)
     except RecordError as exc:
         raise CLIError(str(exc), exit_code=1) from exc
     except Terminated:
@@ -215,9 +238,12 @@ def _run_testbed(args: argparse.Namespace) -> int:
         print("interrupted: workers stopped, staging folder removed, "
               f"{target} untouched", file=sys.stderr)
         return 130
-    for p in problems:
-        print(f"MISMATCH {p}")
-    return 1 if problems else 0
+    if args.json:
+        print(json.dumps(report.as_dict(), indent=1, allow_nan=False))
+    else:
+        for p in report.problems:
+            print(f"MISMATCH {p}")
+    return 0 if report.ok else 1
 
 
 def _per_record(specs, work):

@@ -22,7 +22,11 @@ DATA_DERIVED : pathlib.Path
 TABLES : pathlib.Path
     ``DATA_DERIVED/tables`` -- CSV files written by ``python -m mmlib tables``.
 FIGURES : pathlib.Path
-    ``DATA_DERIVED/figures`` -- figures saved by notebooks.
+    ``DATA_DERIVED/figures`` -- figures saved by notebooks; the environment
+    variable ``MMLIB_FIGURES`` points it elsewhere (``make test`` sends the
+    figures of the nbval run to a scratch folder, so that the tests write
+    nothing into the repository: a PNG's bytes depend on the machine's
+    rounding and font rendering).
 THESIS : pathlib.Path
     ``ROOT.parent/shared/thesis.md`` -- the thesis text. It lives outside the
     repository and may not exist; check ``THESIS.exists()`` before use.
@@ -51,7 +55,8 @@ DATA: Path = ROOT / "data"
 DATA_RAW: Path = DATA / "raw"
 DATA_DERIVED: Path = DATA / "derived"
 TABLES: Path = DATA_DERIVED / "tables"
-FIGURES: Path = DATA_DERIVED / "figures"
+FIGURES: Path = (Path(os.environ["MMLIB_FIGURES"]).resolve() if os.environ.get("MMLIB_FIGURES")
+                 else DATA_DERIVED / "figures")
 THESIS: Path = ROOT.parent / "shared" / "thesis.md"
 
 

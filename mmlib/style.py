@@ -20,7 +20,7 @@ import matplotlib as mpl
 import numpy as np
 import pandas as pd
 
-__all__ = ["RC_PARAMS", "setup"]
+__all__ = ["RC_PARAMS", "setup", "below"]
 
 #: The matplotlib rcParams that :func:`setup` applies.
 RC_PARAMS: dict[str, Any] = {
@@ -117,3 +117,34 @@ def setup() -> None:
     np.set_printoptions(precision=4, suppress=True, linewidth=110)
     pd.set_option("display.precision", 4)
     pd.set_option("display.width", 120)
+
+
+def below(value: float, limit: float, fmt: str = ".1e") -> str:
+    """Print a rounding-level quantity as the bound it is: ``"below 1e-10"``.
+
+    A quantity that should be zero (a relative difference between two exact
+    computations, a residual of a closed-form check) comes out at a few 1e-15
+    to 1e-11 that differ from machine to machine; a notebook output checked by
+    nbval states the bound instead, and shows the value only when it is not
+    below the bound (then the check fails, as it should).
+
+    Parameters
+    ----------
+    value : float
+        The quantity (its absolute value is compared).
+    limit : float
+        The bound.
+    fmt : str
+        Format of the value when it is not below ``limit``.
+
+    Examples
+    --------
+    >>> below(3e-14, 1e-10)
+    'below 1e-10'
+    >>> below(0.02, 1e-10)
+    '2.0e-02 (not below 1e-10)'
+    """
+    v = abs(float(value))
+    if v < limit:
+        return f"below {limit:g}"
+    return f"{float(value):{fmt}} (not below {limit:g})"

@@ -37,7 +37,7 @@ def test_record_strain_energy_hand_calculation(rec0):
     EI = E * b * h**3 / 12.0
     c = h / 2.0
     V = record_strain_energy(rec0)
-    assert V.shape == rec0.t.shape and np.all(V >= 0)
+    assert V.shape == rec0.t.shape and np.all(V >= -1e-12 * V.max())
     gp = rec0.meta["gauge_positions"]
     assert {g: (gp[g]["link"], gp[g]["position_m"]) for g in gp} == {
         "S1": ("link1", 0.1), "S2": ("link1", 0.4), "S3": ("link2", 0.1), "S4": ("link2", 0.4)}

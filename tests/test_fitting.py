@@ -68,7 +68,7 @@ def test_dft_peaks_interpolate_far_below_the_bin_spacing():
     pk = dft_peaks(t, y, 2)
     # bin spacing 1/T = 0.1 Hz (19 % of the first frequency); interpolation: < 0.002 Hz
     assert_abs_close(pk.freq_hz, FREQ, 0.002, "DFT peak frequencies")
-    assert np.all(pk.decay_per_s > 0)
+    assert np.all(pk.decay_per_s > 0.1 * (ZETA * 2 * np.pi * FREQ).min())
     assert_rel_close(pk.decay_per_s, theta[[1, 5]], 0.6, "DFT decay estimates (rough start)")
 
 

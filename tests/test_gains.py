@@ -114,7 +114,7 @@ def test_closed_loop_single_oscillator():
 # -- P-PED -----------------------------------------------------------------
 def test_pped_variant_a_drops_and_b_equalises_the_stiff_direction():
     kr, cr = gains.pped_direction_gains([5.0, 5.0], [1e5, 500.0], 4.0, variant="A")
-    assert kr[0] == cr[0] == 0.0 and kr[1] > 0
+    assert max(abs(kr[0]), abs(cr[0])) <= 1e-12 * abs(kr[1]) and kr[1] > 1.0
     kb, cb = gains.pped_direction_gains([5.0, 5.0], [1e5, 500.0], 4.0, variant="B")
     assert_rel_close(kb[0], kb[1], 1e-12, "P-PED_B isotropic")
     with pytest.raises(ValueError, match="variant"):

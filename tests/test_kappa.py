@@ -99,10 +99,10 @@ def test_dominant_rules_exclude_joint_mode():
                            C=np.diag([2.0, 0.0, 0.0]))
     fm = kappa.kappa_from_poles(cl, m.M, m.K)
     ld = kappa.kappa_from_poles(cl, m.M, m.K, dominant="least_damped")
-    assert fm.kappa > 0 and ld.kappa < 1e-6 * fm.kappa
+    assert fm.kappa > 1e-6 * np.abs(cl.poles).max() and ld.kappa < 1e-6 * fm.kappa
     z = gains.closed_loop(m.M, m.K, np.zeros((1, 1)), np.zeros((1, 1)), [2],
                           C=np.diag([2.0, 0.0, 0.0]))
-    assert kappa.kappa_from_poles(z, m.M, m.K).kappa > 0
+    assert kappa.kappa_from_poles(z, m.M, m.K).kappa > 1e-6 * np.abs(z.poles).max()
 
 
 def test_fit_refuses_bad_records():
@@ -139,6 +139,9 @@ def test_kappa_from_poles_survives_a_nearly_free_joint():
     m = vs_manipulator("VS1", 90.0)
     cl = gains.closed_loop(m.M, m.K, np.array([[1e-32]]), np.array([[1e-32]]), [2])
     pk = kappa.kappa_from_poles(cl, m.M, m.K)
-    assert pk.kappa >= 0 and pk.strain_share.max() > 0.4
+    # an undamped free joint: kappa is zero up to rounding (measured -1.4e-14 on one
+    # machine, +0 on another), so the test allows rounding of the largest pole
+    scale = np.abs(cl.poles).max()
+    assert pk.kappa >= -1e-12 * scale and pk.strain_share.max() > 0.4
     g = recipes.vs_gains("pped_a", "VS1", 90.0)
     assert g.P[0, 0] == 0.0 and g.D[0, 0] == 0.0

@@ -75,7 +75,7 @@ def test_dominant_mode_change_zero_for_stiff_gain():
     ch = maps.dominant_mode_change(m, ["theta_r"], np.array([[1e10]]))
     assert abs(ch.frac_change) < 1e-6 and ch.shape_error < 1e-5
     soft = maps.dominant_mode_change(m, ["theta_r"], np.array([[5.0]]))
-    assert soft.frac_change < 0  # added compliance lowers the frequency
+    assert soft.frac_change < -1e-3  # added compliance lowers the frequency
 
 
 def test_mode_shape_error_is_sine():

@@ -97,7 +97,7 @@ def test_bad_matrices_named():
 
 def test_normalise_shape_sign_and_norm():
     v = normalise_shape(np.array([0.1, -2.0, 0.3]), sign_index=1)
-    assert v[1] > 0 and abs(np.linalg.norm(v) - 1) < 1e-15
+    assert v[1] > 0 and abs(np.linalg.norm(v) - 1) < 1e-12
 
 
 # -- partition of eq. 3.2, dominant mode, checked eigen-decomposition -------------------
@@ -110,7 +110,7 @@ def test_split_blocks_and_dominant_mode_of_the_single_link():
     w, q = dominant_mode(p.M_ee, p.K_ee)
     # the lowest mode of the locked system (§3.4.1), unit norm, largest entry positive
     assert_rel_close(w, 2 * np.pi * modes(m.drop(["theta_r"])).freq_hz[0], 1e-12, "omega_e")
-    assert_rel_close(np.linalg.norm(q), 1.0, 1e-14, "unit norm")
+    assert_rel_close(np.linalg.norm(q), 1.0, 1e-12, "unit norm")
     assert q[np.argmax(np.abs(q))] > 0
     _, qm = dominant_mode(p.M_ee, p.K_ee, shape_norm="mass")
     assert_rel_close(qm @ p.M_ee @ qm, 1.0, 1e-12, "mass norm")

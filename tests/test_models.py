@@ -19,7 +19,7 @@ def test_matrices_symmetric_and_definite(cfg, sara):
     m = laura_sara(*cfg, sara=sara)
     assert np.allclose(m.M, m.M.T, rtol=0, atol=1e-12 * np.abs(m.M).max())
     assert np.allclose(m.K, m.K.T, rtol=0, atol=1e-12 * np.abs(m.K).max())
-    assert np.linalg.eigvalsh(m.M).min() > 0
+    assert np.linalg.eigvalsh(m.M).min() > 1e-9 * np.abs(m.M).max()
     wK = np.linalg.eigvalsh(m.K)
     if sara == "full":
         # the free SARA joints are the only zero-stiffness directions (eq. 3.2)
@@ -27,7 +27,7 @@ def test_matrices_symmetric_and_definite(cfg, sara):
         Kr = m.K[np.ix_(m.index(SARA_JOINTS), m.index(SARA_JOINTS))]
         assert np.abs(Kr).max() == 0.0
     else:
-        assert wK.min() > 0
+        assert wK.min() > 1e-9 * wK.max()
 
 
 def test_coordinates_are_table_2_3():
@@ -162,7 +162,7 @@ from mmlib.models import (OLS_COORDINATES, VS_COORDINATES, VS_SYSTEMS, OLSParame
 def test_vs_models(system):
     m = vs_manipulator(system, 40.0)
     assert m.names == VS_COORDINATES
-    assert np.allclose(m.M, m.M.T) and np.linalg.eigvalsh(m.M).min() > 0
+    assert np.allclose(m.M, m.M.T) and np.linalg.eigvalsh(m.M).min() > 1e-9 * np.abs(m.M).max()
     p = VS_SYSTEMS[system]
     # joint inertia about the axis: J_r = m_r L_r^2 / 3 (eq. 5.3)
     assert_rel_close(m.M[2, 2], p.J_r, 1e-12, "J_r")
@@ -188,7 +188,7 @@ def test_vs_joint_position_option():
 def test_ols_model():
     m = ols(30.0, -45.0, 0.0)
     assert m.names == OLS_COORDINATES
-    assert np.allclose(m.M, m.M.T) and np.linalg.eigvalsh(m.M).min() > 0
+    assert np.allclose(m.M, m.M.T) and np.linalg.eigvalsh(m.M).min() > 1e-9 * np.abs(m.M).max()
     # link plus extensions equals LAURA straight out (section 5.2.1)
     p = LauraSaraParameters()
     assert_rel_close(OLSParameters().link.total_length,

@@ -118,7 +118,7 @@ def test_over_damped_B5_B8_is_not_the_optimum(ratio):
     mr = ratio * mb
     wb = np.sqrt(kb / mb)
     s1, s2 = msd.repeated_poles_B5_B6(mb, mr, kb)
-    assert s1.imag == 0 and s2.imag == 0 and s2.real < s1.real < 0
+    assert max(abs(s1.imag), abs(s2.imag)) <= 1e-12 * abs(s2) and s2.real < s1.real < -1e-6 * wb
     a = msd.optimal_gains_analytic(mb, mr, kb)
     assert a.regime == "over-damped" and a.method == "B.5-B.8"
     assert a.min_damping_ratio == pytest.approx(1.0, abs=1e-8)

@@ -195,7 +195,7 @@ def _share_case(J_cm):
 def test_pped_stiff_share_is_zero_when_the_reaction_misses_the_stiff_direction():
     # J_cm rows are the base x and y: joints that move the centre of mass along y only put
     # no reaction into the stiff x direction, so the stiff share is 0; along x only, it is 1
-    assert recipes.pped_stiff_share(_share_case([[0.0, 0.0], [0.3, 0.1]])) == 0.0
+    assert abs(recipes.pped_stiff_share(_share_case([[0.0, 0.0], [0.3, 0.1]]))) <= 1e-12
     assert abs(recipes.pped_stiff_share(_share_case([[0.3, 0.1], [0.0, 0.0]])) - 1.0) < 1e-12
     mixed = recipes.pped_stiff_share(_share_case([[0.3, 0.1], [0.2, 0.2]]))
     assert 0.0 < mixed < 1.0
@@ -216,7 +216,7 @@ def test_grid_normalised_and_shape():
     assert len(df) == 9
     for c in ("cm", "adm", "mim"):
         assert_abs_close(df[c + "_norm"].max(), 1.0, 1e-15, f"{c} max")
-        assert (df[c] > 0).all()
+        assert (df[c] > 1e-9 * df[c].max()).all()
     model = laura_sara(-15.0, 90.0, 0.0, 0.0).drop(["theta_S3"])
     one = maps.prediction_maps(model, SARA_JOINTS[:2], SARA_BASE, norm_coords=SARA_BASE)
     row = df[(df.theta_s1_deg == 90) & (df.theta_s2_deg == 0)].iloc[0]

@@ -17,7 +17,7 @@ def test_cantilever_tip_stiffness_reproduces_eq_3_25():
     for key, (i, j) in dict(k_xx=(0, 0), k_yy=(1, 1), k_ytheta=(1, 2),
                             k_thetatheta=(2, 2)).items():
         assert_rel_close(K[i, j], thesis.EQ_3_25[key], 1e-3, f"eq. 3.25 {key}")
-    assert K[0, 1] == K[0, 2] == 0.0
+    assert np.abs(K[0, 1:3]).max() <= 1e-12 * np.abs(K).max()
 
 
 def test_cantilever_static_deflection_matches_beam_theory():
@@ -45,7 +45,7 @@ def test_consistent_mass_sums_to_element_mass(axial):
     assert_rel_close(uy @ M @ uy, m, 1e-12, "transverse translation")
     assert_rel_close(ux @ M @ ux if axial else m, m, 1e-12, "axial translation")
     if not axial:
-        assert ux @ M @ ux == 0.0
+        assert abs(ux @ M @ ux) <= 1e-12 * m
     # rigid rotation about node 1: a rod about its end, m L^2 / 3
     rot = np.array([0, 0, 1, 0, L, 1.0])
     assert_rel_close(rot @ M @ rot, m * L**2 / 3, 1e-12, "rotation about end")
@@ -56,7 +56,7 @@ def test_rigid_body_mass_parallel_axis():
     # rotation about the frame origin: I_cg + m r^2
     assert_rel_close(Mb[2, 2], 0.1 + 2.0 * 0.25, 1e-12, "parallel axis")
     assert np.allclose(Mb, Mb.T)
-    assert np.all(np.linalg.eigvalsh(Mb) > 0)
+    assert np.all(np.linalg.eigvalsh(Mb) > 1e-9 * np.abs(Mb).max())
 
 
 def test_harmonic_drive_inertia_eq_2_2():
@@ -66,7 +66,8 @@ def test_harmonic_drive_inertia_eq_2_2():
     assert_rel_close(together @ Ih @ together, Ii + Ir, 1e-12, "rotor with input")
     rel = np.array([0.0, 1.0, 0.0])        # rotor alone: effective N^2 I_r (+ I_r/4)
     assert_rel_close(rel @ Ih @ rel, Ir * (N**2 + 0.25), 1e-12, "rotor relative")
-    assert Ih[2, 2] == Io and Ih[0, 2] == Ih[1, 2] == 0.0
+    assert_rel_close(Ih[2, 2], Io, 1e-12, "output inertia")
+    assert np.abs(Ih[:2, 2]).max() <= 1e-12 * np.abs(Ih).max()
 
 
 def test_harmonic_drive_stiffness_series_springs():

@@ -42,3 +42,13 @@ def test_import_and_setup_headless_in_fresh_process(tmp_path):
     assert proc.returncode == 0, proc.stderr
     assert proc.stdout.strip().lower() == "agg"
     assert (tmp_path / "f.png").stat().st_size > 0
+
+
+def test_below_prints_a_rounding_level_number_as_its_bound():
+    from mmlib.style import below
+
+    assert below(3e-14, 1e-10) == "below 1e-10"
+    assert below(-3e-14, 1e-10) == "below 1e-10"  # the size counts, not the sign
+    # a number that is not at rounding level is shown, so a checked output changes
+    assert below(0.02, 1e-10) == "2.0e-02 (not below 1e-10)"
+    assert below(1e-10, 1e-10).endswith("(not below 1e-10)")

@@ -117,14 +117,43 @@ def test_offsets_are_needed_and_couplers_alone_fall_short(fits):
 
 
 def test_calibration_reproduces_stored_values(fits):
+    # the objective is flat along some directions, so a re-fit (another machine, another
+    # BLAS kernel) stops elsewhere in the valley: it must reach the stored calibration's
+    # objective, the same Table 2.5 residuals within RESIDUAL_TOLERANCE (measured: 1.6e-4
+    # on an AMD EPYC re-fit), and parameters within their identifiability band
     fit = fits[calibrate.ADOPTED]
+    stored = calibrate.stored_fit()
+    # the optimum's rms: second order in the move along the valley (measured 5e-7)
+    assert fit.rms == pytest.approx(stored.rms, abs=1e-5)
+    assert fit.max_abs == pytest.approx(stored.max_abs, abs=calibrate.RESIDUAL_TOLERANCE)
+    np.testing.assert_allclose(fit.residuals, stored.residuals, rtol=0,
+                               atol=calibrate.RESIDUAL_TOLERANCE)
+    band = calibrate.identifiability_band(stored)
     for k, v in fit.values.items():
-        if k in calibrate.OFFSET_BOUNDS:
-            assert v == pytest.approx(CALIBRATED[k], abs=1e-5), k
-        else:
-            assert v == pytest.approx(CALIBRATED[k], rel=1e-4), k
+        move = np.log(v / CALIBRATED[k]) if k not in calibrate.OFFSET_BOUNDS else v - CALIBRATED[k]
+        assert abs(move) <= band[k], (k, move, band[k])
     c = calibrate.fit_air_bearing_drag(TruthParameters.calibrated())
     assert c == pytest.approx(CALIBRATED["c_air_bearing"], rel=1e-4)
+
+
+def test_identifiability_band_is_where_the_residuals_do_not_tell():
+    # at the edge of a parameter's band (the others following the valley) the residual
+    # vector has moved by eps; the same move of that parameter alone moves it by more
+    stored = calibrate.stored_fit()
+    band, moves = calibrate.identifiability_band(stored, directions=True)
+    tp = TruthParameters.calibrated()
+
+    def moved(changes):
+        vals = {k: (CALIBRATED[k] * np.exp(d) if k not in calibrate.OFFSET_BOUNDS
+                    else CALIBRATED[k] + d) for k, d in changes.items()}
+        r = calibrate.stored_fit(replace(tp, **vals)).residuals
+        return np.linalg.norm(r - stored.residuals)
+
+    eps = calibrate.RESIDUAL_TOLERANCE
+    for k, b in band.items():
+        assert moves[k][k] == pytest.approx(b, rel=1e-9)
+        assert moved(moves[k]) == pytest.approx(eps, rel=0.05), k  # linearisation error
+        assert moved({k: b}) >= 0.95 * eps, k
 
 
 def test_fit_rejects_unknown_fields():
@@ -196,15 +225,23 @@ def test_records_small_enough():
 
 @needs_records
 @pytest.mark.parametrize("rid", ["impact_IV", "deploy_L2+060_im_S1-045_S2-090"])
-def test_regenerating_one_record_is_bit_for_bit(rid):
-    # through the command line, which runs BLAS single-threaded: multi-threaded
-    # BLAS may change the last bits of the arithmetic and so of the gzip bytes
+def test_regenerating_one_record_agrees_with_the_committed_one(rid):
+    # through the command line (BLAS single-threaded). Bytes are equal only on a machine
+    # whose BLAS kernel rounds as the one that wrote the records did; elsewhere the
+    # record must agree within the measured tolerances (mmlib.testbed.compare), and the
+    # JSON must say what the text says
     import sys
 
-    out = subprocess.run([sys.executable, "-m", "mmlib", "testbed", "--only", rid, "--jobs", "1"],
-                         capture_output=True, text=True, cwd=ROOT)
+    cmd = [sys.executable, "-m", "mmlib", "testbed", "--only", rid, "--jobs", "1"]
+    out = subprocess.run(cmd + ["--json"], capture_output=True, text=True, cwd=ROOT)
     assert out.returncode == 0, out.stdout[-2000:] + out.stderr[-2000:]
-    assert "match the manifest" in out.stdout
+    rep = json.loads(out.stdout)
+    assert rep["ok"] and rep["problems"] == []
+    (r,) = rep["records"]
+    assert r["record"] == rid and r["status"] in ("identical", "within tolerance")
+    line = f"{rid}: identical" if r["status"] == "identical" else f"{rid}: equal within tolerance"
+    assert line in out.stderr  # the per-record lines go to stderr with --json
+    assert "regenerated records agree with the committed ones" in rep["summary"]
 
 
 @needs_records
@@ -309,6 +346,20 @@ def test_special_configurations_have_the_smallest_stiff_share():
                 for a in experiments.GRID_DEG for b in experiments.GRID_DEG]
         mine = [c[3] for c in sp if c[0] == tL2]
         assert max(mine) <= min(grid) + 1e-12
+
+
+def test_pinned_special_configurations_follow_the_rule_up_to_ties():
+    # the pinned choice is N_SPECIAL of the configurations the rule may pick on this
+    # machine (the smallest shares, ties of 1e-9 included), and the ties are real: more
+    # candidates than places at one angle at least
+    rule = campaign.rule_special_configurations()
+    extra = 0
+    for tL2, (thr, cands) in rule.items():
+        pinned = [(s1, s2) for a, s1, s2 in campaign.SPECIAL_CONFIGURATIONS if a == tL2]
+        assert len(pinned) == campaign.N_SPECIAL
+        assert set(pinned) <= {(s1, s2) for s1, s2, _ in cands}, tL2
+        extra += len(cands) - campaign.N_SPECIAL
+    assert extra > 0
 
 
 def test_full_pped_records_sit_where_the_loop_is_marginal_not_stable():

@@ -29,6 +29,11 @@ Registered tables
 ``calibration_band``
     Each calibration of :data:`mmlib.testbed.calibrate.ALTERNATIVES`: Table 2.5
     residuals and the IM peak / mean κ and r2 it implies (continuous truth poles).
+``regeneration_ensemble``, ``regeneration_sensitivity``
+    How far another machine's rounding moves a record (:mod:`mmlib.testbed.sensitivity`):
+    a sample of every series regenerated with its inputs jittered by 1e-12, each
+    channel's, κ's and the impact fits' largest difference, the tolerance that
+    ``python -m mmlib testbed --check`` applies, and what a 1 % gain error does.
 
 Scorecard groups ``testbed.full_matrices`` (§6.2.1-6.2.2 "unstable with the full
 matrices", §3.3.4, Chapter 7) and ``testbed.budget`` (the band and the budget).  They
@@ -63,6 +68,7 @@ from ..data import read_record
 from ..testbed import experiments as tb_experiments
 from ..testbed import records as tb_records
 from ..testbed.experiments import strain_energy_check
+from ..testbed import sensitivity
 from ..testbed.instruments import ENCODER_PPR, Instruments
 from ..testbed.truth import TruthParameters
 from . import ch6
@@ -70,6 +76,7 @@ from .registry import register
 from .scorecard import claim, claims_group
 
 __all__ = ["full_matrix_stability", "testbed_loss_budget", "calibration_band",
+           "regeneration_ensemble", "regeneration_sensitivity",
            "pped_special_configurations", "BUDGET_RECORD_ONLY", "N_SPECIAL"]
 
 _GRID = ch6.EXPERIMENT_GRID_DEG[:-1]
@@ -679,3 +686,36 @@ def strain_energy_reconstruction() -> pd.DataFrame:
     fitted to each energy with the compendium's window.
     """
     return _reconstruction().copy()
+
+
+# --------------------------------------------------------------------------
+# how far another machine's rounding moves a record (the regeneration tolerances)
+# --------------------------------------------------------------------------
+@cached
+def _regeneration_ensemble() -> pd.DataFrame:
+    return sensitivity.sensitivity_ensemble()
+
+
+@register("regeneration_ensemble", description="records of every series regenerated with "
+          "their inputs jittered by 1e-12 (another machine's rounding, emulated) and with a "
+          "1 % gain error: largest difference of every channel, kappa and impact fit")
+def regeneration_ensemble() -> pd.DataFrame:
+    """:func:`mmlib.testbed.sensitivity.sensitivity_ensemble` on its default sample.
+
+    ``record, kind, series, method, laura2_deg, member, perturbation, rel, quantity,
+    unit, value, difference, flag_changed``.
+    """
+    return _regeneration_ensemble().copy()
+
+
+@register("regeneration_sensitivity", description="per regime and quantity: the "
+          "largest spread of the jitter ensemble, the tolerance of `python -m mmlib "
+          "testbed --check`, and the difference a 1 % gain error makes")
+def regeneration_sensitivity() -> pd.DataFrame:
+    """:func:`mmlib.testbed.sensitivity.tolerance_table` of :func:`regeneration_ensemble`.
+
+    ``kind, quantity, unit, records, members, spread, spread_median, resolution,
+    derived_tolerance, tolerance, gain_error_min, gain_error_max,
+    gain_error_detected_share``.
+    """
+    return sensitivity.tolerance_table(_regeneration_ensemble())

@@ -50,7 +50,12 @@ rounding intervals (:func:`rounding_intervals`) are +-1.0-1.2 % for the first
 modes and only +-0.1-0.2 % for the second.
 
 The printed values are copied into :data:`mmlib.testbed.truth.CALIBRATED`;
-``tests/test_testbed.py`` re-runs the fit and checks they agree.
+``tests/test_testbed.py`` re-runs the fit and checks that it reaches the same objective
+and Table 2.5 residuals (within :data:`RESIDUAL_TOLERANCE`) with parameters inside
+their :func:`identifiability_band`: the objective is flat along some directions, and
+a re-fit on another machine stops elsewhere in that valley (measured on an AMD EPYC:
+``k_coupler_sara`` 545.6 against the stored 549.0 Nm/rad, the rms residual the same to
+5e-7).  :func:`stored_fit` gives the stored calibration's residuals without a fit.
 
 References
 ----------
@@ -72,7 +77,8 @@ from .truth import COUPLERS, TruthParameters, truth_frequencies, truth_model
 __all__ = ["FrequencyFit", "fit_table_2_5", "kappa_locked", "fit_air_bearing_drag",
            "frequency_table", "main", "FITTED", "FITTED_COUPLERS", "OFFSET_BOUNDS",
            "KAPPA_STRUCTURAL", "MEASURED_HZ", "TABLE_2_5_GAUGES_HZ", "rounding_intervals",
-           "ALTERNATIVES", "ADOPTED", "fit_alternatives"]
+           "ALTERNATIVES", "ADOPTED", "fit_alternatives", "stored_fit", "RESIDUAL_TOLERANCE",
+           "identifiability_band"]
 
 #: §6.2: "kappa = 0.04 1/s is near the small observed structural damping".
 KAPPA_STRUCTURAL = 0.04
@@ -200,6 +206,92 @@ def fit_table_2_5(base: TruthParameters | None = None, *, which=FITTED,
     r = th / MEASURED_HZ - 1.0
     return FrequencyFit(values, th, design, MEASURED_HZ.copy(), r,
                         float(np.sqrt(np.mean(r**2))), float(np.abs(r).max()))
+
+
+def stored_fit(params: TruthParameters | None = None) -> FrequencyFit:
+    """The Table 2.5 residuals of the stored calibration (:data:`CALIBRATED`), no fit.
+
+    Eigenvalues only, so the numbers agree across machines to rounding level,
+    unlike a re-run of the optimiser (:func:`fit_table_2_5`), whose result moves
+    along the flat directions of the objective (:func:`identifiability_band`).
+    """
+    tp = params if params is not None else TruthParameters.calibrated()
+    th = _freqs(tp)
+    design = _freqs(TruthParameters.design_equivalent())
+    r = th / MEASURED_HZ - 1.0
+    return FrequencyFit({f: float(getattr(tp, f)) for f in FITTED}, th, design,
+                        MEASURED_HZ.copy(), r, float(np.sqrt(np.mean(r**2))),
+                        float(np.abs(r).max()))
+
+
+#: How far a Table 2.5 residual (relative frequency) may move when the fit is run again,
+#: on another machine or from other starts: the objective is flat along some directions
+#: and the optimiser stops anywhere in the valley.  Measured: 1.6e-4 between the stored
+#: calibration and a re-fit on an AMD EPYC machine (rms residual 0.44561 % against
+#: 0.44556 %); times 3, rounded up.  Below the smallest half-width of the Table 2.5
+#: rounding intervals (0.07 %, II mode 2), so Table 2.5 cannot tell such fits apart.
+RESIDUAL_TOLERANCE = 5e-4
+
+
+def identifiability_band(fit: FrequencyFit, *, eps: float = RESIDUAL_TOLERANCE,
+                         base: TruthParameters | None = None, directions: bool = False):
+    """How far each fitted parameter can move before the residuals show it.
+
+    The residuals are linearised about the fit, ``r(x + dx) = r + J dx`` (``x``:
+    ``log k`` of a coupler, the offset itself in m), and the band of parameter
+    ``i`` is the half-width of the projection onto ``x_i`` of the set
+    ``|J dx| <= eps``: ``eps * sqrt(((J^T J)^-1)_ii)``.  With ``eps`` =
+    :data:`RESIDUAL_TOLERANCE`, a parameter that moves less than its band changes no
+    residual by more than a re-fit may: Table 2.5 cannot tell the two calibrations
+    apart, and an optimiser on another machine may stop anywhere in it (measured:
+    a re-fit moved ``k_coupler_sara`` by 0.6 % and ``sara_arm_cg_shift`` by 0.26 mm,
+    0.31 and 0.57 of their bands).
+
+    Parameters
+    ----------
+    fit : FrequencyFit
+        A fit of :func:`fit_table_2_5` (or :func:`stored_fit`).
+    eps : float
+        Norm of the residual change allowed (relative frequency).
+    base : TruthParameters, optional
+        Other settings (default :meth:`TruthParameters.calibrated`).
+    directions : bool
+        Also return, per field, the move of every field that reaches the band's edge
+        (``eps (J^T J)^-1 e_i / sqrt(((J^T J)^-1)_ii)``: the other parameters follow
+        the valley).
+
+    Returns
+    -------
+    band : dict
+        Field -> half-width: relative for a coupler stiffness (of ``log k``), in m
+        for an offset.
+    moves : dict
+        Only with ``directions``: field -> {field: move} in the same units.
+    """
+    base = base if base is not None else TruthParameters.calibrated()
+    which = tuple(fit.values)
+    is_k = np.array([f in COUPLERS for f in which])
+    x0 = np.array([np.log(fit.values[f]) if k else fit.values[f] for f, k in zip(which, is_k)])
+    base = replace(base, coupler_compliance=True,
+                   sara_mass_correction=base.sara_mass_correction or not all(is_k))
+
+    def res(x):
+        vals = np.where(is_k, np.exp(np.where(is_k, x, 0.0)), x)
+        tp = replace(base, **{f: float(v) for f, v in zip(which, vals)})
+        return _freqs(tp).ravel() / MEASURED_HZ.ravel() - 1.0
+
+    # the truth frequencies carry noise of about 1e-8 relative (measured): central
+    # differences with steps of 0.1 % in k and 0.1 mm keep it below 1e-4 of the slope
+    h = np.where(is_k, 1e-3, 1e-4)
+    J = np.column_stack([(res(x0 + h[i] * e) - res(x0 - h[i] * e)) / (2 * h[i])
+                         for i, e in enumerate(np.eye(len(which)))])
+    cov = np.linalg.inv(J.T @ J)
+    band = {f: float(eps * np.sqrt(cov[i, i])) for i, f in enumerate(which)}
+    if not directions:
+        return band
+    moves = {f: {g: float(eps * cov[j, i] / np.sqrt(cov[i, i])) for j, g in enumerate(which)}
+             for i, f in enumerate(which)}
+    return band, moves
 
 
 def rounding_intervals() -> tuple[np.ndarray, np.ndarray]:

@@ -51,7 +51,8 @@ from ..recipes import laura_sara_gains, pped_stiff_share
 from . import diagnostics
 from .experiments import GRID_DEG, TABLE_6_1, Spec, deployment_specs, impact_specs, record_id
 
-__all__ = ["N_SPECIAL", "SPECIAL_GRID_DEG", "STABLE_TOL", "special_configurations",
+__all__ = ["N_SPECIAL", "SPECIAL_GRID_DEG", "STABLE_TOL", "SPECIAL_CONFIGURATIONS", "SHARE_TIE",
+           "special_configurations", "rule_special_configurations",
            "special_specs", "full_specs", "undecoupled_specs", "all_specs"]
 
 #: Special configurations per LAURA angle (§6.2.1 "some of these configurations").
@@ -62,24 +63,60 @@ SPECIAL_GRID_DEG = tuple(float(a) for a in range(-180, 180, 15))
 STABLE_TOL = 1e-9
 
 
+#: The special configurations ``(theta_L2, theta_S1, theta_S2)`` of the committed records
+#: (test bed 1.3), in seed order.  The rule (:func:`rule_special_configurations`: the
+#: :data:`N_SPECIAL` smallest stiff shares per LAURA angle) has exact ties -- mirror
+#: configurations whose shares are equal in exact arithmetic -- that the machine which wrote
+#: the records broke by the last bits of its BLAS; another machine breaks them otherwise,
+#: which changed the records' ids and seeds (measured on an AMD EPYC).  The choice is
+#: therefore pinned here; ``tests/test_testbed.py`` checks that it satisfies the rule up to
+#: ties of 1e-9.
+SPECIAL_CONFIGURATIONS = (
+    (-15.0, 15.0, -15.0), (-15.0, -165.0, -15.0), (-15.0, -180.0, 15.0), (-15.0, 0.0, 15.0),
+    (-15.0, 15.0, -180.0), (-15.0, 15.0, 0.0),
+    (60.0, -30.0, 0.0), (60.0, 150.0, 0.0), (60.0, 150.0, -180.0), (60.0, -30.0, -180.0),
+    (60.0, -30.0, -15.0), (60.0, 150.0, -15.0),
+)
+#: Two stiff shares closer than this are a tie of :func:`rule_special_configurations`.
+SHARE_TIE = 1e-9
+
+
+def _share(tL2: float, s1: float, s2: float) -> float:
+    return float(pped_stiff_share(laura_sara_gains("pped", tL2, s1, s2, 0.0, diagonal=True)))
+
+
 def special_configurations() -> list[tuple[float, float, float, float]]:
     """``(theta_L2, theta_S1, theta_S2, stiff_share)`` of the special configurations.
 
-    The :data:`N_SPECIAL` smallest :func:`mmlib.recipes.pped_stiff_share` per
-    LAURA angle on :data:`SPECIAL_GRID_DEG` (ties broken by grid order).
+    :data:`SPECIAL_CONFIGURATIONS` (the pinned choice of the committed records) with
+    their :func:`mmlib.recipes.pped_stiff_share`.
     """
     return list(_special())
 
 
 @lru_cache(maxsize=1)
 def _special() -> tuple:
-    out = []
+    return tuple((tL2, s1, s2, _share(tL2, s1, s2)) for tL2, s1, s2 in SPECIAL_CONFIGURATIONS)
+
+
+def rule_special_configurations() -> dict:
+    """The rule behind :data:`SPECIAL_CONFIGURATIONS`, evaluated on this machine.
+
+    Returns
+    -------
+    dict
+        LAURA angle -> ``(threshold, candidates)``: the :data:`N_SPECIAL`-th smallest
+        stiff share on :data:`SPECIAL_GRID_DEG` and every ``(theta_S1, theta_S2,
+        share)`` whose share is below ``threshold + SHARE_TIE`` (the set the rule may
+        choose from, ties included).
+    """
+    out = {}
     for tL2 in TABLE_6_1:
-        rows = [(pped_stiff_share(laura_sara_gains("pped", tL2, s1, s2, 0.0, diagonal=True)),
-                 s1, s2) for s1 in SPECIAL_GRID_DEG for s2 in SPECIAL_GRID_DEG]
-        order = sorted(range(len(rows)), key=lambda i: (rows[i][0], i))[:N_SPECIAL]
-        out += [(float(tL2), rows[i][1], rows[i][2], float(rows[i][0])) for i in order]
-    return tuple(out)
+        rows = [(s1, s2, _share(float(tL2), s1, s2)) for s1 in SPECIAL_GRID_DEG
+                for s2 in SPECIAL_GRID_DEG]
+        thr = sorted(r[2] for r in rows)[N_SPECIAL - 1]
+        out[float(tL2)] = (thr, [r for r in rows if r[2] <= thr + SHARE_TIE])
+    return out
 
 
 def special_specs() -> list[Spec]:

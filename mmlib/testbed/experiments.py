@@ -56,7 +56,7 @@ from .truth import GAUGES, TruthParameters, truth_model
 
 __all__ = [
     "SEED", "DEPLOYMENT_END_S", "IMPACT_DURATION_S", "TABLE_6_1", "GRID_DEG",
-    "ImpactPulse", "StiffPD", "HOLD_GAIN_MARGIN", "SERIES", "Spec", "impact_specs",
+    "ImpactPulse", "StiffPD", "HOLD_GAIN_MARGIN", "SERIES", "Spec", "Perturbation", "impact_specs",
     "deployment_specs", "record_id", "gains_exist", "damping_gains",
     "simulate", "Record", "StrainEnergyCheck", "strain_energy_check",
 ]
@@ -196,6 +196,58 @@ class Spec:
     series: str = "grid"
 
 
+@dataclass(frozen=True)
+class Perturbation:
+    """A relative jitter of one record's inputs: another machine's rounding, emulated.
+
+    Two machines whose BLAS kernels differ compute the design-model gains, the
+    discretised truth plant and the initial deflection to within a few 1e-12
+    relative (measured: the sidecar gains of one IM record differ by 1e-12 to
+    8e-12 between an Intel and an AMD EPYC build of the same OpenBLAS), and the
+    discrete loop (encoder quantisation, torque limits, friction) turns that into
+    visible differences of the channels.  A perturbed simulation multiplies every
+    entry of those inputs by ``1 + rel * u`` with ``u`` standard normal, drawn from
+    ``numpy.random.default_rng([PERTURB_SEED, member, spec.index])``, so that the
+    spread of an ensemble of members measures the regeneration tolerance
+    (:mod:`mmlib.testbed.compare`).  The gauge noise keeps its own generator, as
+    on another machine.
+
+    Attributes
+    ----------
+    rel : float
+        Relative size of the jitter (default 1e-12).
+    member : int
+        Ensemble member (the generator's second seed component).
+    gain_scale : float
+        Multiplies the damping gains ``P`` and ``D`` after the switch (default 1):
+        ``gain_scale = 1.01`` is a deliberate 1 % gain error, the change the
+        regeneration check must not let through.
+    """
+
+    rel: float = 1e-12
+    member: int = 1
+    gain_scale: float = 1.0
+
+    def __post_init__(self):
+        if not (np.isfinite(self.rel) and self.rel >= 0):
+            raise ValueError(f"Perturbation: rel must be finite and >= 0, got {self.rel}")
+        if not (np.isfinite(self.gain_scale) and self.gain_scale > 0):
+            raise ValueError(f"Perturbation: gain_scale must be > 0, got {self.gain_scale}")
+
+    def generator(self, spec: "Spec") -> np.random.Generator:
+        """The jitter's generator for one record."""
+        return np.random.default_rng([PERTURB_SEED, self.member, spec.index])
+
+
+#: First seed component of the jitter generators of :class:`Perturbation`.
+PERTURB_SEED = 20261217
+
+
+def _jitter(a, rng: np.random.Generator, rel: float) -> np.ndarray:
+    a = np.asarray(a, float)
+    return a * (1.0 + rel * rng.standard_normal(a.shape)) if rel > 0 else a.copy()
+
+
 def _fmt(a: float) -> str:
     return f"{int(round(a)):+04d}"
 
@@ -313,7 +365,8 @@ def _deployment_gains(spec: Spec, stiff: StiffPD) -> dict:
 # --------------------------------------------------------------------------
 def simulate(specs: list[Spec], *, params: TruthParameters | None = None,
              inst: Instruments | None = None, pulse: ImpactPulse | None = None,
-             stiff: StiffPD | None = None, progress=None) -> list[Record]:
+             stiff: StiffPD | None = None, progress=None,
+             perturb: "list[Perturbation | None] | None" = None) -> list[Record]:
     """Simulate records of one kind together (one batched loop).
 
     Parameters
@@ -327,6 +380,11 @@ def simulate(specs: list[Spec], *, params: TruthParameters | None = None,
     stiff : StiffPD, optional
     progress : callable, optional
         Called with a message string every few simulated seconds.
+    perturb : list of Perturbation or None, optional
+        One per spec (None: that record unperturbed, as written to ``data/raw``):
+        jitters the record's discretised plant, gains and initial state
+        (:class:`Perturbation`), to measure how far another machine's rounding
+        moves the record.
 
     Returns
     -------
@@ -347,6 +405,10 @@ def simulate(specs: list[Spec], *, params: TruthParameters | None = None,
     kind = kinds.pop()
     impact = kind == "impact"
     nb = len(specs)
+    perturb = list(perturb) if perturb is not None else [None] * nb
+    if len(perturb) != nb:
+        raise ValueError(f"simulate: {len(perturb)} perturbations for {nb} specs")
+    jit_rng = [p.generator(s) if p is not None else None for p, s in zip(perturb, specs)]
     dt = inst.dt
     dec = inst.decimation
     sara = "locked" if impact else "full"
@@ -366,7 +428,11 @@ def simulate(specs: list[Spec], *, params: TruthParameters | None = None,
         Cout[len(plant.encoders):, :n] = plant.G
         top = np.hstack([Phi, Gam])
         bottom = Cout @ top
-        Phis.append(np.vstack([top, bottom]))
+        big = np.vstack([top, bottom])
+        pb = perturb[len(Phis)]
+        if pb is not None:
+            big = _jitter(big, jit_rng[len(Phis)], pb.rel)
+        Phis.append(big)
         outs.append((plant, Cout))
         if impact:
             nominal.append([0.0, np.radians(s.theta_L2)])
@@ -374,7 +440,15 @@ def simulate(specs: list[Spec], *, params: TruthParameters | None = None,
         else:
             L1s, L1f, L2s, L2f = TABLE_6_1[int(s.theta_L2)]
             nominal.append(np.radians([L1f, L2f, s.theta_S1, s.theta_S2, s.theta_S3]))
-            meta_gains.append(_deployment_gains(s, stiff))
+            g = _deployment_gains(s, stiff)
+            pb = perturb[len(meta_gains)]
+            if pb is not None:
+                r = jit_rng[len(meta_gains)]
+                for key in ("stiff_P", "stiff_D", "P", "D"):
+                    g[key] = _jitter(g[key], r, pb.rel)
+                g["P"] = g["P"] * pb.gain_scale
+                g["D"] = g["D"] * pb.gain_scale
+            meta_gains.append(g)
     plant0 = outs[0][0]
     n = plant0.n
     n_enc = len(plant0.encoders)
@@ -413,6 +487,8 @@ def simulate(specs: list[Spec], *, params: TruthParameters | None = None,
                 Kc = Kc + g["stiff_P"][i, i] * np.outer(plant.B[:, 2 + i], e)
             rhs = plant.B[:, :2] @ (np.array(LAURA_GAINS) * dev0[b])
             x[b, :n] = np.linalg.solve(Kc, rhs)
+            if perturb[b] is not None:
+                x[b, :n] = _jitter(x[b, :n], jit_rng[b], perturb[b].rel)
             P_all.append(g)
         stiffP = np.stack([g["stiff_P"] for g in P_all])
         stiffD = np.stack([g["stiff_D"] for g in P_all])

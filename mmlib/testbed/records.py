@@ -30,15 +30,17 @@ import shutil
 import tempfile
 import time
 from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
-from ..data import sha256_file  # the test bed may use the analysis side, never the reverse
+from ..data import DataError, sha256_file  # the test bed may use the analysis side, never the reverse
 from ..io import write_bytes_atomic, write_json_atomic, write_text_atomic
 from ..recipes import IM_REDUCTION, IM_ZETA
 from .campaign import all_specs
+from .compare import compare_records
 from .experiments import (DEPLOY_TIMES, DEPLOYMENT_END_S, IMPACT_DURATION_S, LAURA_GAINS,
                           LAURA_TORQUE_LIMITS, TABLE_6_1, ImpactPulse, Record, StiffPD, Spec,
                           simulate)
@@ -48,7 +50,8 @@ from .truth import GAUGES, TruthParameters
 
 __all__ = ["TESTBED_VERSION", "MANIFEST", "REQUIRED_META", "record_path", "write_record",
            "read_record", "sha256_file", "write_manifest", "check_manifest",
-           "generate", "regenerate", "RecordError", "FLOAT_FORMATS", "Terminated",
+           "generate", "regenerate", "check_regeneration", "RegenerationCheck",
+           "default_settings", "RecordError", "FLOAT_FORMATS", "Terminated",
            "terminate_on_sigterm"]
 
 #: Version of the test bed; changes whenever the records would change.
@@ -408,14 +411,16 @@ def _remove_stale_staging(parent: Path, say) -> None:
         say(f"removed stale staging folder {d} (left by an interrupted run)")
 
 
-def _settings():
+def default_settings() -> dict:
+    """The settings every committed record is simulated with (keyword arguments of
+    :func:`~mmlib.testbed.experiments.simulate` and :func:`write_record`)."""
     return dict(params=TruthParameters.calibrated(), inst=Instruments(), pulse=ImpactPulse(),
                 stiff=StiffPD())
 
 
 def _generate_group(args) -> list[str]:
     specs, root, verbose = args
-    st = _settings()
+    st = default_settings()
     prog = print if verbose else None
     recs = simulate(specs, progress=prog, **st)
     out = []
@@ -472,7 +477,9 @@ def generate(root: str | os.PathLike, specs: list[Spec] | None = None, *, jobs: 
 
 def regenerate(target: str | os.PathLike, *, write: bool = False, pattern: str | None = None,
                jobs: int = 2, progress=print) -> list[str]:
-    """Regenerate records into a scratch folder and compare with the manifest.
+    """Regenerate records: replace ``data/raw`` (``write``), or check them.
+
+    The check (the default) is :func:`check_regeneration`; this returns its problems.
 
     Parameters
     ----------
@@ -521,18 +528,103 @@ def regenerate(target: str | os.PathLike, *, write: bool = False, pattern: str |
             raise
         say(f"wrote {target} and {target / MANIFEST}")
         return []
+    return check_regeneration(target, pattern=pattern, jobs=jobs, progress=progress).problems
+
+
+@dataclass
+class RegenerationCheck:
+    """What :func:`check_regeneration` found.
+
+    Attributes
+    ----------
+    comparisons : list of mmlib.testbed.compare.Comparison
+        One per regenerated record, in generation order.
+    problems : list of str
+        Every reason to fail: records that differ beyond tolerance, committed files
+        whose checksums disagree with the manifest, records missing on either side.
+    """
+
+    comparisons: list = field(default_factory=list)
+    problems: list = field(default_factory=list)
+
+    @property
+    def ok(self) -> bool:
+        return not self.problems
+
+    def counts(self) -> dict:
+        """Status -> number of records."""
+        out: dict = {}
+        for c in self.comparisons:
+            out[c.status] = out.get(c.status, 0) + 1
+        return out
+
+    def summary(self) -> str:
+        """One line: the counts and the verdict."""
+        n = self.counts()
+        parts = [f"{n.get(k, 0)} {k}" for k in ("identical", "within tolerance", "differs")]
+        verdict = ("regenerated records agree with the committed ones" if self.ok
+                   else f"{len(self.problems)} problem(s)")
+        return f"{len(self.comparisons)} records: " + ", ".join(parts) + f"; {verdict}"
+
+    def as_dict(self) -> dict:
+        """The same facts for ``--json``."""
+        return dict(ok=self.ok, counts=self.counts(), problems=list(self.problems),
+                    records=[c.as_dict() for c in self.comparisons], summary=self.summary())
+
+
+def check_regeneration(target: str | os.PathLike, *, pattern: str | None = None,
+                       jobs: int = 2, progress=print) -> RegenerationCheck:
+    """Regenerate records into a scratch folder and compare them with the committed ones.
+
+    A record whose files have the manifest's checksums is ``identical``; any other is
+    compared by what it means (:func:`mmlib.testbed.compare.compare_records`: every
+    channel, κ or the impact fit, and the sidecar, within the measured tolerances of
+    :data:`mmlib.testbed.compare.TOLERANCES`) and is ``within tolerance`` or
+    ``differs``.  The committed files are checked against the manifest as well
+    (integrity: those must match byte for byte).
+
+    Parameters
+    ----------
+    target : path
+        The records root (``data/raw``).
+    pattern : str, optional
+        Only records whose id contains it.
+    jobs : int
+    progress : callable or None
+        Gets the generation's progress and one line per record.
+    """
+    target = Path(target)
+    say = progress or (lambda *_: None)
+    out = RegenerationCheck()
     with tempfile.TemporaryDirectory(prefix="mmlib-testbed-") as tmp:
         specs = select(pattern)
         if not specs:
             raise RecordError(f"no record id contains {pattern!r}")
         files = generate(tmp, specs, jobs=jobs, progress=progress)
         rel = {Path(f).relative_to(tmp).as_posix() for f in files}
-        problems = check_manifest(tmp, target / MANIFEST, only=rel)
-        if pattern is None:
-            listed = set(_parse_manifest(target / MANIFEST))
-            problems += [f"{r}: in the manifest but not generated" for r in sorted(listed - rel)]
+        entries = _parse_manifest(target / MANIFEST)
         committed = check_manifest(target, only=rel if pattern else None)
-        problems += [f"committed {p}" for p in committed]
-    say("regenerated records match the manifest" if not problems
-        else f"{len(problems)} problem(s)")
-    return problems
+        out.problems += [f"committed {p}" for p in committed]
+        bad = {p.split(":", 1)[0] for p in committed}
+        for s in specs:
+            new_c, new_j = record_path(tmp, s.record_id, s.kind)
+            old_c, old_j = record_path(target, s.record_id, s.kind)
+            rels = [q.relative_to(target).as_posix() for q in (old_c, old_j)]
+            if any(r in bad or r not in entries for r in rels):
+                continue  # reported by the integrity check
+            same = all(entries[r] == sha256_file(q) for r, q in zip(rels, (new_c, new_j)))
+            try:
+                comp = compare_records(old_c, new_c, identical=same)
+            except DataError as exc:
+                out.problems.append(f"{s.record_id}: {exc}")
+                continue
+            out.comparisons.append(comp)
+            say(comp.line())
+            if not comp.ok:
+                out.problems.append(comp.line())
+        if pattern is None:
+            listed = set(entries)
+            out.problems += [f"{r}: in the manifest but not generated"
+                             for r in sorted(listed - rel)]
+    say(out.summary())
+    return out
