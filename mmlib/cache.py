@@ -8,11 +8,16 @@ runs in its own process, so an in-memory cache cannot share them.
 
 * the function's module and name and its arguments;
 * a fingerprint of the code and the data: the text of every ``mmlib``
-  source file, ``data/raw/MANIFEST.sha256`` and the numpy, scipy and pandas
-  versions.
+  source file the function's module can run -- its *import closure*, every
+  ``mmlib`` module it imports, at module level or inside a function, and
+  theirs in turn (read with :mod:`ast`; the packages' ``__init__`` files on
+  the way count as well), and the package's data files (``*.toml``) --,
+  ``data/raw/MANIFEST.sha256`` and the numpy, scipy and pandas versions.
 
-Any change of the code, the records or the numerical stack is a new key: a
-cached result is never older than what would be computed.  Set
+Any change of the code a study can run, of the records or of the numerical
+stack is a new key: a cached result is never older than what would be
+computed, and an edit of a module no study imports (``plotting.py``,
+``cli.py``) recomputes nothing.  Set
 ``MMLIB_CACHE=0`` to compute everything afresh (nothing is read or written).
 """
 
@@ -33,7 +38,7 @@ import scipy
 from . import paths
 from .io import write_bytes_atomic
 
-__all__ = ["CACHE_DIR", "cached", "enabled", "fingerprint"]
+__all__ = ["CACHE_DIR", "cached", "closure", "enabled", "fingerprint"]
 
 #: Where cached results live (ignored by git).
 CACHE_DIR = paths.ROOT / ".cache" / "mmlib"
@@ -46,12 +51,78 @@ def enabled() -> bool:
     return os.environ.get("MMLIB_CACHE", "1").strip() not in ("0", "false", "no", "off")
 
 
-@functools.lru_cache(maxsize=1)
-def fingerprint() -> str:
-    """SHA-256 over the mmlib sources, the raw-data manifest and the numerical stack."""
+_PKG = Path(__file__).parent
+
+
+def _module_files() -> dict[str, Path]:
+    out = {}
+    for p in sorted(_PKG.rglob("*.py")):
+        parts = list(p.relative_to(_PKG.parent).with_suffix("").parts)
+        if parts[-1] == "__init__":
+            parts = parts[:-1]
+        out[".".join(parts)] = p
+    return out
+
+
+def _imports_of(mod: str, files: dict[str, Path]) -> set[str]:
+    """The ``mmlib`` modules that ``mod`` imports anywhere in its text."""
+    import ast
+
+    path = files[mod]
+    is_pkg = path.name == "__init__.py"
+    out = set()
+    for node in ast.walk(ast.parse(path.read_bytes(), str(path))):
+        if isinstance(node, ast.Import):
+            names = [a.name for a in node.names]
+        elif isinstance(node, ast.ImportFrom):
+            if node.level:
+                base = mod.split(".") if is_pkg else mod.split(".")[:-1]
+                base = base[: len(base) - (node.level - 1)]
+                target = ".".join(base + ([node.module] if node.module else []))
+            else:
+                target = node.module or ""
+            names = [target] + [f"{target}.{a.name}" for a in node.names]
+        else:
+            continue
+        for n in names:
+            while n and n not in files:
+                n = n.rpartition(".")[0]
+            if n:
+                out.add(n)
+    return out
+
+
+@functools.lru_cache(maxsize=None)
+def closure(module: str) -> tuple[str, ...]:
+    """``module`` and every ``mmlib`` module it can run, sorted (see the module notes)."""
+    files = _module_files()
+    if module not in files:
+        return tuple(sorted(files))  # not an mmlib module (a test's): everything
+    seen, todo = set(), [module]
+    while todo:
+        m = todo.pop()
+        if m in seen:
+            continue
+        seen.add(m)
+        parts = m.split(".")
+        todo += [".".join(parts[:i]) for i in range(1, len(parts))]  # packages on the way
+        todo += sorted(_imports_of(m, files) - seen)
+    return tuple(sorted(seen))
+
+
+@functools.lru_cache(maxsize=None)
+def fingerprint(module: str | None = None) -> str:
+    """SHA-256 over the sources ``module`` can run (all when None), the package's data
+    files, the raw-data manifest and the numerical stack."""
     h = hashlib.sha256()
-    pkg = Path(__file__).parent
-    for p in sorted(pkg.rglob("*.py")):
+    pkg = _PKG
+    files = _module_files()
+    mods = sorted(files) if module is None else closure(module)
+    for m in mods:
+        p = files[m]
+        h.update(str(p.relative_to(pkg)).encode())
+        h.update(p.read_bytes())
+    for p in sorted(pkg.rglob("*.toml")):
         h.update(str(p.relative_to(pkg)).encode())
         h.update(p.read_bytes())
     manifest = paths.DATA_RAW / "MANIFEST.sha256"
@@ -76,7 +147,8 @@ def cached(func: F) -> F:
             return memo[key]
         path = None
         if enabled():
-            ident = f"{func.__module__}.{func.__qualname__}{key!r}{fingerprint()}"
+            ident = (f"{func.__module__}.{func.__qualname__}{key!r}"
+                     f"{fingerprint(func.__module__)}")
             path = CACHE_DIR / f"{hashlib.sha256(ident.encode()).hexdigest()[:32]}.pkl"
             if path.is_file():
                 try:

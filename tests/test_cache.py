@@ -42,7 +42,7 @@ def test_a_change_of_the_code_is_a_new_key(tmp_cache, monkeypatch):
     study, calls = _counting()
     study()
     study.cache_clear()
-    monkeypatch.setattr(cache, "fingerprint", lambda: "another version of the code")
+    monkeypatch.setattr(cache, "fingerprint", lambda *module: "another version of the code")
     study()
     assert calls == [3, 3]
 
@@ -69,3 +69,45 @@ def test_a_damaged_file_is_recomputed(tmp_cache):
     study.cache_clear()
     pd.testing.assert_frame_equal(study(), pd.DataFrame({"x": range(3)}))
     assert calls == [3, 3]
+
+
+def test_a_study_keys_on_its_import_closure_only():
+    # every module that defines a cached study: its closure holds what it runs (the
+    # analysis it imports, lazily or not) and not the figures or the command line, so an
+    # edit of plotting.py recomputes nothing
+    from mmlib import paths
+
+    studies = []
+    for p in sorted((paths.ROOT / "mmlib").rglob("*.py")):
+        if "@cached" in p.read_text():
+            rel = p.relative_to(paths.ROOT).with_suffix("")
+            studies.append(".".join(rel.parts))
+    assert "mmlib.results.ch6" in studies and "mmlib.cache" not in studies
+    for mod in studies:
+        c = cache.closure(mod)
+        assert mod in c and "mmlib.cache" in c and "mmlib.results" in c  # its package
+        assert "mmlib.plotting" not in c and "mmlib.cli" not in c, mod
+    # the test bed's studies reach the comparison and the analysis it uses
+    c = cache.closure("mmlib.results.testbed_budget")
+    assert {"mmlib.testbed.sensitivity", "mmlib.testbed.compare", "mmlib.experiment"} <= set(c)
+    assert cache.fingerprint("mmlib.results.ch2") != cache.fingerprint("mmlib.results.ch6")
+    assert cache.fingerprint() == cache.fingerprint(None)
+
+
+def test_closure_follows_imports_inside_functions(tmp_path, monkeypatch):
+    # a lazy import that closes over another module counts, as for the structure test
+    pkg = tmp_path / "mmlib"
+    (pkg / "sub").mkdir(parents=True)
+    (pkg / "__init__.py").write_text("")
+    (pkg / "sub" / "__init__.py").write_text("")
+    (pkg / "a.py").write_text("def f():\n    from .sub import b\n    return b\n")
+    (pkg / "sub" / "b.py").write_text("from .. import c\n")
+    (pkg / "c.py").write_text("X = 1\n")
+    (pkg / "d.py").write_text("import numpy\n")
+    monkeypatch.setattr(cache, "_PKG", pkg)
+    cache.closure.cache_clear()
+    try:
+        assert cache.closure("mmlib.a") == ("mmlib", "mmlib.a", "mmlib.c", "mmlib.sub",
+                                            "mmlib.sub.b")
+    finally:
+        cache.closure.cache_clear()
