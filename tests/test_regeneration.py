@@ -128,6 +128,13 @@ def test_every_tolerance_covers_the_measured_spread_with_its_margin(sens):
         # and not looser than the rounding up to one significant digit needs
         assert tol <= 2 * r.derived_tolerance + 1e-15, (r.regime, r.quantity, tol)
         assert r.tolerance == pytest.approx(tol, rel=1e-12)  # the table is current
+    # the typed constants are the rule applied to the committed table, nothing else
+    assert sensitivity.derived_tolerances(sens) == compare.TOLERANCES
+
+
+def test_round_up_to_one_significant_digit():
+    assert [sensitivity.round_up(x) for x in (0.63, 3.18, 9.2, 0.00504, 4.0, 0.0)] == [
+        0.7, 4.0, 10.0, 0.006, 4.0, 0.0]
 
 
 def test_regime_of_committed_records():

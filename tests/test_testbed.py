@@ -129,8 +129,7 @@ def test_calibration_reproduces_stored_values(fits):
     np.testing.assert_allclose(fit.residuals, stored.residuals, rtol=0,
                                atol=calibrate.RESIDUAL_TOLERANCE)
     band = calibrate.identifiability_band(stored)
-    for k, v in fit.values.items():
-        move = np.log(v / CALIBRATED[k]) if k not in calibrate.OFFSET_BOUNDS else v - CALIBRATED[k]
+    for k, move in calibrate.parameter_moves(fit.values).items():
         assert abs(move) <= band[k], (k, move, band[k])
     c = calibrate.fit_air_bearing_drag(TruthParameters.calibrated())
     assert c == pytest.approx(CALIBRATED["c_air_bearing"], rel=1e-4)

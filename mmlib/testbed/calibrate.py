@@ -72,13 +72,13 @@ import scipy.linalg as sla
 from scipy.optimize import brentq, least_squares
 
 from ..thesis import IMPACT_CONFIGS, TABLE_2_5_AVG_HZ, TABLE_2_5_GAUGES_HZ
-from .truth import COUPLERS, TruthParameters, truth_frequencies, truth_model
+from .truth import CALIBRATED, COUPLERS, TruthParameters, truth_frequencies, truth_model
 
 __all__ = ["FrequencyFit", "fit_table_2_5", "kappa_locked", "fit_air_bearing_drag",
            "frequency_table", "main", "FITTED", "FITTED_COUPLERS", "OFFSET_BOUNDS",
            "KAPPA_STRUCTURAL", "MEASURED_HZ", "TABLE_2_5_GAUGES_HZ", "rounding_intervals",
            "ALTERNATIVES", "ADOPTED", "fit_alternatives", "stored_fit", "RESIDUAL_TOLERANCE",
-           "identifiability_band"]
+           "identifiability_band", "parameter_moves"]
 
 #: §6.2: "kappa = 0.04 1/s is near the small observed structural damping".
 KAPPA_STRUCTURAL = 0.04
@@ -136,6 +136,26 @@ FITTED_COUPLERS = FITTED[:2]
 OFFSET_BOUNDS = {"sara0_cg_lateral": (-0.08, 0.08), "sara_arm_cg_shift": (-0.03, 0.03)}
 
 
+def _parameterisation(base: TruthParameters, which: tuple):
+    """``(is_k, params, res)`` of a fit of the fields ``which``: a coupler in ``log k``, an
+    offset linearly; ``params(x)`` the truth parameters, ``res(x)`` the 8 relative
+    residuals against Table 2.5 (shared by :func:`fit_table_2_5` and
+    :func:`identifiability_band`)."""
+    is_k = np.array([f in COUPLERS for f in which])
+    base = replace(base, coupler_compliance=True,
+                   sara_mass_correction=base.sara_mass_correction or not all(is_k))
+    meas = MEASURED_HZ.ravel()
+
+    def params(x):
+        vals = np.where(is_k, np.exp(np.where(is_k, x, 0.0)), x)
+        return replace(base, **{f: float(v) for f, v in zip(which, vals)})
+
+    def res(x):
+        return _freqs(params(x)).ravel() / meas - 1.0
+
+    return is_k, params, res
+
+
 def fit_table_2_5(base: TruthParameters | None = None, *, which=FITTED,
                   starts=(1e3, 3e3, 1e4)) -> FrequencyFit:
     """Least-squares fit of truth-model parameters to Table 2.5 (step 1).
@@ -174,17 +194,7 @@ def fit_table_2_5(base: TruthParameters | None = None, *, which=FITTED,
         if f not in COUPLERS and f not in OFFSET_BOUNDS:
             raise ValueError(f"fit_table_2_5: cannot fit {f!r}; fields are "
                              f"{COUPLERS + tuple(OFFSET_BOUNDS)}")
-    is_k = np.array([f in COUPLERS for f in which])
-    base = replace(base, coupler_compliance=True,
-                   sara_mass_correction=base.sara_mass_correction or not all(is_k))
-    meas = MEASURED_HZ.ravel()
-
-    def params(x):
-        vals = np.where(is_k, np.exp(np.where(is_k, x, 0.0)), x)
-        return replace(base, **{f: float(v) for f, v in zip(which, vals)})
-
-    def res(x):
-        return _freqs(params(x)).ravel() / meas - 1.0
+    is_k, params, res = _parameterisation(base, which)
 
     lo = np.array([np.log(10.0) if k else OFFSET_BOUNDS[f][0] for f, k in zip(which, is_k)])
     hi = np.array([np.log(1e9) if k else OFFSET_BOUNDS[f][1] for f, k in zip(which, is_k)])
@@ -270,15 +280,8 @@ def identifiability_band(fit: FrequencyFit, *, eps: float = RESIDUAL_TOLERANCE,
     """
     base = base if base is not None else TruthParameters.calibrated()
     which = tuple(fit.values)
-    is_k = np.array([f in COUPLERS for f in which])
+    is_k, _, res = _parameterisation(base, which)
     x0 = np.array([np.log(fit.values[f]) if k else fit.values[f] for f, k in zip(which, is_k)])
-    base = replace(base, coupler_compliance=True,
-                   sara_mass_correction=base.sara_mass_correction or not all(is_k))
-
-    def res(x):
-        vals = np.where(is_k, np.exp(np.where(is_k, x, 0.0)), x)
-        tp = replace(base, **{f: float(v) for f, v in zip(which, vals)})
-        return _freqs(tp).ravel() / MEASURED_HZ.ravel() - 1.0
 
     # the truth frequencies carry noise of about 1e-8 relative (measured): central
     # differences with steps of 0.1 % in k and 0.1 mm keep it below 1e-4 of the slope
@@ -292,6 +295,15 @@ def identifiability_band(fit: FrequencyFit, *, eps: float = RESIDUAL_TOLERANCE,
     moves = {f: {g: float(eps * cov[j, i] / np.sqrt(cov[i, i])) for j, g in enumerate(which)}
              for i, f in enumerate(which)}
     return band, moves
+
+
+def parameter_moves(values: dict, reference: dict | None = None) -> dict:
+    """How far fitted ``values`` lie from ``reference`` (default :data:`CALIBRATED`), in the
+    units of :func:`identifiability_band`: ``log(k / k_ref)`` for a coupler, the
+    difference in m for an offset."""
+    ref = CALIBRATED if reference is None else reference
+    return {k: (float(np.log(v / ref[k])) if k in COUPLERS else float(v - ref[k]))
+            for k, v in values.items()}
 
 
 def rounding_intervals() -> tuple[np.ndarray, np.ndarray]:

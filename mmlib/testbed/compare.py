@@ -55,13 +55,10 @@ Van Vliet (1997), §2.4.1, §2.5.2, §6.1-6.2 (the records and their analysis).
 
 from __future__ import annotations
 
-import json
 import math
 from dataclasses import dataclass, field
-from pathlib import Path
 
 import numpy as np
-import pandas as pd
 
 from .. import data as data_mod
 from ..experiment import SATURATED_SHARE, experiment_kappa, saturation_share
@@ -119,7 +116,8 @@ def regime(rec: data_mod.Record) -> str:
 #: compendium's κ in units of the committed fit's standard error; the impact fit's ``mode1_hz``, ``mode2_hz`` in Hz and ``zeta1``,
 #: ``zeta2``, each the largest over the four gauges).  :data:`MARGIN` x the ensemble's
 #: largest spread, rounded up to one significant digit, never below the channel's last
-#: printed digit (``regeneration_sensitivity``; notebook T).
+#: printed digit: :func:`mmlib.testbed.sensitivity.derived_tolerances` of the committed
+#: ``regeneration_sensitivity`` (a test checks they are equal; notebook T).
 #: In a saturated record a SARA torque swings between its limits in a limit cycle whose
 #: phase rounding moves: its tolerance exceeds the channel's range (``tau_S1``: 9 Nm
 #: against +-1.36 Nm), so it is not checked there; κ and the sidecar still are.
@@ -181,13 +179,16 @@ def _result_quantity(key: str) -> str:
     return rest if head.startswith("S") and head[1:].isdigit() and rest else key
 
 
-def record_differences(a: data_mod.Record, b: data_mod.Record) -> dict:
+def record_differences(a: data_mod.Record, b: data_mod.Record, *,
+                       results_a: dict | None = None) -> dict:
     """Largest absolute difference of every channel and analysis result of two records.
 
     Parameters
     ----------
     a, b : mmlib.data.Record
         Two versions of one record (same channels and rows).
+    results_a : dict, optional
+        :func:`analysis_results` of ``a``, when the caller has it already.
 
     Returns
     -------
@@ -209,7 +210,8 @@ def record_differences(a: data_mod.Record, b: data_mod.Record) -> dict:
     out: dict = {}
     for c in a.frame.columns:
         out[c] = float(np.max(np.abs(a.frame[c].to_numpy(float) - b.frame[c].to_numpy(float))))
-    ra, rb = analysis_results(a), analysis_results(b)
+    ra = analysis_results(a) if results_a is None else results_a
+    rb = analysis_results(b)
     for k, va in ra.items():
         vb = rb[k]
         if isinstance(va, str):

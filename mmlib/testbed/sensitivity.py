@@ -26,6 +26,7 @@ Van Vliet (1997), §2.5.2 (the instruments whose quantisation amplifies rounding
 
 from __future__ import annotations
 
+import math
 import tempfile
 from pathlib import Path
 
@@ -34,7 +35,6 @@ import pandas as pd
 
 from .. import data as data_mod
 from .campaign import all_specs
-from ..experiment import SATURATED_SHARE, saturation_share
 from ..paths import DATA_RAW
 from .compare import (MARGIN, REGIMES, TOLERANCES, analysis_results, record_differences,
                       regime)
@@ -43,7 +43,8 @@ from .records import FLOAT_FORMATS, default_settings, write_record
 
 __all__ = ["ENSEMBLE_REL", "ENSEMBLE_MEMBERS", "PER_GROUP", "SATURATED", "GAIN_ERROR",
            "GAIN_ERROR_EVERY", "ENSEMBLE_JOBS", "ensemble_specs",
-           "sensitivity_ensemble", "tolerance_table", "gain_error_detection", "resolution"]
+           "sensitivity_ensemble", "tolerance_table", "derived_tolerances", "round_up",
+           "gain_error_detection", "resolution"]
 
 #: Relative jitter of the ensemble (the size of the cross-machine differences measured).
 ENSEMBLE_REL = 1e-12
@@ -92,8 +93,7 @@ def ensemble_specs(per_group: int = PER_GROUP, saturated: int = SATURATED,
                 c = Path(root) / "deployment" / f"{s.record_id}.csv.gz"
                 if s in out or not c.exists():
                     continue
-                rec = data_mod.read_record(c, verify=False)
-                if saturation_share(rec)["sat_after_share"] > SATURATED_SHARE:
+                if regime(data_mod.read_record(c, verify=False)) == "saturated":
                     sat.append(s)
             out += _spread(sat, saturated)
     return out
@@ -208,10 +208,11 @@ def sensitivity_ensemble(specs: list[Spec] | None = None, *, members: int = ENSE
         base = {}
         for (s, p), rec in zip(runs, read):
             if p is None:
-                base[s.record_id] = (rec, _base_values(rec), regime(rec))
+                res = analysis_results(rec)
+                base[s.record_id] = (rec, res, _base_values(rec, res), regime(rec))
                 continue
-            b, vals, reg = base[s.record_id]
-            diffs = record_differences(b, rec)
+            b, res, vals, reg = base[s.record_id]
+            diffs = record_differences(b, rec, results_a=res)
             for q, d in diffs.items():
                 if q == "kappa_flag":
                     continue
@@ -229,9 +230,8 @@ def sensitivity_ensemble(specs: list[Spec] | None = None, *, members: int = ENSE
     return pd.DataFrame(rows)
 
 
-def _base_values(rec: data_mod.Record) -> dict:
+def _base_values(rec: data_mod.Record, res: dict) -> dict:
     vals = {c: float(np.max(np.abs(rec.frame[c].to_numpy(float)))) for c in rec.frame.columns}
-    res = analysis_results(rec)
     for k, v in res.items():
         if isinstance(v, str):
             continue
@@ -243,6 +243,26 @@ def _base_values(rec: data_mod.Record) -> dict:
         q = k.split("_", 1)[1] if k[:1] == "S" and k[1:2].isdigit() else k
         vals[q] = max(vals.get(q, -np.inf), v) if q != k else v
     return vals
+
+
+def round_up(x: float) -> float:
+    """``x`` rounded up to one significant digit (0.63 -> 0.7, 3.18 -> 4, 9.2 -> 10)."""
+    if not x > 0:
+        return 0.0
+    e = math.floor(math.log10(x))
+    d = math.ceil(round(x / 10.0 ** e, 9))
+    return float(f"{d}e{e}") if d < 10 else float(f"1e{e + 1}")
+
+
+def derived_tolerances(table: pd.DataFrame) -> dict:
+    """The tolerances a :func:`tolerance_table` implies: regime -> quantity ->
+    :func:`round_up` of its ``derived_tolerance`` (time stamps left out: not computed).
+    :data:`mmlib.testbed.compare.TOLERANCES` holds these values for the committed table."""
+    out: dict = {}
+    for r in table.itertuples():
+        if r.quantity != "time_s":
+            out.setdefault(r.regime, {})[r.quantity] = round_up(r.derived_tolerance)
+    return out
 
 
 def tolerance_table(ensemble: pd.DataFrame, tolerances: dict | None = None) -> pd.DataFrame:
