@@ -2,6 +2,8 @@
 #
 #   make reproduce   write all derived tables, then execute every notebook in place
 #   make test        unit tests, then the notebooks under nbval
+#   make check       rebuild every table from an empty cache into a scratch folder and
+#                    compare it with data/derived/ within each table's stated tolerance
 #   make clean       remove the virtual environment
 #
 # The virtual environment .venv is built from environment.txt (pinned) and the
@@ -26,7 +28,7 @@ export OPENBLAS_NUM_THREADS := 1
 export OMP_NUM_THREADS := 1
 export MKL_NUM_THREADS := 1
 
-.PHONY: reproduce test clean
+.PHONY: reproduce test check clean
 
 $(VENV)/.stamp: environment.txt pyproject.toml
 	@if [ -d $(VENV) ] && { [ environment.txt -nt $(VENV)/.stamp ] || ! $(PY) -c '' 2>/dev/null; }; then \
@@ -51,6 +53,9 @@ test: $(VENV)/.stamp
 	else \
 	    echo "no notebooks in notebooks/ yet: skipping the nbval step"; \
 	fi
+
+check: $(VENV)/.stamp
+	$(PY) -m mmlib check
 
 clean:
 	rm -rf $(VENV)

@@ -18,8 +18,11 @@ Modules (by topic, in the style of python-control):
   (sampled records, coordinate names).
 - :mod:`mmlib.modal` -- modal analysis, Guyan reduction, translational
   decoupling, the eq. 3.2 partition and dominant mode (App. C, eq. 3.21-3.23).
+- :mod:`mmlib.closedloop` -- the one closed loop: the state matrix of eq. 3.1
+  under joint PD gains (one configuration or a stack), and the one stability
+  verdict (``stable`` / ``marginal`` / ``unstable``) under one tolerance.
 - :mod:`mmlib.msd`, :mod:`mmlib.gains` -- Appendix B optimum, P-PED,
-  Impedance Matching, closed loop (Ch. 3).
+  Impedance Matching, closed loop (poles, damping; Ch. 3).
 - :mod:`mmlib.recipes` -- the gains of LAURA-SARA, OLS and VS (``METHODS``,
   ``gains_for``, the 7 % ``IM_REDUCTION``; §3.4.2, Ch. 5-6).
 - :mod:`mmlib.maps`, :mod:`mmlib.kappa`, :mod:`mmlib.simulate`,
@@ -40,8 +43,9 @@ Modules (by topic, in the style of python-control):
 - :mod:`mmlib.testbed` -- the virtual test bed that writes ``data/raw``
   (never imported by the analysis modules).
 - :mod:`mmlib.results` -- the thesis's tables and claims, one module per
-  chapter, the registry behind ``python -m mmlib tables`` and the scorecard
-  (built on everything above; nothing above imports it).
+  chapter, the registry behind ``python -m mmlib tables``, the scorecard, and
+  the regeneration check behind ``make check`` (:mod:`mmlib.results.check`;
+  built on everything above; nothing above imports it).
 - :mod:`mmlib.thesis` -- the thesis's printed values, typed once, with sources.
 - :mod:`mmlib.plotting`, :mod:`mmlib.testing` -- figures, tolerance helpers.
 """

@@ -59,7 +59,6 @@ from .progress import Progress
 __all__ = [
     "METHODS",
     "FLAGS",
-    "UNSTABLE_RTOL",
     "BoundHook",
     "BOUND_AT",
     "decentralised_pd_bound",
@@ -215,13 +214,6 @@ def design_gains(desc: Description, method: str, micro_deg: Mapping[str, float] 
     return GainSet("pped", list(q), des.P, des.D, [], dict(design=des), model=full)
 
 
-#: A closed loop is ``unstable`` when a pole's real part exceeds this fraction of the
-#: largest pole magnitude.  Full P-PED gains of rank two on three joints (eq. 3.20) leave a
-#: joint direction without stiffness or damping: a double zero pole that rounding splits
-#: into ``+-1e-8``-sized real poles, which is not an instability.
-UNSTABLE_RTOL = 1e-6
-
-
 def configuration_kappa(gs: GainSet) -> dict:
     """Eigenvalue κ of one gain set (eq. 4.17-4.18), with its flag.
 
@@ -234,7 +226,7 @@ def configuration_kappa(gs: GainSet) -> dict:
     """
     m = gs.plant()
     cl = closed_loop(m.M, m.K, gs.P, gs.D, m.index(gs.joints))
-    stable = cl.stable_within(UNSTABLE_RTOL)
+    stable = cl.stable  # not unstable under the one tolerance of mmlib.closedloop
     try:
         pk = kappa.kappa_from_poles(cl, m.M, m.K)
     except ValueError:

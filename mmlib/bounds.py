@@ -38,6 +38,7 @@ import numpy as np
 import scipy.linalg as sla
 
 from .gains import closed_loop_matrices
+from .closedloop import state_matrix
 from .kappa import kappa_from_poles, kappa_from_poles_batch
 from .modal import check_symmetric_pd, stiff_coordinates
 from .structures import LinearModel
@@ -318,7 +319,7 @@ def lqr_reference(model: LinearModel, joints: Sequence[str], x0: np.ndarray,
     idx = model.index(list(joints))
     M, K = model.M, model.K
     Minv = np.linalg.inv(M)
-    A0 = np.block([[np.zeros((n, n)), np.eye(n)], [-Minv @ K, np.zeros((n, n))]])
+    A0 = state_matrix(M, K)
     Bq = np.zeros((n, len(idx)))
     Bq[idx, np.arange(len(idx))] = 1.0
     B = np.vstack([np.zeros((n, len(idx))), Minv @ Bq])

@@ -18,7 +18,9 @@ Any change of the code a study can run, of the records or of the numerical
 stack is a new key: a cached result is never older than what would be
 computed, and an edit of a module no study imports (``plotting.py``,
 ``cli.py``) recomputes nothing.  Set
-``MMLIB_CACHE=0`` to compute everything afresh (nothing is read or written).
+``MMLIB_CACHE=0`` to compute everything afresh (nothing is read or written), or
+``MMLIB_CACHE_DIR=DIR`` to keep the cache in ``DIR`` (``make check`` rebuilds every
+table from an empty one).
 """
 
 from __future__ import annotations
@@ -40,8 +42,9 @@ from .io import write_bytes_atomic
 
 __all__ = ["CACHE_DIR", "cached", "closure", "enabled", "fingerprint"]
 
-#: Where cached results live (ignored by git).
-CACHE_DIR = paths.ROOT / ".cache" / "mmlib"
+#: Where cached results live (ignored by git); ``MMLIB_CACHE_DIR`` moves it.
+CACHE_DIR = (Path(os.environ["MMLIB_CACHE_DIR"]).resolve() if os.environ.get("MMLIB_CACHE_DIR")
+             else paths.ROOT / ".cache" / "mmlib")
 
 F = TypeVar("F", bound=Callable)
 

@@ -9,6 +9,10 @@ Subcommands
 tables [NAME ...] [--out DIR] [--list] [--quiet] [--show]
     Build derived tables and write them as CSV (default
     ``data/derived/tables/``).
+check [NAME ...] [--regenerated DIR] [--keep DIR] [--jobs N] [--json]
+    Rebuild the tables into a scratch folder from an empty cache and compare
+    them with ``data/derived/`` within each table's stated tolerance
+    (:mod:`mmlib.results.check`); ``make check``.
 notebooks [NAME ...] [--timeout S]
     Execute notebooks in place, in sorted order.
 testbed [--check | --write] [--only TEXT] [--jobs N] [--json]
@@ -46,6 +50,9 @@ from __future__ import annotations
 import argparse
 import sys
 from collections.abc import Callable, Sequence
+from pathlib import Path
+
+from . import paths
 
 __all__ = ["CLIError", "SUBCOMMANDS", "build_parser", "main"]
 
@@ -125,6 +132,77 @@ def _run_tables(args: argparse.Namespace) -> int:
         for path in written:
             print(path)
     return 0
+
+
+# -- check ------------------------------------------------------------------
+def _add_check(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser(
+        "check",
+        help="rebuild the tables from an empty cache and compare them with data/derived",
+        description=(
+            "Rebuild every registered table (or NAME ...) into a scratch folder from an "
+            "empty cache and compare each with the committed CSV under data/derived, "
+            "within the table's tolerance (mmlib.results.check.TOLERANCES). Prints one "
+            "line per table and one per cell beyond tolerance (table, column, row, both "
+            "values); exits 1 if any differs."
+        ),
+    )
+    p.add_argument("names", nargs="*", metavar="NAME", help="table(s) to check (default: all)")
+    p.add_argument("--regenerated", metavar="DIR", default=None,
+                   help="compare the tables already in DIR instead of rebuilding them")
+    p.add_argument("--keep", metavar="DIR", default=None,
+                   help="rebuild into DIR (kept) instead of a temporary folder")
+    p.add_argument("--jobs", type=int, default=2, metavar="N",
+                   help="processes that build tables (default 2)")
+    p.add_argument("--json", action="store_true", help="print the comparison as JSON")
+    p.set_defaults(func=_run_check)
+
+
+def _run_check(args: argparse.Namespace) -> int:
+    import json
+    import tempfile
+
+    from . import results
+    from .results import check
+
+    try:
+        names = results.REGISTRY.check(args.names) if args.names else results.available()
+        for n in names:
+            check.tolerance_of(n)
+    except results.UnknownTableError as exc:
+        raise CLIError(exc.message, exit_code=2) from exc
+    except KeyError as exc:
+        raise CLIError(str(exc.args[0]), exit_code=1) from exc
+    if args.jobs < 1:
+        raise CLIError("--jobs must be at least 1", exit_code=2)
+    with tempfile.TemporaryDirectory(prefix="mmlib-check-") as tmp:
+        if args.regenerated is not None:
+            regen = Path(args.regenerated)
+            if not regen.is_dir():
+                raise CLIError(f"--regenerated {regen}: not a directory", exit_code=2)
+        else:
+            regen = Path(args.keep) if args.keep else Path(tmp) / "tables"
+            try:
+                check.rebuild(names, regen, cache_dir=Path(tmp) / "cache", jobs=args.jobs)
+            except check.BuildError as exc:
+                raise CLIError(str(exc), exit_code=1) from exc
+        reports = check.compare_dirs(paths.TABLES, regen, names)
+    bad = [r for r in reports if not r.ok]
+    if args.json:
+        print(json.dumps(dict(ok=not bad, regenerated=str(regen) if args.regenerated or args.keep
+                              else None, tables=[r.as_dict() for r in reports]),
+                         indent=1, allow_nan=False, default=float))
+    else:
+        for r in reports:
+            print(r.line())
+            for f in r.flipped:
+                print(f"    flag changed in its band: {f}")
+            for d in r.differences:
+                print(f"    {d.line()}")
+        n_id = sum(r.identical for r in reports)
+        print(f"{len(reports)} tables: {n_id} identical, {len(reports) - n_id - len(bad)} "
+              f"within tolerance, {len(bad)} differ")
+    return 1 if bad else 0
 
 
 # -- notebooks ----------------------------------------------------------------
@@ -562,6 +640,7 @@ def _run_advise(args: argparse.Namespace) -> int:
 #: Functions that each add one subcommand, in the order shown by ``--help``.
 SUBCOMMANDS: list[Callable[[argparse._SubParsersAction], None]] = [
     _add_tables,
+    _add_check,
     _add_notebooks,
     _add_testbed,
     _add_fit_impact,

@@ -33,9 +33,9 @@ from dataclasses import dataclass, field
 from typing import Sequence
 
 import numpy as np
-import scipy.linalg as sla
 
 from . import msd
+from .closedloop import state_matrix, verdict
 from .modal import check_symmetric_pd, decouple_translations, modes
 from .structures import LinearModel, check_positive
 
@@ -294,21 +294,20 @@ class ClosedLoop:
         return sel[np.argsort(sel.imag)][:n]
 
     @property
+    def verdict(self) -> str:
+        """``"stable"``, ``"marginal"`` or ``"unstable"``, under the one tolerance of
+        :mod:`mmlib.closedloop` (:func:`mmlib.closedloop.verdict`)."""
+        return verdict(self.poles)
+
+    @property
     def stable(self) -> bool:
-        """All poles strictly in the left half plane (zero poles excluded)."""
-        nz = np.abs(self.poles) > 1e-9 * max(1.0, np.abs(self.poles).max())
-        return bool(np.all(self.poles.real[nz] < 0))
+        """Not unstable: :attr:`verdict` is ``"stable"`` or ``"marginal"``.
 
-    def stable_within(self, rtol: float) -> bool:
-        """No pole's real part above ``rtol`` times the largest pole magnitude.
-
-        A looser test than :attr:`stable` for gains of deficient rank: full
-        P-PED on three joints (eq. 3.20, rank two) leaves a joint direction
-        without stiffness or damping, a double zero pole that rounding splits
-        into real parts of about 1e-8 of the largest pole, which is not an
-        instability.
+        Full P-PED on three joints (eq. 3.20, rank two) leaves a joint direction
+        without stiffness or damping, a double zero pole that rounding splits into
+        real parts of about 1e-8 of the largest pole: marginal, not an instability.
         """
-        return bool(self.poles.real.max() <= rtol * np.abs(self.poles).max())
+        return self.verdict != "unstable"
 
 
 def closed_loop(M: np.ndarray, K: np.ndarray, P: np.ndarray, D: np.ndarray,
@@ -336,22 +335,14 @@ def closed_loop(M: np.ndarray, K: np.ndarray, P: np.ndarray, D: np.ndarray,
     ClosedLoop
     """
     check_symmetric_pd("M", M)
-    M = np.asarray(M, float)
-    n = len(M)
-    idx = list(idx)
-    Kc = np.array(K, float, copy=True)
-    Cc = np.zeros((n, n)) if C is None else np.array(C, float, copy=True)
-    Kc[np.ix_(idx, idx)] += np.asarray(P, float)
-    Cc[np.ix_(idx, idx)] += np.asarray(D, float)
-    Minv = sla.inv(M)
-    A = np.block([[np.zeros((n, n)), np.eye(n)], [-Minv @ Kc, -Minv @ Cc]])
+    A = state_matrix(M, K, C, P=P, D=D, idx=list(idx))
     s = np.linalg.eigvals(A)
     mag = np.abs(s)
     zeta = np.where(mag > 0, -s.real / np.where(mag > 0, mag, 1.0), 1.0)
     order = np.argsort(zeta)
     s, zeta = s[order], zeta[order]
     cl = ClosedLoop(A, s, np.abs(s.imag) / (2 * np.pi), zeta)
-    if require_stable and not cl.stable:
+    if require_stable and not cl.stable:  # the verdict of mmlib.closedloop
         worst = s[np.argmax(s.real)]
         raise ValueError(f"unstable gains: closed-loop pole {worst:.4g} has positive real part "
                          f"({worst.imag / (2 * np.pi):.3g} Hz)")
@@ -649,22 +640,5 @@ def closed_loop_matrices(M: np.ndarray, K: np.ndarray, P: np.ndarray, D: np.ndar
     -------
     ndarray, shape (N, 2n, 2n)
     """
-    M = np.asarray(M, float)
-    K = np.asarray(K, float)
-    P = np.asarray(P, float)
-    D = np.asarray(D, float)
-    N = max(X.shape[0] if X.ndim == 3 else 1 for X in (M, K, P, D))
-    n = M.shape[-1]
-    idx = list(idx)
-    M = np.broadcast_to(M, (N, n, n))
-    Kc = np.array(np.broadcast_to(K, (N, n, n)))
-    Cc = np.zeros((N, n, n))
-    ii = np.ix_(idx, idx)
-    Kc[:, ii[0], ii[1]] += np.broadcast_to(P, (N, len(idx), len(idx)))
-    Cc[:, ii[0], ii[1]] += np.broadcast_to(D, (N, len(idx), len(idx)))
-    Minv = np.linalg.inv(M)
-    A = np.zeros((N, 2 * n, 2 * n))
-    A[:, :n, n:] = np.eye(n)
-    A[:, n:, :n] = -Minv @ Kc
-    A[:, n:, n:] = -Minv @ Cc
-    return A
+    A = state_matrix(M, K, P=P, D=D, idx=list(idx))  # the one closed loop
+    return A if A.ndim == 3 else A[None]

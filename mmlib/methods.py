@@ -47,6 +47,7 @@ from typing import Callable, Sequence
 import numpy as np
 
 from .kappa import kappa_from_poles
+from .closedloop import state_matrix, verdict
 from .modal import check_symmetric_pd, stiff_coordinates
 from .structures import LinearModel
 
@@ -144,14 +145,13 @@ def closed_loop_matrix(model: LinearModel, joints: Sequence[str], G: np.ndarray)
     Minv = np.linalg.inv(model.M)
     B = np.zeros((2 * n, len(r)))
     B[n:] = Minv[:, r]
-    A = np.block([[np.zeros((n, n)), np.eye(n)], [-Minv @ model.K, np.zeros((n, n))]])
-    return A - B @ G
+    return state_matrix(model.M, model.K) - B @ G
 
 
 def peak_torque(A: np.ndarray, G: np.ndarray, x0: np.ndarray, t: np.ndarray) -> float:
     """Largest ``|G x(t)|`` of the free response from ``x0`` on ``t`` (Nm); ``inf`` if unstable."""
     s, W = np.linalg.eig(A)
-    if np.any(s.real > 1e-9 * max(1.0, np.abs(s).max())):
+    if verdict(s) == "unstable":
         return float("inf")
     c = np.linalg.solve(W, np.asarray(x0, float).astype(complex))
     X = np.real(W @ (c[:, None] * np.exp(np.outer(s, t))))
@@ -223,9 +223,7 @@ def match_torque(model: LinearModel, joints: Sequence[str],
     # stopped at the edge of stability, or the bracket could not reach it)
     matched = bool(np.isfinite(p_part) and abs(p_part / budget - 1.0) <= 0.01)
     pk = peak_torque(A, feedback(g), x0, t)
-    s = np.linalg.eigvals(A)
-    nz = np.abs(s) > 1e-9 * max(1.0, np.abs(s).max())
-    stable = bool(np.all(s.real[nz] < 0))
+    stable = verdict(np.linalg.eigvals(A)) != "unstable"
     try:
         kap = kappa_from_poles(A, model.M, model.K).kappa
     except ValueError:

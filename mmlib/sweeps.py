@@ -26,6 +26,7 @@ import numpy as np
 import pandas as pd
 
 from . import recipes
+from .closedloop import not_unstable
 from .gains import GainSet, closed_loop_matrices
 from .kappa import kappa_from_poles_batch
 from .progress import Progress
@@ -79,10 +80,7 @@ def gain_sets_kappa(gain_sets: Sequence[GainSet], *, dominant: str = "first_mode
             A = closed_loop_matrices(M, K, P, D, idx)
             bk = kappa_from_poles_batch(A, M, K, dominant=dominant, missing=missing)
             kap[sel], frq[sel], zet[sel] = bk.kappa, bk.freq_hz, bk.zeta
-            s = np.linalg.eigvals(A)
-            mag = np.abs(s)
-            nz = mag > 1e-9 * np.maximum(1.0, mag.max(axis=1, keepdims=True))
-            stab[sel] = np.all((s.real < 0) | ~nz, axis=1)
+            stab[sel] = not_unstable(np.linalg.eigvals(A))
     return pd.DataFrame(dict(kappa_per_s=kap, freq_hz=frq, zeta=zet, stable=stab))
 
 

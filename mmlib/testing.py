@@ -7,9 +7,25 @@ a failing comparison reads like a line of the scorecard.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
-__all__ = ["assert_rel_close", "assert_abs_close", "rel_diff"]
+__all__ = ["assert_rel_close", "assert_abs_close", "rel_diff", "round_up"]
+
+
+def round_up(x: float) -> float:
+    """``x`` rounded up to one significant digit (0.63 -> 0.7, 3.18 -> 4, 9.2 -> 10).
+
+    The rule that turns a measured difference (times a margin) into a stated
+    tolerance: :mod:`mmlib.testbed.compare` for records,
+    :mod:`mmlib.results.check` for tables.
+    """
+    if not x > 0:
+        return 0.0
+    e = math.floor(math.log10(x))
+    d = math.ceil(round(x / 10.0 ** e, 9))
+    return float(f"{d}e{e}") if d < 10 else float(f"1e{e + 1}")
 
 
 def rel_diff(actual, expected) -> np.ndarray:

@@ -244,9 +244,13 @@ def test_out_dir_and_json_carry_the_report(tmp_path, capsys):
            f"(kappa {rec['kappa_per_s']:.3f} 1/s)" in text
     for m in js["locked_modes"]:
         assert f"{m['mode']}: {m['freq_hz']:.3f} Hz" in text
+    def k3(x):  # the report prints a rounding-level negative kappa (a marginal pole) as 0.000
+        t = f"{x:.3f}"
+        return "0.000" if t == "-0.000" else t
+
     for m, st in js["kappa_stats"].items():
-        assert (f"kappa {m}: min {st['min_per_s']:.3f}, mean {st['mean_per_s']:.3f}, "
-                f"max {st['max_per_s']:.3f} 1/s") in text
+        assert (f"kappa {m}: min {k3(st['min_per_s'])}, mean {k3(st['mean_per_s'])}, "
+                f"max {k3(st['max_per_s'])} 1/s") in text
     for b in js["best"]:
         assert f"r {b['r_deg']:g} deg kappa {b['kappa_per_s']:.3f}" in text
 

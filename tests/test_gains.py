@@ -165,13 +165,16 @@ def test_unstable_gains_are_a_clear_error():
                           require_stable=True)
 
 
-def test_stable_within_tolerates_split_zero_poles_only():
+def test_split_zero_poles_are_marginal_not_unstable():
     # one free coordinate of a 2-DOF chain: a double zero pole, split by rounding
     M = np.diag([1.0, 2.0])
     K = np.array([[4.0, -4.0], [-4.0, 4.0]])
     cl = gains.closed_loop(M, K, np.zeros((1, 1)), np.array([[0.5]]), [1])
     assert np.abs(cl.poles).min() < 1e-6
-    assert cl.stable_within(1e-6)
+    assert cl.verdict == "marginal" and cl.stable
+    # with a stiffness gain as well every pole is damped
+    ok = gains.closed_loop(M, K, np.array([[1.0]]), np.array([[0.5]]), [1])
+    assert ok.verdict == "stable"
     # a negative damping gain is an instability at any tolerance
     bad = gains.closed_loop(M, K, np.zeros((1, 1)), np.array([[-0.5]]), [1])
-    assert not bad.stable and not bad.stable_within(1e-6)
+    assert bad.verdict == "unstable" and not bad.stable

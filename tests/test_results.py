@@ -6,9 +6,10 @@ import math
 import re
 
 import numpy as np
+import pandas as pd
 import pytest
 
-from mmlib import thesis
+from mmlib import paths, thesis
 from mmlib.results import ch2, ch7, scorecard
 from mmlib.results.scorecard import QUANTITIES, agrees, claim, printed_resolution
 
@@ -170,7 +171,10 @@ def test_claim_groups_select_by_module_and_part():
 # -- Chapter 7 ---------------------------------------------------------------------------------
 @pytest.fixture(scope="module")
 def conclusions():
-    return ch7.conclusions()
+    # the committed table: `make check` rebuilds it and compares it with this file (text
+    # exact), so what holds of it holds of the regenerated one; building it here would
+    # build every study behind it
+    return pd.read_csv(paths.TABLES / "conclusions.csv")
 
 
 def test_conclusions_table_shape(conclusions):
@@ -207,7 +211,7 @@ def test_conclusion_1_quotes_table_2_6(conclusions):
 
 
 def test_conclusions_agree_with_the_scorecard(conclusions):
-    sc = scorecard.claims("ch6.experiments").set_index("claim")
+    sc = pd.read_csv(paths.DATA_DERIVED / "scorecard.csv").set_index("claim")
     poor = sc.loc["P-PED 'in general very poor' (mean P-PED kappa below half of IM's at both "
                   "LAURA angles)", "verdict"]
     row = conclusions[conclusions.conclusion.str.startswith("On LAURA-SARA, P-PED")].iloc[0]

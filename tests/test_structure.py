@@ -162,3 +162,31 @@ def test_every_subpackage_is_installed():
     listed = set(conf["tool"]["setuptools"]["packages"])
     found = {_module_name(p) for p in PKG.rglob("__init__.py")}
     assert found <= listed, sorted(found - listed)
+
+
+# -- one closed loop ---------------------------------------------------------------------------
+# The first-order state matrix [[0, I], [-M^-1 K, -M^-1 C]] is built in mmlib.closedloop only:
+# no other module assembles a block with an identity in its upper right, and no other module
+# keeps a stability tolerance of its own.
+_STATE_MATRIX = (
+    "np.block([[np.zeros((n, n)), np.eye(n)]",
+    "[:n, n:] = np.eye(",
+    "[:, :n, n:] = np.eye(",
+    "[:n, n:2 * n] = np.eye(",
+)
+_STABILITY = ("stable_within", "UNSTABLE_RTOL", "STABLE_TOL", "rho < 1.0", "rho > 1.0",
+              "s.real > 1e-9", "s.real[nz] < 0")
+
+
+@pytest.mark.parametrize("mod", sorted(MODULES))
+def test_no_hand_built_state_matrix_or_stability_tolerance(mod):
+    if mod == "mmlib.closedloop":
+        return
+    text = MODULES[mod].read_text(encoding="utf-8")
+    for pattern in _STATE_MATRIX + _STABILITY:
+        assert pattern not in text, f"{mod}: {pattern!r} (use mmlib.closedloop)"
+
+
+def test_the_patterns_would_be_found():
+    text = (PKG / "closedloop.py").read_text(encoding="utf-8")
+    assert "A[:, :n, n:] = np.eye(n)" in text  # the primitive itself matches a pattern

@@ -14,6 +14,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
+from mmlib.closedloop import discrete_verdict
 from mmlib import models
 from mmlib.models import laura_sara
 from mmlib.paths import DATA_RAW, ROOT
@@ -372,7 +373,7 @@ def test_full_pped_records_sit_where_the_loop_is_marginal_not_stable():
         g = dg.deployment_gains("pped", s.theta_L2, s.theta_S1, s.theta_S2, matrices="full")
         Ad, _ = dg.discrete_closed_loop(s.theta_L2, s.theta_S1, s.theta_S2, g.P, g.D)
         rho = dg.spectral_radius(Ad)
-        assert 1.0 - 1e-9 < rho <= 1.0 + campaign.STABLE_TOL
+        assert 1.0 - 1e-9 < rho and discrete_verdict(rho) == "marginal"
 
 
 @needs_records

@@ -9,10 +9,11 @@ as misprints, each with its own independent check.
 """
 
 import numpy as np
+import pandas as pd
 import pytest
 
-from mmlib import thesis
-from mmlib.results import appc, ch2, ch3, ch6, scorecard, summary
+from mmlib import paths, thesis
+from mmlib.results import appc, ch2, ch3, ch6, scorecard
 from mmlib.testing import assert_abs_close, assert_rel_close
 
 
@@ -105,7 +106,9 @@ def test_appendix_c_sweep_error_peaks_at_zero():
 
 
 def test_scorecard_all_reproduced_or_explained():
-    sc = summary.scorecard()
+    # The committed scorecard: `make check` rebuilds it and compares it with this file
+    # (text columns exact), so these assertions hold of the regenerated one too.
+    sc = pd.read_csv(paths.DATA_DERIVED / "scorecard.csv")
     assert list(sc.columns) == ["claim", "source", "unit", "thesis", "reproduced", "rel_diff",
                                 "verdict", "note"]
     assert set(sc.verdict) <= set(scorecard.VERDICTS)

@@ -19,8 +19,10 @@ printed values:
 
 :mod:`~mmlib.results.registry` holds the table registry,
 :mod:`~mmlib.results.scorecard` the one :func:`~mmlib.results.scorecard.claim`
-helper and the tolerance policy, and :mod:`~mmlib.results.summary` the
-``scorecard`` table.  Importing this
+helper and the tolerance policy, :mod:`~mmlib.results.summary` the
+``scorecard`` table, and :mod:`~mmlib.results.check` the regeneration check
+(``make check``: every table rebuilt from an empty cache and compared with
+``data/derived/`` within its stated tolerance).  Importing this
 package imports the modules of :data:`MODULES` in that order, which registers
 every table: there is no import at the bottom of a file and no cycle (the
 chapter modules import the analysis modules of :mod:`mmlib`, never the

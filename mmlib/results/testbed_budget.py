@@ -58,6 +58,7 @@ import pandas as pd
 from .. import gains as gains_mod
 from .. import kappa, thesis
 from ..cache import cached
+from ..closedloop import discrete_verdict, verdict
 from ..models import SARA_JOINTS, laura_sara
 from ..recipes import laura_sara_gains, pped_stiff_share
 from ..progress import Progress
@@ -123,22 +124,23 @@ def _full_matrix_stability() -> pd.DataFrame:
                 row["design_stable"] = bool(cl.stable)
                 A, M, K = dg.truth_closed_loop(tL2, s1, s2, P, D)
                 lam = np.linalg.eigvals(A)
+                stable = verdict(lam) != "unstable"
                 lam = lam[np.abs(lam) > 1e-9 * np.abs(lam).max()]  # SARA drift poles at 0
                 row["truth_max_real_per_s"] = float(lam.real.max())
-                row["truth_stable"] = bool(row["truth_max_real_per_s"] < 0)
+                row["truth_stable"] = stable
                 row["truth_kappa_per_s"] = kappa.kappa_from_poles(A, M, K).kappa
                 Ad, _ = dg.discrete_closed_loop(tL2, s1, s2, P, D)
                 rho = dg.spectral_radius(Ad)
                 row["discrete_spectral_radius"] = rho
-                row["discrete_stable"] = bool(rho < 1.0 - 1e-7)
-                row["discrete_class"] = ("unstable" if rho > 1.0 + 1e-7 else
-                                         "marginal" if rho >= 1.0 - 1e-7 else "stable")
+                cls = discrete_verdict(rho)
+                row["discrete_stable"] = cls == "stable"
+                row["discrete_class"] = cls
                 row["p_rank"] = int(np.linalg.matrix_rank(P, tol=1e-9 * np.abs(P).max()))
                 row["delay_margin_continuous_ms"] = 1e3 * dg.delay_margin(
                     tL2, s1, s2, P, D, omega=_OMEGA)
                 row["delay_margin_discrete_ms"] = (1e3 * dg.delay_margin(
                     tL2, s1, s2, P, D, controller="discrete", omega=_OMEGA)
-                    if rho < 1.0 + 1e-7 else 0.0)
+                    if cls != "unstable" else 0.0)
                 rows.append(row)
         bar.step()
     return pd.DataFrame(rows)

@@ -72,6 +72,7 @@ import scipy.linalg as sla
 from scipy.optimize import brentq, least_squares
 
 from ..thesis import IMPACT_CONFIGS, TABLE_2_5_AVG_HZ, TABLE_2_5_GAUGES_HZ
+from ..closedloop import state_matrix
 from .truth import CALIBRATED, COUPLERS, TruthParameters, truth_frequencies, truth_model
 
 __all__ = ["FrequencyFit", "fit_table_2_5", "kappa_locked", "fit_air_bearing_drag",
@@ -338,9 +339,7 @@ def kappa_locked(angles, params: TruthParameters | None = None) -> tuple[float, 
     pl = tp.design
     plant = truth_model(*angles, sara="locked", params=tp)
     K = plant.stiffness_with_gains({"L1": pl.shoulder.P_compliant, "L2": pl.elbow.P_compliant})
-    n = plant.n
-    Minv = np.linalg.inv(plant.M)
-    A = np.block([[np.zeros((n, n)), np.eye(n)], [-Minv @ K, -Minv @ plant.C]])
+    A = state_matrix(plant.M, K, plant.C)
     lam = sla.eigvals(A)
     lam = lam[lam.imag > 2 * np.pi * 0.05]
     lam = lam[np.argsort(lam.imag)]

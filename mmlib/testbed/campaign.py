@@ -22,8 +22,8 @@ campaign records all of them (issue 13, item 7):
     was stable using full gain matrices" (§6.2.1): the 45 degree grid
     configurations where the test bed's linear discrete loop under the full
     matrices has no eigenvalue outside the unit circle
-    (:func:`mmlib.testbed.diagnostics.discrete_closed_loop`, tolerance
-    :data:`STABLE_TOL`).  Full P-PED has rank 2 of 3 (one joint direction with
+    (:func:`mmlib.testbed.diagnostics.discrete_closed_loop`; the verdict of
+    :func:`mmlib.closedloop.discrete_verdict`, not ``"unstable"``).  Full P-PED has rank 2 of 3 (one joint direction with
     neither stiffness nor damping), so "stable" here is at best marginal.
 ``undecoupled`` (:func:`undecoupled_specs`)
     "Some experiments were also conducted using gains calculated directly
@@ -47,11 +47,12 @@ from functools import lru_cache
 
 import numpy as np
 
+from ..closedloop import discrete_verdict
 from ..recipes import laura_sara_gains, pped_stiff_share
 from . import diagnostics
 from .experiments import GRID_DEG, TABLE_6_1, Spec, deployment_specs, impact_specs, record_id
 
-__all__ = ["N_SPECIAL", "SPECIAL_GRID_DEG", "STABLE_TOL", "SPECIAL_CONFIGURATIONS", "SHARE_TIE",
+__all__ = ["N_SPECIAL", "SPECIAL_GRID_DEG", "SPECIAL_CONFIGURATIONS", "SHARE_TIE",
            "special_configurations", "rule_special_configurations",
            "special_specs", "full_specs", "undecoupled_specs", "all_specs"]
 
@@ -59,8 +60,6 @@ __all__ = ["N_SPECIAL", "SPECIAL_GRID_DEG", "STABLE_TOL", "SPECIAL_CONFIGURATION
 N_SPECIAL = 6
 #: The grid the special configurations are chosen on: the prediction maps' 15 degrees (§6.3.1).
 SPECIAL_GRID_DEG = tuple(float(a) for a in range(-180, 180, 15))
-#: Spectral-radius tolerance above one that still counts as "not unstable" (marginal).
-STABLE_TOL = 1e-9
 
 
 #: The special configurations ``(theta_L2, theta_S1, theta_S2)`` of the committed records
@@ -138,7 +137,7 @@ def _full_stable() -> tuple:
             for s2 in GRID_DEG:
                 g = diagnostics.deployment_gains("pped", float(tL2), s1, s2, matrices="full")
                 Ad, _ = diagnostics.discrete_closed_loop(float(tL2), s1, s2, g.P, g.D)
-                if np.abs(np.linalg.eigvals(Ad)).max() <= 1.0 + STABLE_TOL:
+                if discrete_verdict(np.abs(np.linalg.eigvals(Ad)).max()) != "unstable":
                     out.append((float(tL2), s1, s2))
     return tuple(out)
 

@@ -36,6 +36,7 @@ import numpy as np
 import scipy.linalg as sla
 
 from ..kappa import kappa_from_poles
+from ..closedloop import state_matrix
 from ..models import SARA_JOINTS
 from ..recipes import IM_REDUCTION, IM_ZETA, laura_sara_gains
 from .experiments import GRID_DEG, LAURA_GAINS, TABLE_6_1, StiffPD
@@ -130,12 +131,7 @@ def truth_closed_loop(theta_L2: float, theta_S1: float, theta_S2: float, P: np.n
         for :func:`mmlib.kappa.kappa_from_poles`.
     """
     plant, K = _plant(theta_L2, theta_S1, theta_S2, params)
-    Bs, Es = plant.B[:, 2:5], plant.E[2:5]
-    Kc = K + Bs @ P @ Es
-    Cc = plant.C + Bs @ D @ Es
-    n = plant.n
-    Minv = np.linalg.inv(plant.M)
-    A = np.block([[np.zeros((n, n)), np.eye(n)], [-Minv @ Kc, -Minv @ Cc]])
+    A = state_matrix(plant.M, K, plant.C, P=P, D=D, B=plant.B[:, 2:5], E=plant.E[2:5])
     return A, plant.M, K
 
 

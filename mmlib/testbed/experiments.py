@@ -46,6 +46,7 @@ import pandas as pd
 from scipy.linalg import expm
 
 from ..experiment import KAPPA_WINDOW
+from ..closedloop import state_matrix
 from ..kappa import fit_decay
 from ..models import SARA_JOINTS, FlexibleLink
 from ..strain import gauge_strain_energy
@@ -659,11 +660,8 @@ def strain_energy_check(theta_L2: float, theta_S1: float, theta_S2: float, metho
     dev0 = np.radians([L1s - L1f, L2s - L2f])
     q0 = np.linalg.solve(K_stiff, B[:, :2] @ (np.array(LAURA_GAINS) * dev0))
     # after the switch: LAURA at its final reference, SARA with the damping gains
-    Kc = plant.stiffness_with_gains({"L1": LAURA_GAINS[0], "L2": LAURA_GAINS[1]})
-    Kc = Kc + B[:, 2:5] @ g["P"] @ E[2:5]
-    Cc = plant.C + B[:, 2:5] @ g["D"] @ E[2:5]
-    Minv = np.linalg.inv(plant.M)
-    A = np.block([[np.zeros((n, n)), np.eye(n)], [-Minv @ Kc, -Minv @ Cc]])
+    Kl = plant.stiffness_with_gains({"L1": LAURA_GAINS[0], "L2": LAURA_GAINS[1]})
+    A = state_matrix(plant.M, Kl, plant.C, P=g["P"], D=g["D"], B=B[:, 2:5], E=E[2:5])
     dt = 1.0 / rate_hz
     Phi = expm(A * dt)
     steps = int(round(duration * rate_hz)) + 1

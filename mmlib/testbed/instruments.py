@@ -31,6 +31,8 @@ import numpy as np
 import scipy.linalg as sla
 from scipy.signal import firwin
 
+from ..closedloop import state_matrix
+
 __all__ = ["Instruments", "quantise", "rate_filter_taps", "discretise", "ENCODER_PPR"]
 
 #: Encoder resolutions (pulses per revolution), §2.5.2.
@@ -122,11 +124,8 @@ def discretise(M: np.ndarray, C: np.ndarray, K: np.ndarray, Bin: np.ndarray,
     """
     n = M.shape[0]
     m = Bin.shape[1]
-    Minv = np.linalg.solve(M, np.eye(n))
     A = np.zeros((2 * n + m, 2 * n + m))
-    A[:n, n:2 * n] = np.eye(n)
-    A[n:2 * n, :n] = -Minv @ K
-    A[n:2 * n, n:2 * n] = -Minv @ C
-    A[n:2 * n, 2 * n:] = Minv @ Bin
+    A[:2 * n, :2 * n] = state_matrix(M, K, C)
+    A[n:2 * n, 2 * n:] = np.linalg.solve(M, Bin)
     E = sla.expm(A * dt)
     return E[:2 * n, :2 * n], E[:2 * n, 2 * n:]

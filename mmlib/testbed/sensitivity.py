@@ -26,7 +26,6 @@ Van Vliet (1997), §2.5.2 (the instruments whose quantisation amplifies rounding
 
 from __future__ import annotations
 
-import math
 import tempfile
 from pathlib import Path
 
@@ -40,6 +39,7 @@ from .compare import (MARGIN, REGIMES, TOLERANCES, analysis_results, record_diff
                       regime)
 from .experiments import Perturbation, Spec, simulate
 from .records import FLOAT_FORMATS, default_settings, write_record
+from ..testing import round_up
 
 __all__ = ["ENSEMBLE_REL", "ENSEMBLE_MEMBERS", "PER_GROUP", "SATURATED", "GAIN_ERROR",
            "GAIN_ERROR_EVERY", "ENSEMBLE_JOBS", "ensemble_specs",
@@ -243,15 +243,6 @@ def _base_values(rec: data_mod.Record, res: dict) -> dict:
         q = k.split("_", 1)[1] if k[:1] == "S" and k[1:2].isdigit() else k
         vals[q] = max(vals.get(q, -np.inf), v) if q != k else v
     return vals
-
-
-def round_up(x: float) -> float:
-    """``x`` rounded up to one significant digit (0.63 -> 0.7, 3.18 -> 4, 9.2 -> 10)."""
-    if not x > 0:
-        return 0.0
-    e = math.floor(math.log10(x))
-    d = math.ceil(round(x / 10.0 ** e, 9))
-    return float(f"{d}e{e}") if d < 10 else float(f"1e{e + 1}")
 
 
 def derived_tolerances(table: pd.DataFrame) -> dict:
