@@ -172,3 +172,16 @@ def test_a_record_of_the_other_kind_or_length_is_a_difference(tmp_path):
     c = compare.compare_records(a, short)
     assert c.status == "differs" and any("rows differ" in p for p in c.problems)
     assert json.loads(json.dumps(c.as_dict()))["status"] == "differs"
+
+
+@needs_records
+def test_the_ensemble_tells_its_progress_per_batch():
+    from mmlib.progress import Progress
+    from mmlib.testbed import sensitivity
+
+    spec = next(s for s in all_specs() if s.record_id == REC)
+    bar = Progress("ensemble", 1, stream=False)
+    ens = sensitivity.sensitivity_ensemble([spec], members=1, gain_error=0.0, jobs=1,
+                                           progress=bar)
+    assert bar.total == 1 and bar.done == bar.total  # 2 runs: one batch, told once
+    assert set(ens.member) == {1} and (ens.record == REC).all()

@@ -162,8 +162,10 @@ def sensitivity_ensemble(specs: list[Spec] | None = None, *, members: int = ENSE
     jobs : int
         Worker processes (the deployments are split between them; each record's
         arithmetic does not depend on its batch).
-    progress : callable, optional
-        Called with a line per simulated batch.
+    progress : Progress-like, optional
+        Told of each simulated batch (``progress.step()``, with ``progress.total``
+        set to the number of batches first; :class:`mmlib.progress.Progress`);
+        default silent.
 
     Returns
     -------
@@ -178,7 +180,6 @@ def sensitivity_ensemble(specs: list[Spec] | None = None, *, members: int = ENSE
 
     specs = ensemble_specs() if specs is None else list(specs)
     st = default_settings()
-    say = progress or (lambda *_: None)
     rows = []
     for kind in ("impact", "deployment"):
         ks = [s for s in specs if s.kind == kind]
@@ -191,15 +192,28 @@ def sensitivity_ensemble(specs: list[Spec] | None = None, *, members: int = ENSE
             if kind == "deployment" and gain_error and i % gain_error_every == 0:
                 runs.append((s, Perturbation(0.0, 0, 1.0 + gain_error)))
         n = max(1, min(jobs, len(runs) // 8))
-        cut = np.linspace(0, len(runs), n + 1).round().astype(int)
+        # batches of about 8 runs, several per worker, so that progress can be told; each
+        # record's arithmetic does not depend on its batch
+        k = max(n, len(runs) // 8)
+        cut = np.linspace(0, len(runs), k + 1).round().astype(int)
         chunks = [([s for s, _ in runs[a:b]], [p for _, p in runs[a:b]])
                   for a, b in zip(cut[:-1], cut[1:])]
+        if progress is not None:
+            progress.label = f"sensitivity ensemble: {kind} batches"
+            progress.total, progress.done = len(chunks), 0
+            progress.every = max(1, len(chunks) // 10)
+        recs = []
         if n > 1:
             with ProcessPoolExecutor(max_workers=n) as pool:
-                recs = [r for part in pool.map(_simulate_chunk, chunks) for r in part]
+                for part in pool.map(_simulate_chunk, chunks):
+                    recs += part
+                    if progress is not None:
+                        progress.step()
         else:
-            recs = [r for c in chunks for r in _simulate_chunk(c)]
-        say(f"sensitivity ensemble: {len(runs)} {kind} simulations done")
+            for c in chunks:
+                recs += _simulate_chunk(c)
+                if progress is not None:
+                    progress.step()
         with tempfile.TemporaryDirectory(prefix="mmlib-ensemble-") as tmp:
             # one folder per run: the same record id is written several times
             read = []
