@@ -12,6 +12,7 @@ functions alike (a lazy import that closes a loop is still a loop):
 from __future__ import annotations
 
 import ast
+import functools
 from pathlib import Path
 
 import pytest
@@ -59,6 +60,7 @@ def _imports(mod: str) -> list[tuple[str, list[str], int]]:
     return out
 
 
+@functools.lru_cache(maxsize=None)  # read once: 65 parametrised tests use it (not mutated)
 def _graph() -> dict[str, set[str]]:
     g = {}
     for mod in MODULES:
