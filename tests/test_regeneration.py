@@ -176,12 +176,14 @@ def test_a_record_of_the_other_kind_or_length_is_a_difference(tmp_path):
 
 @needs_records
 def test_the_ensemble_tells_its_progress_per_batch():
-    from mmlib.progress import Progress
+    import io
+
     from mmlib.testbed import sensitivity
 
     spec = next(s for s in all_specs() if s.record_id == REC)
-    bar = Progress("ensemble", 1, stream=False)
+    out = io.StringIO()
     ens = sensitivity.sensitivity_ensemble([spec], members=1, gain_error=0.0, jobs=1,
-                                           progress=bar)
-    assert bar.total == 1 and bar.done == bar.total  # 2 runs: one batch, told once
+                                           progress=out)
+    lines = out.getvalue().splitlines()  # 2 runs: one batch, told once
+    assert len(lines) == 1 and "deployment batches: 1/1" in lines[0]
     assert set(ens.member) == {1} and (ens.record == REC).all()

@@ -272,9 +272,10 @@ def compare_tables(name: str, committed: pd.DataFrame, regenerated: pd.DataFrame
     if list(a.columns) != list(b.columns):
         gone = [c for c in a.columns if c not in b.columns]
         new = [c for c in b.columns if c not in a.columns]
+        same = "(same set, other order)" if not gone and not new else "(none)"
         rep.differences.append(Difference(
-            name, "(columns)", None, "", ", ".join(map(str, gone)) or "(same set, other order)",
-            ", ".join(map(str, new)) or "(same set, other order)", "columns must be the same"))
+            name, "(columns)", None, "", "only " + (", ".join(map(str, gone)) or same),
+            "only " + (", ".join(map(str, new)) or same), "columns must be the same"))
         return rep
     if len(a) != len(b):
         rep.differences.append(Difference(name, "(rows)", None, "", str(len(a)), str(len(b)),

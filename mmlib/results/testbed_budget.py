@@ -695,7 +695,7 @@ def strain_energy_reconstruction() -> pd.DataFrame:
 # --------------------------------------------------------------------------
 @cached
 def _regeneration_ensemble() -> pd.DataFrame:
-    return sensitivity.sensitivity_ensemble(progress=Progress("sensitivity ensemble", 1))
+    return sensitivity.sensitivity_ensemble(progress=None)  # progress to the terminal
 
 
 @register("regeneration_ensemble", description="records of every series regenerated with "

@@ -39,6 +39,7 @@ from .compare import (MARGIN, REGIMES, TOLERANCES, analysis_results, record_diff
                       regime)
 from .experiments import Perturbation, Spec, simulate
 from .records import FLOAT_FORMATS, default_settings, write_record
+from ..progress import Progress
 from ..testing import round_up
 
 __all__ = ["ENSEMBLE_REL", "ENSEMBLE_MEMBERS", "PER_GROUP", "SATURATED", "GAIN_ERROR",
@@ -144,7 +145,7 @@ def _simulate_chunk(args) -> list:
 def sensitivity_ensemble(specs: list[Spec] | None = None, *, members: int = ENSEMBLE_MEMBERS,
                          rel: float = ENSEMBLE_REL, gain_error: float = GAIN_ERROR,
                          gain_error_every: int = GAIN_ERROR_EVERY, jobs: int = ENSEMBLE_JOBS,
-                         progress=None) -> pd.DataFrame:
+                         progress=False) -> pd.DataFrame:
     """Differences of jittered regenerations from the unperturbed record.
 
     Parameters
@@ -162,10 +163,9 @@ def sensitivity_ensemble(specs: list[Spec] | None = None, *, members: int = ENSE
     jobs : int
         Worker processes (the deployments are split between them; each record's
         arithmetic does not depend on its batch).
-    progress : Progress-like, optional
-        Told of each simulated batch (``progress.step()``, with ``progress.total``
-        set to the number of batches first; :class:`mmlib.progress.Progress`);
-        default silent.
+    progress : file-like, None or False
+        Where :class:`mmlib.progress.Progress` prints a line per tenth of the
+        simulated batches (None: the terminal); default False, silent.
 
     Returns
     -------
@@ -198,22 +198,17 @@ def sensitivity_ensemble(specs: list[Spec] | None = None, *, members: int = ENSE
         cut = np.linspace(0, len(runs), k + 1).round().astype(int)
         chunks = [([s for s, _ in runs[a:b]], [p for _, p in runs[a:b]])
                   for a, b in zip(cut[:-1], cut[1:])]
-        if progress is not None:
-            progress.label = f"sensitivity ensemble: {kind} batches"
-            progress.total, progress.done = len(chunks), 0
-            progress.every = max(1, len(chunks) // 10)
+        bar = Progress(f"sensitivity ensemble: {kind} batches", len(chunks), stream=progress)
         recs = []
         if n > 1:
             with ProcessPoolExecutor(max_workers=n) as pool:
                 for part in pool.map(_simulate_chunk, chunks):
                     recs += part
-                    if progress is not None:
-                        progress.step()
+                    bar.step()
         else:
             for c in chunks:
                 recs += _simulate_chunk(c)
-                if progress is not None:
-                    progress.step()
+                bar.step()
         with tempfile.TemporaryDirectory(prefix="mmlib-ensemble-") as tmp:
             # one folder per run: the same record id is written several times
             read = []
