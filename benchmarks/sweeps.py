@@ -25,9 +25,9 @@ import time  # noqa: E402
 
 import numpy as np  # noqa: E402
 
-from mmlib import performance as pf, recipes, sweeps  # noqa: E402
+from mmlib import grids, performance as pf, recipes, sweeps  # noqa: E402
 
-GRID = np.arange(-180.0, 180.0 - 1e-9, 5.0)
+GRID = grids.circle(5.0)
 METHODS = recipes.METHODS["ols"]
 SAMPLE = 4  # the loop baseline runs on every 4th configuration (scaled to the grid)
 

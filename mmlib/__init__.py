@@ -28,10 +28,15 @@ Modules (by topic, in the style of python-control):
 - :mod:`mmlib.maps`, :mod:`mmlib.kappa`, :mod:`mmlib.simulate`,
   :mod:`mmlib.stats` -- prediction maps, the damping measure, exact linear
   responses, r2 (Ch. 4).
-- :mod:`mmlib.performance` -- the Chapter 5 studies.
-- :mod:`mmlib.manipulator`, :mod:`mmlib.advise` -- your own manipulator as a
-  TOML description (the thesis's in ``mmlib/manipulators/``), and where to
-  put its micro-manipulator with which gains (``python -m mmlib advise``).
+- :mod:`mmlib.grids` -- every study's configuration grid and the one ±180°
+  convention.
+- :mod:`mmlib.performance` -- the Chapter 5 studies (``grid_study``, of which
+  the OLS study is one case).
+- :mod:`mmlib.manipulator`, :mod:`mmlib.advise`, :mod:`mmlib.study` -- your
+  own manipulator as a TOML description (the thesis's in
+  ``mmlib/manipulators/``), where to put its micro-manipulator with which
+  gains (``python -m mmlib advise``), and the Chapter 5 study of it
+  (``python -m mmlib study``).
 - :mod:`mmlib.sweeps`, :mod:`mmlib.tuning`, :mod:`mmlib.bounds`,
   :mod:`mmlib.methods` -- batched eigenvalue κ over configurations, IM
   tuning beyond the thesis (ζ, Den Hartog, retuning), the decentralised-PD

@@ -48,7 +48,7 @@ from typing import Callable, Mapping, Sequence
 import numpy as np
 import pandas as pd
 
-from . import bounds, kappa, maps
+from . import bounds, grids, kappa, maps
 from .gains import (GainSet, closed_loop, im_gains_diagonal, im_gains_full,
                     im_tuning_frequencies, pped_design, pped_design_axially_rigid,
                     virtual_jacobian, virtual_link_lengths)
@@ -58,6 +58,13 @@ from .progress import Progress
 
 __all__ = [
     "METHODS",
+    "VARIANTS",
+    "METHOD_NAMES",
+    "check_methods",
+    "fixed_quantities",
+    "configuration_maps",
+    "rank_picks",
+    "description_warnings",
     "FLAGS",
     "BoundHook",
     "BOUND_AT",
@@ -72,8 +79,15 @@ __all__ = [
     "write",
 ]
 
-#: Gain methods ``advise`` knows: Impedance Matching and P-PED (Chapter 3).
+#: Gain methods ``advise`` knows: Impedance Matching and P-PED (Chapter 3), the names of
+#: a description's ``[design] methods``.
 METHODS = ("im", "pped")
+#: P-PED with its variant named, as the thesis's Chapter 5 tables name the methods behind an
+#: axially rigid link (§3.3.4, §5.2.2: P-PED_A, P-PED_B): ``pped_a`` is ``pped`` with
+#: ``[design.pped] variant = "A"`` whatever the file says, ``pped_b`` with ``"B"``.
+VARIANTS = {"pped_a": "A", "pped_b": "B"}
+#: Every method name :func:`design_gains` accepts.
+METHOD_NAMES = METHODS + tuple(VARIANTS)
 #: Per-configuration flags (``flag`` column; ``ok`` where none applies).
 FLAGS = ("ok", "im_no_real_gains", "unstable", "no_dominant_pole")
 #: ``bound(description, kappa_table, picks) -> dict | None``: the attainable-κ hook
@@ -92,7 +106,8 @@ def grid_axes(desc: Description, step_deg: float = 15.0) -> dict[str, np.ndarray
     """Grid angles (deg) of each micro joint whose range has non-zero width.
 
     ``low, low + step, ...`` up to ``high``; a full-circle range drops ``high``
-    (it is ``low`` again), as the thesis's 15 deg OLS grid (-180..165, §5.2.1).
+    (it is ``low`` again), as the thesis's 15 deg OLS grid (-180..165, §5.2.1):
+    :func:`mmlib.grids.span`, the compendium's one ±180° convention.
 
     Raises
     ------
@@ -109,14 +124,7 @@ def grid_axes(desc: Description, step_deg: float = 15.0) -> dict[str, np.ndarray
         raise ValueError(f"{desc.file}: [micro.joint] key 'range_deg': {len(joints)} joints "
                          f"({names}) have a range; advise grids at most two (give the others "
                          f"range_deg = [a, a])")
-    out = {}
-    for j in joints:
-        lo, hi = j.range_deg
-        a = np.arange(lo, hi + 1e-9, step_deg)
-        if hi - lo >= 360.0 - 1e-9 and a.size > 1 and abs(a[-1] - lo - 360.0) < 1e-9:
-            a = a[:-1]
-        out[j.name] = a
-    return out
+    return {j.name: grids.span(*j.range_deg, step_deg) for j in joints}
 
 
 @dataclass
@@ -131,13 +139,39 @@ class _Fixed:
     base_angle_deg: float = 0.0
 
 
-def _fixed(desc: Description) -> _Fixed:
+def check_methods(desc: Description, methods: Sequence[str]) -> tuple:
+    """The method names, checked: known (:data:`METHOD_NAMES`) and designable on ``desc``.
+
+    Raises
+    ------
+    ValueError
+        Naming the method: unknown, or a P-PED variant (``pped_a``, ``pped_b``)
+        on a description without an axially rigid link (the variants are the
+        two ways of handling the infinitely stiff axial direction, §3.3.4).
+    """
+    out = tuple(methods)
+    for m in out:
+        if m not in METHOD_NAMES:
+            raise ValueError(f"method must be one of {', '.join(map(repr, METHOD_NAMES))}, "
+                             f"got {m!r}")
+        if m in VARIANTS and not desc.axially_rigid:
+            raise ValueError(f"{desc.file}: method {m!r}: P-PED variants A and B are for an "
+                             "axially rigid link (§3.3.4); use 'pped' (variant 'both')")
+    return out
+
+
+def fixed_quantities(desc: Description, pped: bool = True) -> _Fixed:
+    """What :func:`design_gains` needs that does not depend on the micro configuration.
+
+    Build it once and pass it as ``fixed=`` for a grid (speed only); ``pped``
+    also builds P-PED's reduced base model (§3.3.4).
+    """
     f = _Fixed()
     jt = desc.joints
     f.Lv = virtual_link_lengths([j.mass_kg for j in jt], [j.r_cg_m for j in jt],
                                 [j.length_m for j in jt])
     f.m_r = desc.micro_mass_kg
-    if "pped" in desc.design.methods:
+    if pped:
         base = desc.model(micro="base")
         qb = desc.base_coordinates
         if base.names != qb:  # macro coordinates beyond the base: Guyan (§3.3.4)
@@ -156,7 +190,7 @@ def design_gains(desc: Description, method: str, micro_deg: Mapping[str, float] 
     Parameters
     ----------
     desc : Description
-    method : {"im", "pped"}
+    method : {"im", "pped", "pped_a", "pped_b"}
         ``"im"``: :attr:`Design.im_matrices` ``"diagonal"`` tunes the first
         two micro joints to the first two locked frequencies (eq. 3.33-3.39)
         and locks the others; ``"full"`` tunes all joints to the first
@@ -164,7 +198,8 @@ def design_gains(desc: Description, method: str, micro_deg: Mapping[str, float] 
         ``"pped"``: base model (macro plus micro base body) Guyan-reduced onto
         the base, decoupled, Appendix B per direction (variant ``"both"``, or
         ``"A"`` / ``"B"`` behind an axially rigid link), eq. 3.24 and 3.20
-        through the virtual manipulator (eq. 3.8-3.11).
+        through the virtual manipulator (eq. 3.8-3.11).  ``"pped_a"`` /
+        ``"pped_b"``: P-PED with that variant (:data:`VARIANTS`).
     micro_deg : mapping, optional
         Micro joint angles by name (deg).
     full, locked, fixed
@@ -186,8 +221,7 @@ def design_gains(desc: Description, method: str, micro_deg: Mapping[str, float] 
     Van Vliet (1997), §3.3.2-3.3.4, §3.4.1-3.4.2, eq. 3.20-3.39.
     """
     d = desc.design
-    if method not in METHODS:
-        raise ValueError(f"method must be one of {', '.join(map(repr, METHODS))}, got {method!r}")
+    check_methods(desc, [method])
     full = desc.model(micro_deg) if full is None else full
     q = desc.micro_coordinates
     if method == "im":
@@ -202,16 +236,17 @@ def design_gains(desc: Description, method: str, micro_deg: Mapping[str, float] 
         idx = full.index(q)
         P, D = im_gains_full(full.M[np.ix_(idx, idx)], w[0], d.im_zeta)
         return GainSet("im", list(q), P, D, [], dict(omega_tuned=w), model=full)
-    f = _fixed(desc) if fixed is None else fixed
+    f = fixed_quantities(desc) if fixed is None or fixed.base_M is None else fixed
     J = virtual_jacobian(f.Lv, desc.micro_angles(micro_deg), base_angle=f.base_angle_deg,
                          degrees=True)
     diag = d.pped_matrices == "diagonal"
     if desc.axially_rigid:
         des = pped_design_axially_rigid(f.base_M, f.base_K, f.m_r, J, y_index=f.y_index,
-                                        variant=d.pped_variant, diagonal=diag)
+                                        variant=VARIANTS.get(method, d.pped_variant),
+                                        diagonal=diag)
     else:
         des = pped_design(f.base_M, f.base_K, f.m_r, J, variant="both", diagonal=diag)
-    return GainSet("pped", list(q), des.P, des.D, [], dict(design=des), model=full)
+    return GainSet(method, list(q), des.P, des.D, [], dict(design=des), model=full)
 
 
 def configuration_kappa(gs: GainSet) -> dict:
@@ -286,7 +321,8 @@ class Advice:
         return [f"{n}_deg" for n in self.grid_joints]
 
 
-def _warnings(desc: Description) -> list[str]:
+def description_warnings(desc: Description) -> list[str]:
+    """Warnings about a description as a whole (a micro-manipulator heavier than the macro, §3.4.1)."""
     out = []
     macro = desc.macro_mass_kg + desc.base.mass_kg
     if desc.micro_mass_kg > macro:
@@ -333,10 +369,7 @@ def advise(desc: Description, *, methods: Sequence[str] | None = None, step_deg:
     ----------
     Van Vliet (1997), §3.3-3.4 (gains), §4.1-4.4 (maps, κ), Chapters 5-6.
     """
-    methods = tuple(desc.design.methods if methods is None else methods)
-    for m in methods:
-        if m not in METHODS:
-            raise ValueError(f"method must be one of {', '.join(map(repr, METHODS))}, got {m!r}")
+    methods = check_methods(desc, desc.design.methods if methods is None else methods)
     if axes is None:
         ax = grid_axes(desc, step_deg)
     else:
@@ -361,9 +394,7 @@ def advise(desc: Description, *, methods: Sequence[str] | None = None, step_deg:
         lm.append(dict(mode=k + 1, freq_hz=float(mr.freq_hz[k]),
                        **{f"shape_{c}": float(v) for c, v in zip(qb, shape)}))
 
-    fixed = _fixed(desc)
-    map_q = desc.map_coordinates
-    drop_for_maps = [q for q in desc.micro_coordinates if q not in map_q]
+    fixed = fixed_quantities(desc, pped=any(m != "im" for m in methods))
     krows, grows, mrows = [], [], []
     bar = Progress(f"advise {desc.name}", len(configs), stream=progress)
     for c in configs:
@@ -388,8 +419,7 @@ def advise(desc: Description, *, methods: Sequence[str] | None = None, step_deg:
                         grows.append(dict(ang, method=meth, joint_row=a, joint_col=b,
                                           P_Nm_per_rad=float(gs.P[i, j]),
                                           D_Nms_per_rad=float(gs.D[i, j])))
-        mm = full.drop(drop_for_maps) if drop_for_maps else full
-        mrows.append(dict(ang, **maps.prediction_maps(mm, map_q, qb, norm_coords=qb)))
+        mrows.append(dict(ang, **configuration_maps(desc, full)))
         bar.step()
     kt = pd.DataFrame(krows)
     mt = pd.DataFrame(mrows)
@@ -398,15 +428,51 @@ def advise(desc: Description, *, methods: Sequence[str] | None = None, step_deg:
     gt = pd.DataFrame(grows, columns=[f"{n}_deg" for n in gnames]
                       + ["method", "joint_row", "joint_col", "P_Nm_per_rad", "D_Nms_per_rad"])
     cols = [f"{n}_deg" for n in gnames]
-    picks, best = _picks(kt, mt, cols, methods, top)
+    picks, best = rank_picks(kt, mt, cols, methods, top)
     out = Advice(desc, methods, gnames, pd.DataFrame(lm), kt, gt, mt, picks, best,
-                 warnings=_warnings(desc))
+                 warnings=description_warnings(desc))
     if bound is not None:
         out.bound = bound(desc, kt, picks)
     return out
 
 
-def _picks(kt: pd.DataFrame, mt: pd.DataFrame, cols: list[str], methods, top: int):
+def configuration_maps(desc: Description, full) -> dict:
+    """CM, ADM and MIM of one configuration (§4.1-4.3, :func:`mmlib.maps.prediction_maps`).
+
+    ``full`` is ``desc.model(config)``; ``q_r`` the description's map
+    coordinates (``[design] map_joints``, default every micro joint), the
+    others dropped; the base its base coordinates, which also normalise.
+    """
+    map_q = desc.map_coordinates
+    drop = [q for q in desc.micro_coordinates if q not in map_q]
+    mm = full.drop(drop) if drop else full
+    qb = desc.base_coordinates
+    return maps.prediction_maps(mm, map_q, qb, norm_coords=qb)
+
+
+def rank_picks(kt: pd.DataFrame, mt: pd.DataFrame, cols: list[str], methods, top: int):
+    """Each map's pick with κ there and its regret, and each method's ``top`` κ-best.
+
+    Parameters
+    ----------
+    kt : DataFrame
+        Per configuration and method: ``cols``, ``method``, ``kappa_per_s``,
+        ``flag`` (only ``"ok"`` rows compete for best).
+    mt : DataFrame
+        Per configuration: ``cols`` and ``cm, adm, mim``.
+    cols : list of str
+        Configuration columns.
+    methods : sequence of str
+    top : int
+
+    Returns
+    -------
+    picks, best : DataFrame
+        ``picks``: per method and map, the map's maximum (first of ties in
+        grid order), ``kappa_per_s`` there, ``flag``, ``kappa_best_per_s``
+        and ``regret_per_s`` (best minus κ at the pick).  ``best``: per
+        method the ``top`` κ-best configurations with ``rank``.
+    """
     picks, best = [], []
     for meth in methods:
         km = kt[(kt.method == meth) & (kt.flag == "ok")]

@@ -31,6 +31,11 @@ advise FILE [--method im|pped|all] [--grid DEG] [--macro JOINT=DEG] [--out DIR] 
     For a manipulator description file (:mod:`mmlib.manipulator`): locked
     modes, gains, eigenvalue kappa over the micro joint grid, the three maps,
     their picks and regret, the decentralised-PD bound (unless ``--no-bound``).
+study FILE [--method LIST] [--grid DEG] [--macro JOINT=DEG] [--no-time-history] [--out DIR]
+      [--json]
+    The Chapter 5 study of a described manipulator (:mod:`mmlib.study`): per
+    method the kappa surfaces (first-mode pole, slowest strain pole, release
+    fit), the maps, their r2, the picks and regret; tidy CSVs with ``--out``.
 
 Adding a subcommand
 -------------------
@@ -601,23 +606,30 @@ def _add_advise(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=_run_advise)
 
 
+def _macro(items: Sequence[str]) -> dict:
+    """``--macro JOINT=DEG`` options as ``{joint: deg}`` (CLIError naming the bad one)."""
+    import math
+
+    macro = {}
+    for item in items:
+        name, sep, val = item.partition("=")
+        try:
+            macro[name.strip()] = float(val)
+        except ValueError:
+            sep = ""
+        if not sep or not math.isfinite(macro.get(name.strip(), math.nan)):
+            raise CLIError(f"--macro {item!r}: expected JOINT=DEG, e.g. L2=45", 2)
+    return macro
+
+
 def _run_advise(args: argparse.Namespace) -> int:
     import json
-    import math
 
     from . import advise, manipulator
 
     try:
         desc = manipulator.load(args.file)
-        macro = {}
-        for item in args.macro:
-            name, sep, val = item.partition("=")
-            try:
-                macro[name.strip()] = float(val)
-            except ValueError:
-                sep = ""
-            if not sep or not math.isfinite(macro.get(name.strip(), math.nan)):
-                raise CLIError(f"--macro {item!r}: expected JOINT=DEG, e.g. L2=45", 2)
+        macro = _macro(args.macro)
         if macro:
             desc = desc.with_macro(**macro)
         methods = None if args.method == "all" else (args.method,)
@@ -637,6 +649,67 @@ def _run_advise(args: argparse.Namespace) -> int:
     return 0
 
 
+def _add_study(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser(
+        "study",
+        help="the Chapter 5 study (kappa surfaces, maps, r2, picks) of a description file",
+        description=(
+            "Run the study the thesis ran for OLS (Chapter 5) on a manipulator description "
+            "(TOML, see mmlib.manipulator): per configuration of the micro joint grid and per "
+            "gain method, three named kappa readings (the first-mode pole, eq. 4.17-4.18; the "
+            "slowest strain-carrying pole; the strain-energy fit of the simulated release "
+            "from 1 cm of base deflection, §5.1.2), the CM, ADM and MIM maps, the r2 of each "
+            "map against each method, each map's pick and its regret (mmlib.study). "
+            "Configurations the method cannot trust are flagged and left out of every "
+            "statistic."),
+    )
+    p.add_argument("file", metavar="FILE", help="manipulator description (.toml)")
+    p.add_argument("--method", metavar="LIST",
+                   help="comma-separated gain methods: im, pped, and behind an axially rigid "
+                        "link pped_a, pped_b (default: the file's [design] methods)")
+    p.add_argument("--grid", type=float, default=15.0, metavar="DEG",
+                   help="grid step of the micro joints with a range (default 15 deg)")
+    p.add_argument("--macro", action="append", default=[], metavar="JOINT=DEG",
+                   help="change a macro joint angle of the file (repeatable), e.g. L2=45")
+    p.add_argument("--no-time-history", action="store_true",
+                   help="poles only: skip the simulated releases and their fits")
+    p.add_argument("--out", metavar="DIR",
+                   help="write kappa.csv, maps.csv, r2.csv, picks.csv, best.csv to DIR")
+    p.add_argument("--json", action="store_true", help="print a JSON summary instead of text")
+    p.set_defaults(func=_run_study)
+
+
+def _run_study(args: argparse.Namespace) -> int:
+    import json
+
+    from . import manipulator, study
+
+    try:
+        desc = manipulator.load(args.file)
+        macro = _macro(args.macro)
+        if macro:
+            desc = desc.with_macro(**macro)
+        methods = None
+        if args.method is not None:
+            methods = [m.strip() for m in args.method.split(",") if m.strip()]
+            if not methods:
+                raise CLIError(f"--method {args.method!r}: no method named", 2)
+        st = study.study(desc, methods=methods, step_deg=args.grid,
+                         time_history=not args.no_time_history)
+    except (manipulator.DescriptionError, ValueError) as exc:
+        raise CLIError(str(exc), 2) from None
+    files = study.write(st, args.out) if args.out else []
+    if args.json:
+        out = study.summary(st)
+        out["files"] = [str(f) for f in files]
+        print(json.dumps(out, indent=1, allow_nan=False))
+    else:
+        print(study.report(st))
+        for f in files:
+            print(f"wrote {f}")
+    return 0
+
+
 #: Functions that each add one subcommand, in the order shown by ``--help``.
 SUBCOMMANDS: list[Callable[[argparse._SubParsersAction], None]] = [
     _add_tables,
@@ -646,6 +719,7 @@ SUBCOMMANDS: list[Callable[[argparse._SubParsersAction], None]] = [
     _add_fit_impact,
     _add_kappa,
     _add_advise,
+    _add_study,
 ]
 
 

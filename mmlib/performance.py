@@ -26,7 +26,7 @@ from typing import Callable, Sequence
 import numpy as np
 import pandas as pd
 
-from . import kappa, maps, recipes, simulate
+from . import grids, kappa, maps, recipes, simulate
 from .gains import GainSet
 from .modal import eig_checked
 from .models import SARA_JOINTS, VS_SYSTEMS, ols, vs_manipulator
@@ -44,6 +44,8 @@ __all__ = [
     "OLS_MATRICES",
     "vs_study",
     "ols_study",
+    "grid_study",
+    "FLAGS",
     "vs_maps",
     "ols_maps",
     "correlations",
@@ -246,9 +248,9 @@ def vs_study(systems: Sequence = tuple(VS_SYSTEMS), theta_deg: Sequence[float] |
 
 #: The 15 deg OLS grid of §5.2.1: -180..165 deg, 24 x 24 = 576 unique configurations
 #: (plots repeat the -180 deg edge at +180 deg).
-OLS_GRID_DEG = np.arange(-180.0, 180.0 - 1e-9, 15.0)
+OLS_GRID_DEG = grids.OLS_DEG
 #: The VS link-angle grid: 5 deg steps over 360 deg (72 unique angles).
-VS_GRID_DEG = np.arange(-180.0, 180.0 - 1e-9, 5.0)
+VS_GRID_DEG = grids.VS_DEG
 
 
 #: Gain-matrix structure per method for the OLS simulations.  §5.2.2 presents
@@ -298,18 +300,88 @@ def ols_study(theta_s1_deg: Sequence[float] | None = None,
         if matrices.get(meth) not in ("full", "diagonal"):
             raise ValueError(f"matrices for {meth!r} must be 'full' or 'diagonal', "
                              f"got {matrices.get(meth)!r}")
+    def design(c, meth):
+        gs = recipes.ols_gains(meth, c["theta_s1_deg"], c["theta_s2_deg"], 0.0,
+                               diagonal=matrices[meth] == "diagonal", zeta=zeta,
+                               reduction=reduction)
+        return gs, dict(matrices=matrices[meth])
+
+    configs = [dict(theta_s1_deg=a, theta_s2_deg=b) for a in g1 for b in g2]
+    return grid_study(configs, design, methods, ["y_b", "theta_b"], window=window,
+                      time_history=time_history, label="OLS", progress=progress)
+
+
+#: Per-configuration flags of :func:`grid_study` with ``flags=True`` (``flag`` column).
+FLAGS = ("ok", "im_no_real_gains", "unstable", "no_dominant_pole")
+
+
+def grid_study(configs: Sequence[dict], design: Callable, methods: Sequence[str],
+               base: Sequence[str], *, window: FitWindow = DEFAULT_WINDOW,
+               q_b0: Sequence[float] = Q_B0, time_history: bool = True, flags: bool = False,
+               label: str = "study", progress=None) -> pd.DataFrame:
+    """The Chapter 5 study of one manipulator over a set of configurations.
+
+    For each configuration and method: the gains (``design``), the three κ
+    readings of :func:`case_kappa` -- ``kappa_per_s`` the first-mode pole
+    (eq. 4.17), ``kappa_slowest_per_s`` the slowest strain-carrying pole,
+    ``kappa_fit_per_s`` the strain-energy fit of the simulated release from
+    ``q_b0`` (eq. 4.18, §5.1.2) -- and for IM the change of the dominant mode
+    under the IM compliance (Figures 5.3, 5.6, 5.11).  :func:`ols_study` is
+    this study on :func:`mmlib.models.ols` with :func:`mmlib.recipes.ols_gains`;
+    :func:`mmlib.study.study` is it on a described manipulator.
+
+    Parameters
+    ----------
+    configs : sequence of dict
+        One dict of configuration columns per configuration (e.g.
+        ``theta_s1_deg, theta_s2_deg``), copied into each row.
+    design : callable
+        ``design(config, method) -> (GainSet or None, dict)``: the gains and
+        extra columns of the row (e.g. ``matrices``).  ``None`` gains mean the
+        method has no design there; the dict then carries the ``flag``.
+    methods : sequence of str
+    base : sequence of str
+        Base coordinates deflected at release.
+    window, q_b0, time_history
+        As :func:`case_kappa`.
+    flags : bool
+        Add a ``flag`` column (:data:`FLAGS`) and flag, instead of raising,
+        a closed loop without a pole carrying the locked first mode.
+    label : str
+        Progress label.
+    progress : file-like or False, optional
+        As :func:`vs_study`.
+
+    Returns
+    -------
+    DataFrame
+        The configuration columns, ``method``, the design's columns, the
+        columns of :func:`case_kappa`, and for ``im`` rows ``freq_change`` and
+        ``mode_shape_error``.
+    """
     rows = []
-    jobs = [(a, b) for a in g1 for b in g2]
-    bar = Progress("OLS", len(jobs), stream=progress)
-    for a, b in jobs:
+    bar = Progress(label, len(configs), stream=progress)
+    for c in configs:
         for meth in methods:
-            diag = matrices[meth] == "diagonal"
-            gs = recipes.ols_gains(meth, a, b, 0.0, diagonal=diag, zeta=zeta,
-                                   reduction=reduction)
-            row = dict(theta_s1_deg=a, theta_s2_deg=b, method=meth,
-                       matrices=matrices[meth])
-            row.update(case_kappa(gs, ["y_b", "theta_b"], window=window,
-                                  time_history=time_history))
+            gs, extra = design(c, meth)
+            row = dict(c, method=meth, **extra)
+            if gs is None:
+                if flags:
+                    row.setdefault("flag", "im_no_real_gains")
+                    row.setdefault("stable", False)
+                rows.append(row)
+                continue
+            try:
+                row.update(case_kappa(gs, base, window=window, q_b0=q_b0,
+                                      time_history=time_history))
+            except ValueError:
+                if not flags:
+                    raise
+                row.update(stable=gs.closed_loop().stable, flag="no_dominant_pole")
+                rows.append(row)
+                continue
+            if flags:
+                row["flag"] = "ok" if row["stable"] else "unstable"
             if meth == "im":
                 ch = maps.dominant_mode_change(gs.plant(), gs.joints, gs.P)
                 row.update(freq_change=ch.frac_change, mode_shape_error=ch.shape_error)

@@ -1,4 +1,4 @@
-"""The README's own-manipulator example runs and prints what the README says (issue 15).
+"""The README's own-manipulator examples run and print what the README says (issues 15, 21).
 
 The description file, the command and the printed output are read from README.md (the
 blocks after the ``<!-- advise-example: ... -->`` markers), so a change of the library that
@@ -10,13 +10,15 @@ from __future__ import annotations
 import re
 import shlex
 
+import pytest
+
 from mmlib import cli
 from mmlib.paths import ROOT
 
 
-def _blocks() -> dict[str, tuple[str, str]]:
+def _blocks(kind: str = "advise") -> dict[str, tuple[str, str]]:
     text = (ROOT / "README.md").read_text(encoding="utf-8")
-    pat = re.compile(r"<!-- advise-example: (\w+)([^>]*?) -->\s*```\w*\n(.*?)```", re.S)
+    pat = re.compile(rf"<!-- {kind}-example: (\w+)([^>]*?) -->\s*```\w*\n(.*?)```", re.S)
     return {m.group(1): (m.group(2).strip(), m.group(3)) for m in pat.finditer(text)}
 
 
@@ -26,10 +28,12 @@ def test_readme_has_the_three_blocks():
     assert len(b["file"][1].strip().splitlines()) <= 20
 
 
-def test_readme_example_prints_what_the_readme_says(tmp_path, monkeypatch, capsys):
-    b = _blocks()
-    name, toml = b["file"]
+@pytest.mark.parametrize("kind", ["advise", "study"])
+def test_readme_example_prints_what_the_readme_says(kind, tmp_path, monkeypatch, capsys):
+    name, toml = _blocks()["file"]  # the study example runs on the advise example's arm
     (tmp_path / name).write_text(toml, encoding="utf-8")
+    b = _blocks(kind)
+    assert set(b) >= {"command", "output"}
     line = b["command"][1].strip()
     assert line.startswith("$ python -m mmlib ")
     argv = shlex.split(line[len("$ python -m mmlib "):])

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import ast
 import functools
+import re
 from pathlib import Path
 
 import pytest
@@ -192,3 +193,23 @@ def test_no_hand_built_state_matrix_or_stability_tolerance(mod):
 def test_the_patterns_would_be_found():
     text = (PKG / "closedloop.py").read_text(encoding="utf-8")
     assert "A[:, :n, n:] = np.eye(n)" in text  # the primitive itself matches a pattern
+
+
+# -- one place for the grids -------------------------------------------------------------------
+# Every study's configuration grid is a named constant of mmlib.grids, under its one +-180 deg
+# convention (half-open for statistics, closed only where a figure plots the edge twice).
+_GRID_PATTERNS = (re.compile(r"arange\(\s*-180"), re.compile(r"range\(\s*-180"),
+                  re.compile(r"linspace\(\s*-180"))
+
+
+@pytest.mark.parametrize("mod", sorted(MODULES))
+def test_grids_are_defined_in_one_place(mod):
+    if mod == "mmlib.grids":
+        return
+    text = MODULES[mod].read_text(encoding="utf-8")
+    for pattern in _GRID_PATTERNS:
+        assert not pattern.search(text), f"{mod}: {pattern.pattern!r} (use mmlib.grids)"
+
+
+def test_the_grid_pattern_would_be_found():
+    assert _GRID_PATTERNS[0].search((PKG / "grids.py").read_text(encoding="utf-8"))

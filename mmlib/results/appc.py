@@ -20,7 +20,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from .. import thesis
+from .. import grids, thesis
 from ..modal import guyan_model, modes
 from ..models import SARA_BASE, laura_sara
 from ..cache import cached
@@ -31,11 +31,11 @@ __all__ = ["APPENDIX_C_GRID_DEG", "APPENDIX_C_LAURA2_DEG", "APPENDIX_C_SWEEP_DEG
            "appendix_c_sweep"]
 
 #: Grid of Appendix C (Figures C.1-C.4): SARA shoulder and elbow angles (deg).
-APPENDIX_C_GRID_DEG = np.arange(-180.0, 180.0 + 1e-9, 15.0)
+APPENDIX_C_GRID_DEG = grids.APPENDIX_C_DEG
 #: LAURA elbow angles of Figures C.1-C.4 (deg).
 APPENDIX_C_LAURA2_DEG = (0.0, 45.0)
 #: theta_L2 sweep of Figure C.5 (deg).
-APPENDIX_C_SWEEP_DEG = np.arange(-90.0, 90.0 + 1e-9, 2.5)
+APPENDIX_C_SWEEP_DEG = grids.APPENDIX_C_SWEEP_DEG
 
 
 def _guyan_pair(tL2, s1=0.0, s2=0.0):

@@ -48,7 +48,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from .. import bounds, maps, methods, msd, recipes, simulate, sweeps, tuning
+from .. import bounds, grids, maps, methods, msd, recipes, simulate, sweeps, tuning
 from .. import performance as pf
 from ..cache import cached
 from ..models import SARA_BASE, SARA_JOINTS, VS_SYSTEMS, laura_sara, ols
@@ -103,7 +103,7 @@ _LS_IM = dict(diagonal=True, reduction=recipes.IM_REDUCTION)  # the experiments'
 
 
 def _grid(step):
-    return np.arange(-180.0, 180.0 - 1e-9, step)
+    return grids.circle(step)
 
 
 def _configs():

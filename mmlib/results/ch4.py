@@ -20,7 +20,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from .. import examples, gains, kappa, modal, recipes, simulate
+from .. import examples, gains, grids, kappa, modal, recipes, simulate
 from ..cache import cached
 from .registry import register
 
@@ -32,7 +32,7 @@ __all__ = ["KAPPA_SEEDS", "KAPPA_NOISE", "MAP_GRID_DEG", "synthetic_decay", "kap
 KAPPA_SEEDS = (0, 1, 2, 3, 4, 5)
 KAPPA_NOISE = (0.0, 0.01, 0.05)
 #: 30 deg grid of the LAURA-SARA prediction maps (deg).
-MAP_GRID_DEG = np.arange(-180.0, 180.0 + 1e-9, 30.0)
+MAP_GRID_DEG = grids.CH4_MAP_DEG
 
 
 def synthetic_decay(seed: int, *, kappa_true: float = 0.5, f_hz: float = 0.45,

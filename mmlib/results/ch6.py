@@ -39,7 +39,7 @@ from functools import lru_cache
 import numpy as np
 import pandas as pd
 
-from .. import experiment, freqchange, gains, kappa, maps, performance, recipes, thesis
+from .. import experiment, freqchange, gains, grids, kappa, maps, performance, recipes, thesis
 from ..modal import decouple_translations, guyan_model, modes
 from ..models import SARA_BASE, SARA_JOINTS, laura_sara, ols
 from ..stats import r2
@@ -59,9 +59,9 @@ __all__ = ["EXPERIMENT_GRID_DEG", "LAURA2_DEG", "MAP_GRID_DEG", "measured_kappa"
 #: LAURA elbow angles of the experiments (§6.1).
 LAURA2_DEG = (-15.0, 60.0)
 #: 45 deg grid of the experiments (Figures 6.4-6.6), -180..180 deg inclusive.
-EXPERIMENT_GRID_DEG = np.arange(-180.0, 180.0 + 1e-9, 45.0)
+EXPERIMENT_GRID_DEG = grids.EXPERIMENT_PLOT_DEG
 #: 15 deg grid of Figures 6.7-6.9 (-180..165 deg; plots close it at +180).
-MAP_GRID_DEG = np.arange(-180.0, 180.0 - 1e-9, 15.0)
+MAP_GRID_DEG = grids.CH6_MAP_DEG
 
 
 @register("table_6_2", description="Table 6.2: first mode shape at the SARA base, SARA "
@@ -457,7 +457,7 @@ def other_experiment_claims() -> list[dict]:
         "condition of the LAURA stiffness matrix",
         why="'much improved' read as at least twice the grid mean"))
     full = d[d.series == "full"]
-    n_grid = len(EXPERIMENT_GRID_DEG[:-1]) ** 2 * len(LAURA2_DEG)
+    n_grid = len(grids.EXPERIMENT_DEG) ** 2 * len(LAURA2_DEG)
     share = len(full) / n_grid
     out.append(claim(
         "§6.2.1: SARA stable with the full P-PED matrices 'in a few configurations' (share of "
@@ -539,7 +539,7 @@ def predicted_claims() -> list[dict]:
 STIFF_REFERENCE = (5.0, 0.05)
 #: Roots of eq. 3.37 read (see :func:`mmlib.gains.im_gains_diagonal`).
 ROOTS = ("rule_of_thumb", "printed", "other")
-_READING_GRIDS = {45: EXPERIMENT_GRID_DEG[:-1], 15: MAP_GRID_DEG}
+_READING_GRIDS = {45: grids.EXPERIMENT_DEG, 15: MAP_GRID_DEG}
 
 
 def _stiff_gains(M_rr: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -683,8 +683,8 @@ def _ch6_predicted() -> pd.DataFrame:
     rows = []
     base, q0 = PREDICTED_RELEASE
     for tL2 in LAURA2_DEG:
-        for s1 in EXPERIMENT_GRID_DEG[:-1]:
-            for s2 in EXPERIMENT_GRID_DEG[:-1]:
+        for s1 in grids.EXPERIMENT_DEG:
+            for s2 in grids.EXPERIMENT_DEG:
                 for meth in ("pped", "im"):
                     row = dict(laura2_deg=tL2, theta_s1_deg=s1, theta_s2_deg=s2, method=meth)
                     try:

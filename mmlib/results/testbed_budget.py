@@ -56,7 +56,7 @@ import numpy as np
 import pandas as pd
 
 from .. import gains as gains_mod
-from .. import kappa, thesis
+from .. import grids, kappa, thesis
 from ..cache import cached
 from ..closedloop import discrete_verdict, verdict
 from ..models import SARA_JOINTS, laura_sara
@@ -80,7 +80,7 @@ __all__ = ["full_matrix_stability", "testbed_loss_budget", "calibration_band",
            "regeneration_ensemble", "regeneration_sensitivity",
            "pped_special_configurations", "BUDGET_RECORD_ONLY", "N_SPECIAL"]
 
-_GRID = ch6.EXPERIMENT_GRID_DEG[:-1]
+_GRID = grids.EXPERIMENT_DEG
 #: Frequency grid of the delay margins (coarser than the module default, 0.01-2000 Hz).
 _OMEGA = 2 * np.pi * np.logspace(-2, np.log10(2000.0), 400)
 

@@ -47,6 +47,7 @@ from functools import lru_cache
 
 import numpy as np
 
+from .. import grids
 from ..closedloop import discrete_verdict
 from ..recipes import laura_sara_gains, pped_stiff_share
 from . import diagnostics
@@ -59,7 +60,7 @@ __all__ = ["N_SPECIAL", "SPECIAL_GRID_DEG", "SPECIAL_CONFIGURATIONS", "SHARE_TIE
 #: Special configurations per LAURA angle (§6.2.1 "some of these configurations").
 N_SPECIAL = 6
 #: The grid the special configurations are chosen on: the prediction maps' 15 degrees (§6.3.1).
-SPECIAL_GRID_DEG = tuple(float(a) for a in range(-180, 180, 15))
+SPECIAL_GRID_DEG = tuple(float(a) for a in grids.SPECIAL_DEG)
 
 
 #: The special configurations ``(theta_L2, theta_S1, theta_S2)`` of the committed records

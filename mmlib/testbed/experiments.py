@@ -45,6 +45,7 @@ import numpy as np
 import pandas as pd
 from scipy.linalg import expm
 
+from .. import grids
 from ..experiment import KAPPA_WINDOW
 from ..closedloop import state_matrix
 from ..kappa import fit_decay
@@ -73,7 +74,7 @@ TABLE_6_1 = {-15: (-30.0, 0.0, -45.0, -15.0), 60: (-20.0, 0.0, 40.0, 60.0)}
 #: Deployment trajectory timing: start, end of LAURA motion, switch to damping gains (s).
 DEPLOY_TIMES = (-5.0, -2.0, 0.0)
 #: The 45 degree grid of theta_S1 and theta_S2 (§6.1).
-GRID_DEG = tuple(float(a) for a in range(-180, 180, 45))
+GRID_DEG = tuple(float(a) for a in grids.EXPERIMENT_DEG)
 #: LAURA proportional gains (Nm/rad), §2.4.1 and §6.1.
 LAURA_GAINS = (8000.0, 4000.0)
 #: The series of deployment experiments (:attr:`Spec.series`), §6.1-6.2.1.
