@@ -47,8 +47,10 @@ Modules (by topic, in the style of python-control):
   impact records, strain energy from gauges, experimental kappa (Ch. 2, 6).
 - :mod:`mmlib.testbed` -- the virtual test bed that writes ``data/raw``
   (never imported by the analysis modules).
+- :mod:`mmlib.studies` -- the studies behind the tables (one module per part
+  of the thesis, each cached); the test bed's own are :mod:`mmlib.testbed.budget`.
 - :mod:`mmlib.results` -- the thesis's tables and claims, one module per
-  chapter, the registry behind ``python -m mmlib tables``, the scorecard, and
+  chapter, each calling the studies, the registry behind ``python -m mmlib tables``, the scorecard, and
   the regeneration check behind ``make check`` (:mod:`mmlib.results.check`;
   built on everything above; nothing above imports it).
 - :mod:`mmlib.thesis` -- the thesis's printed values, typed once, with sources.

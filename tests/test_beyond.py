@@ -109,7 +109,7 @@ def test_bound_without_search_is_the_best_start():
 
 
 def test_bound_is_at_least_im_and_pped_on_every_configuration(monkeypatch):
-    from mmlib.results import beyond as B
+    from mmlib.studies import beyond as B
 
     for name, step in (("BOUND_VS_STEP_DEG", 90.0), ("BOUND_OLS_STEP_DEG", 120.0),
                        ("BOUND_LS_STEP_DEG", 180.0)):

@@ -82,15 +82,21 @@ def test_a_study_keys_on_its_import_closure_only():
         if "@cached" in p.read_text():
             rel = p.relative_to(paths.ROOT).with_suffix("")
             studies.append(".".join(rel.parts))
-    assert "mmlib.results.ch6" in studies and "mmlib.cache" not in studies
+    assert "mmlib.studies.chapter6" in studies and "mmlib.cache" not in studies
+    # the studies live below the tables (issue 21's study layer): none in mmlib.results, and
+    # no study's closure reaches a results module, so editing a table's shape or a claim's
+    # text recomputes nothing
+    assert not [m for m in studies if m.startswith("mmlib.results")]
     for mod in studies:
         c = cache.closure(mod)
-        assert mod in c and "mmlib.cache" in c and "mmlib.results" in c  # its package
+        assert mod in c and "mmlib.cache" in c, mod
+        assert mod.rpartition(".")[0] in c  # its package
         assert "mmlib.plotting" not in c and "mmlib.cli" not in c, mod
+        assert not [m for m in c if m.startswith("mmlib.results")], mod
     # the test bed's studies reach the comparison and the analysis it uses
-    c = cache.closure("mmlib.results.testbed_budget")
+    c = cache.closure("mmlib.testbed.budget")
     assert {"mmlib.testbed.sensitivity", "mmlib.testbed.compare", "mmlib.experiment"} <= set(c)
-    assert cache.fingerprint("mmlib.results.ch2") != cache.fingerprint("mmlib.results.ch6")
+    assert cache.fingerprint("mmlib.studies.chapter2") != cache.fingerprint("mmlib.studies.chapter6")
     assert cache.fingerprint() == cache.fingerprint(None)
 
 

@@ -95,16 +95,16 @@ def test_saturation_share_counts_samples_at_the_limit():
 
 def test_record_budget_switches_exactly_one_effect_off():
     # each record-budget case is the calibrated test bed with one instrument effect off
-    from mmlib.results import testbed_budget as tb
+    from mmlib.testbed import budget as tb
     from mmlib.testbed.truth import TruthParameters
 
-    tp0, inst0 = tb._record_variant("none")
+    tp0, inst0 = tb.record_variant("none")
     assert tp0 == TruthParameters.calibrated() and inst0 == Instruments()
-    tp, inst = tb._record_variant("torque_limits")
+    tp, inst = tb.record_variant("torque_limits")
     assert not tp.torque_limits and tp == replace(tp0, torque_limits=False) and inst == inst0
-    tp, inst = tb._record_variant("encoder_quantisation")
+    tp, inst = tb.record_variant("encoder_quantisation")
     assert tp == tp0 and min(inst.encoder_ppr.values()) >= 2 ** 48
     assert replace(inst, encoder_ppr=inst0.encoder_ppr) == inst0
-    tp, inst = tb._record_variant("gauge_noise")
+    tp, inst = tb.record_variant("gauge_noise")
     assert tp == tp0 and inst == replace(inst0, gauge_noise_microstrain=0.0)
-    assert len(tb._record_budget_specs()) == 254  # the whole grid, both methods
+    assert len(tb.record_budget_specs()) == 254  # the whole grid, both methods

@@ -80,7 +80,8 @@ def test_the_graph_sees_known_edges():
     g = _graph()
     assert "mmlib.modal" in g["mmlib.gains"]
     assert "mmlib.results.registry" in g["mmlib.results.ch2"]
-    assert "mmlib.impact" in g["mmlib.results.ch2"]
+    assert "mmlib.studies.chapter2" in g["mmlib.results.ch2"]
+    assert "mmlib.impact" in g["mmlib.studies.chapter2"]
 
 
 def test_no_import_cycle():
@@ -213,3 +214,58 @@ def test_grids_are_defined_in_one_place(mod):
 
 def test_the_grid_pattern_would_be_found():
     assert _GRID_PATTERNS[0].search((PKG / "grids.py").read_text(encoding="utf-8"))
+
+
+# -- a study layer -----------------------------------------------------------------------------
+# Every computation behind a table lives in mmlib.studies (or, where it needs the test bed, in
+# mmlib.testbed.budget); a results module calls studies and shapes tables and claims.  It imports
+# no model, gain, closed-loop or simulation module, defines no cached study, and imports no
+# other results module but the registry and the scorecard helpers.
+_RESULTS_EXEMPT = {"mmlib.results", "mmlib.results.registry", "mmlib.results.scorecard",
+                   "mmlib.results.summary", "mmlib.results.check"}
+_RESULTS_MAY_IMPORT = {"mmlib.thesis", "mmlib.stats", "mmlib.paths", "mmlib.grids",
+                       "mmlib.results.registry", "mmlib.results.scorecard"}
+_TABLE_MODULES = sorted(m for m in MODULES if m.startswith("mmlib.results.")
+                        and m not in _RESULTS_EXEMPT)
+
+
+def _allowed_for_results(mod: str, dep: str) -> bool:
+    if dep in _RESULTS_MAY_IMPORT or dep.startswith("mmlib.studies"):
+        return True
+    return mod == "mmlib.results.testbed_budget" and dep == "mmlib.testbed.budget"
+
+
+@pytest.mark.parametrize("mod", _TABLE_MODULES)
+def test_results_modules_only_call_studies(mod):
+    for dep in _graph()[mod]:
+        assert _allowed_for_results(mod, dep), (
+            f"{mod} imports {dep}: a table module calls mmlib.studies (or mmlib.testbed.budget) "
+            "and shapes tables; computations belong in a study")
+
+
+@pytest.mark.parametrize("mod", _TABLE_MODULES)
+def test_results_modules_define_no_study(mod):
+    text = MODULES[mod].read_text(encoding="utf-8")
+    for pattern in ("@cached", "lru_cache", "ProcessPoolExecutor"):
+        assert pattern not in text, f"{mod}: {pattern} (a cached study belongs in mmlib.studies)"
+
+
+def test_studies_never_import_results():
+    for mod in MODULES:
+        if mod.startswith("mmlib.studies") or mod == "mmlib.testbed.budget":
+            bad = [d for d in _graph()[mod] if d.startswith("mmlib.results")]
+            assert not bad, f"{mod} imports {bad}"
+
+
+def test_the_analysis_never_imports_the_studies():
+    for mod in MODULES:
+        if _layer(mod) == "analysis" and not mod.startswith("mmlib.studies"):
+            bad = [d for d in _graph()[mod] if d.startswith("mmlib.studies")]
+            assert not bad, f"{mod} imports {bad}: the studies are built on the analysis"
+
+
+def test_the_study_rule_would_catch_a_sideways_import():
+    assert not _allowed_for_results("mmlib.results.ch7", "mmlib.results.ch6")
+    assert not _allowed_for_results("mmlib.results.ch6", "mmlib.recipes")
+    assert not _allowed_for_results("mmlib.results.ch6", "mmlib.testbed.budget")
+    assert _allowed_for_results("mmlib.results.testbed_budget", "mmlib.testbed.budget")

@@ -13,7 +13,8 @@ printed values:
 - :mod:`~mmlib.results.ch6` -- SARA base stiffness, the IM frequency change
   (Figure 6.6) and the experiments;
 - :mod:`~mmlib.results.testbed_budget` -- why Chapter 6 differs, measured on the
-  test bed itself (the one results module allowed to import :mod:`mmlib.testbed`);
+  test bed itself (the one results module allowed to import the test bed's studies,
+  :mod:`mmlib.testbed.budget`);
 - :mod:`~mmlib.results.appc` -- Appendix C (Guyan reduction);
 - :mod:`~mmlib.results.ch7` -- the conclusions, each against the evidence.
 
@@ -28,9 +29,13 @@ every table: there is no import at the bottom of a file and no cycle (the
 chapter modules import the analysis modules of :mod:`mmlib`, never the
 reverse).
 
-The analysis itself lives below this package (:mod:`mmlib.impact`,
-:mod:`mmlib.experiment`, :mod:`mmlib.performance`, :mod:`mmlib.recipes`, ...):
-this package calls it and shapes tables, nothing else.
+The computations live below this package: the studies of :mod:`mmlib.studies`
+(and the test bed's, :mod:`mmlib.testbed.budget`), built on the analysis modules
+(:mod:`mmlib.impact`, :mod:`mmlib.experiment`, :mod:`mmlib.performance`,
+:mod:`mmlib.recipes`, ...).  A chapter module calls studies and shapes tables and
+claims, nothing else: it imports no model, gain, closed-loop or simulation module,
+defines no cached study and imports no other chapter module
+(``tests/test_structure.py``).
 """
 
 from __future__ import annotations

@@ -17,44 +17,16 @@ Van Vliet (1997), Appendix C (eq. C.4-C.10, Figures C.1-C.5).
 
 from __future__ import annotations
 
-import numpy as np
 import pandas as pd
 
-from .. import grids, thesis
-from ..modal import guyan_model, modes
-from ..models import SARA_BASE, laura_sara
-from ..cache import cached
+from .. import thesis
+from ..studies.appendix_c import (APPENDIX_C_GRID_DEG, APPENDIX_C_LAURA2_DEG, APPENDIX_C_SWEEP_DEG,
+                                  guyan_grid, guyan_sweep)
 from .registry import register
 from .scorecard import claim, claims_group
 
 __all__ = ["APPENDIX_C_GRID_DEG", "APPENDIX_C_LAURA2_DEG", "APPENDIX_C_SWEEP_DEG", "appendix_c",
            "appendix_c_sweep"]
-
-#: Grid of Appendix C (Figures C.1-C.4): SARA shoulder and elbow angles (deg).
-APPENDIX_C_GRID_DEG = grids.APPENDIX_C_DEG
-#: LAURA elbow angles of Figures C.1-C.4 (deg).
-APPENDIX_C_LAURA2_DEG = (0.0, 45.0)
-#: theta_L2 sweep of Figure C.5 (deg).
-APPENDIX_C_SWEEP_DEG = grids.APPENDIX_C_SWEEP_DEG
-
-
-def _guyan_pair(tL2, s1=0.0, s2=0.0):
-    m = laura_sara(tL2, s1, s2, sara="locked")
-    return modes(m).freq_hz[:2], modes(guyan_model(m, SARA_BASE)).freq_hz[:2]
-
-
-@cached
-def _appendix_c() -> pd.DataFrame:
-    rows = []
-    for tL2 in APPENDIX_C_LAURA2_DEG:
-        for s1 in APPENDIX_C_GRID_DEG:
-            for s2 in APPENDIX_C_GRID_DEG:
-                e, r = _guyan_pair(tL2, s1, s2)
-                for k in (0, 1):
-                    rows.append(dict(laura2_deg=tL2, theta_s1_deg=s1, theta_s2_deg=s2,
-                                     mode=k + 1, exact_hz=e[k], reduced_hz=r[k],
-                                     rel_error=r[k] / e[k] - 1.0))
-    return pd.DataFrame(rows)
 
 
 @register("appendix_c", description="Appendix C, Figures C.1-C.4: exact vs Guyan-reduced "
@@ -66,26 +38,21 @@ def appendix_c() -> pd.DataFrame:
     -180..180 deg inclusive, so the +-180 deg rows repeat one configuration
     (kept for closed surface plots like the thesis's).
     """
-    return _appendix_c().copy()
+    return guyan_grid().copy()
 
 
 @register("appendix_c_sweep", description="Appendix C, Figure C.5: exact vs reduced second "
           "frequency over theta_L2, SARA locked straight")
 def appendix_c_sweep() -> pd.DataFrame:
     """Figure C.5: second frequency over a ``theta_L2`` sweep, SARA straight."""
-    rows = []
-    for tL2 in APPENDIX_C_SWEEP_DEG:
-        e, r = _guyan_pair(tL2)
-        rows.append(dict(laura2_deg=tL2, mode=2, exact_hz=e[1], reduced_hz=r[1],
-                         rel_error=r[1] / e[1] - 1.0))
-    return pd.DataFrame(rows)
+    return guyan_sweep()
 
 
 @claims_group("appc")
 def appendix_c_claims() -> list[dict]:
     """Scorecard rows of §C.2.1-C.2.2 (errors of the reduced frequencies)."""
     out = []
-    ac = _appendix_c()
+    ac = guyan_grid()
     for tL2, ref in thesis.APPENDIX_C["mode1_max_err_pct"].items():
         sel = ac[(ac.laura2_deg == tL2) & (ac["mode"] == 1)]
         out.append(claim(f"App. C max mode-1 error, theta_L2 = {tL2:g} deg", "§C.2.1", "%",

@@ -3,7 +3,7 @@
 Registered tables
 -----------------
 ``zeta_sweep``
-    IM eigenvalue κ for the damping ratios of :data:`mmlib.tuning.ZETAS` on
+    IM eigenvalue κ for the damping ratios of :data:`mmlib.ZETAS` on
     VS1-VS4 (5 deg), OLS (15 deg) and LAURA-SARA (45 deg, design model, both
     LAURA angles of the experiments), and IM with Den Hartog's absorber
     tuning (frequency ``1/(1+mu)``, ``zeta_DH(mu)``, ``mu`` per configuration,
@@ -48,11 +48,13 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from .. import bounds, grids, maps, methods, msd, recipes, simulate, sweeps, tuning
-from .. import performance as pf
-from ..cache import cached
-from ..models import SARA_BASE, SARA_JOINTS, VS_SYSTEMS, laura_sara, ols
-from .ch7 import TRUNCATION
+from ..studies.beyond import (BOUND_LS_STEP_DEG, BOUND_OLS_STEP_DEG, BOUND_VS_STEP_DEG,
+                              CSD_LS_STEP_DEG, CSD_OLS_STEP_DEG, IM_ZETA, LQR_STEP_DEG,
+                              LS_LAURA2_DEG, LS_STEP_DEG, OLS_STEP_DEG, ONLINE_LS_STEP_DEG,
+                              ONLINE_OLS_STEP_DEG, TOP_SHARE, VS_STEP_DEG, VS_SYSTEMS, ZETAS,
+                              best_zeta, bound_results, choice_results, csd_r2_results,
+                              csd_results, den_hartog_rows, retuning_results, zeta_results)
+from ..studies.chapter6 import TRUNCATION
 from .registry import register
 from .scorecard import claim, claims_group
 
@@ -60,107 +62,6 @@ __all__ = ["VS_STEP_DEG", "OLS_STEP_DEG", "LS_STEP_DEG", "LS_LAURA2_DEG", "BOUND
            "BOUND_OLS_STEP_DEG", "BOUND_LS_STEP_DEG", "LQR_STEP_DEG", "ONLINE_OLS_STEP_DEG",
            "ONLINE_LS_STEP_DEG", "CSD_OLS_STEP_DEG", "CSD_LS_STEP_DEG", "TOP_SHARE", "zeta_results", "retuning_results",
            "bound_results", "choice_results"]
-
-#: Grid steps of issue 14: VS link angle 5 deg, OLS 15 deg, LAURA-SARA 45 deg.
-VS_STEP_DEG = 5.0
-OLS_STEP_DEG = 15.0
-LS_STEP_DEG = 45.0
-#: LAURA elbow angles of the experiments (§6.2).
-LS_LAURA2_DEG = (-15.0, 60.0)
-#: The bound is searched on the grids of the other tables (VS 5 deg, OLS 15 deg, LAURA-SARA
-#: 45 deg at both LAURA angles): about a minute on 2 cores, spent once by ``python -m mmlib
-#: tables`` (cached); notebook 08 reads the written table instead of searching again.
-BOUND_VS_STEP_DEG = VS_STEP_DEG
-BOUND_OLS_STEP_DEG = OLS_STEP_DEG
-BOUND_LS_STEP_DEG = LS_STEP_DEG
-#: The bound on LAURA-SARA at both experimental LAURA angles.
-BOUND_LS_LAURA2_DEG = LS_LAURA2_DEG
-#: Search options of :func:`mmlib.bounds.damping_bound_batch` used for the tables.
-BOUND_OPTIONS = dict(max_iter=40, min_step=0.1)
-#: Systems whose P-PED plant (all micro joints free) is searched as well; elsewhere the
-#: P-PED gains enter the bound as candidates only (their kappa, not a search from them).
-#: VS has one plant for both methods.
-BOUND_SEARCH_PPED_PLANT = ("OLS",)
-#: Systems with the second bound, maximising the slowest strain-carrying pole.
-BOUND_SLOWEST_SYSTEMS = ("VS1", "VS2", "VS3", "VS4", "OLS")
-#: The LQR reference on the OLS configurations with both angles multiples of 90 deg.
-LQR_STEP_DEG = 90.0
-#: The online retuning simulation (item 2b) on the OLS configurations with both angles multiples
-#: of 30 deg and the LAURA-SARA ones with multiples of 90 deg (cost of the simulations).
-ONLINE_OLS_STEP_DEG = 30.0
-ONLINE_LS_STEP_DEG = 90.0
-#: The Chapter 1 methods on the OLS 45 deg grid and LAURA-SARA 90 deg grid (both LAURA angles).
-CSD_OLS_STEP_DEG = 45.0
-CSD_LS_STEP_DEG = 90.0
-#: "Top 10 %" of :func:`configuration_choice`.
-TOP_SHARE = 0.10
-
-_Q_B0 = pf.Q_B0
-#: LAURA-SARA release for the online simulation: 1 cm along y of the SARA base (x, y, theta),
-#: the OLS/VS deflection of §5.1.2 applied to the SARA base.
-_LS_Q0 = (0.0, 0.01, 0.0)
-_LS_IM = dict(diagonal=True, reduction=recipes.IM_REDUCTION)  # the experiments' IM (§6.2.2)
-
-
-def _grid(step):
-    return grids.circle(step)
-
-
-def _configs():
-    """``(system, config dict, builder(zeta) -> IM GainSet)`` for every system of the sweep."""
-    out = []
-    for s in VS_SYSTEMS:
-        for a in _grid(VS_STEP_DEG):
-            out.append((s, dict(theta_r_deg=a),
-                        lambda z, s=s, a=a: recipes.vs_gains("im", s, a, zeta=z)))
-    for a in _grid(OLS_STEP_DEG):
-        for b in _grid(OLS_STEP_DEG):
-            out.append(("OLS", dict(theta_s1_deg=a, theta_s2_deg=b),
-                        lambda z, a=a, b=b: recipes.ols_gains("im", a, b, 0.0, diagonal=True,
-                                                              zeta=z)))
-    for L2 in LS_LAURA2_DEG:
-        for a in _grid(LS_STEP_DEG):
-            for b in _grid(LS_STEP_DEG):
-                out.append(("LAURA-SARA", dict(laura2_deg=L2, theta_s1_deg=a, theta_s2_deg=b),
-                            lambda z, L2=L2, a=a, b=b: recipes.laura_sara_gains(
-                                "im", L2, a, b, 0.0, zeta=z, **_LS_IM)))
-    return out
-
-
-def _try(build, *args, **kwargs):
-    try:
-        return build(*args, **kwargs)
-    except ValueError:  # diagonal IM without a real solution (eq. 3.37)
-        return None
-
-
-@cached
-def zeta_results() -> pd.DataFrame:
-    """The ζ sweep and the Den Hartog tuning (see module notes)."""
-    rows, sets = [], []
-    for system, cfg, build in _configs():
-        base = _try(build, recipes.IM_ZETA)
-        mu = np.nan if base is None else tuning.effective_mass_ratio(base.plant(), base.joints)
-        zdh = float(tuning.den_hartog_zeta(mu)) if np.isfinite(mu) else np.nan
-        for z in tuning.ZETAS:
-            g = _try(build, z)
-            rows.append(dict(system=system, **cfg, tuning="im", zeta=z, mu_eff=mu,
-                             zeta_den_hartog=zdh))
-            sets.append(g)
-        g = None if base is None else _try(tuning.retuned_im, base,
-                                           float(tuning.den_hartog_ratio(mu)), zeta=zdh)
-        rows.append(dict(system=system, **cfg, tuning="den_hartog", zeta=zdh, mu_eff=mu,
-                         zeta_den_hartog=zdh))
-        sets.append(g)
-    df = pd.DataFrame(rows)
-    ok = [i for i, g in enumerate(sets) if g is not None]
-    k = sweeps.gain_sets_kappa([sets[i] for i in ok], missing="nan")
-    df["kappa_per_s"] = np.nan
-    df.loc[ok, "kappa_per_s"] = k.kappa_per_s.to_numpy()
-    return df
-
-
-_CFG_COLS = ["theta_r_deg", "laura2_deg", "theta_s1_deg", "theta_s2_deg"]
 
 
 @register("zeta_sweep", description="IM kappa over the damping ratio zeta (VS1-VS4, OLS, "
@@ -171,80 +72,16 @@ def zeta_sweep() -> pd.DataFrame:
     return zeta_results().copy()
 
 
-def best_zeta(df: pd.DataFrame) -> pd.DataFrame:
-    """Per system: share of configurations whose best ζ is each value, and mean κ per ζ."""
-    im = df[df.tuning == "im"].dropna(subset=["kappa_per_s"])
-    keys = ["system"] + [c for c in _CFG_COLS if c in im]
-    idx = im.groupby(keys, dropna=False).kappa_per_s.idxmax()
-    best = im.loc[idx]
-    share = best.groupby("system").zeta.value_counts(normalize=True).rename("share_best")
-    mean = im.groupby(["system", "zeta"]).kappa_per_s.mean().rename("mean_kappa_per_s")
-    return pd.concat([mean, share], axis=1).fillna({"share_best": 0.0}).reset_index()
-
-
 @register("den_hartog_check", description="Appendix B (eq. B.5-B.8) frequency ratio and damping "
           "against Den Hartog's absorber optimum")
 def den_hartog_check() -> pd.DataFrame:
     """``mu, ratio_appendix_b, ratio_den_hartog, zeta_appendix_b, zeta_den_hartog``."""
-    rows = []
-    for mu in (0.01, 0.05, 0.1, 0.2, 0.5, 1.0, 2.0, 4.0):
-        r, z = tuning.appendix_b_tuning(1.0, mu, 1.0)
-        rows.append(dict(mu=mu, ratio_appendix_b=r, ratio_den_hartog=float(
-            tuning.den_hartog_ratio(mu)), zeta_appendix_b=z,
-            zeta_den_hartog=float(tuning.den_hartog_zeta(mu))))
-    return pd.DataFrame(rows)
+    return den_hartog_rows()
 
 
 # --------------------------------------------------------------------------
 # retuning
 # --------------------------------------------------------------------------
-@cached
-def retuning_results() -> pd.DataFrame:
-    """IM fixed, at the fixed point of retuning, and at the best tuning scale."""
-    rows, sets = [], []
-    for system, cfg, build in _configs():
-        if system not in ("OLS", "LAURA-SARA"):
-            continue
-        g = _try(build, recipes.IM_ZETA)
-        if g is None:
-            continue
-        rows.append(dict(system=system, **cfg))
-        sets.append(g)
-    df = pd.DataFrame(rows)
-    df["kappa_fixed_per_s"] = sweeps.gain_sets_kappa(sets, missing="nan").kappa_per_s.to_numpy()
-    fp = tuning.im_fixed_point_batch(sets, zeta=recipes.IM_ZETA)
-    df["kappa_fixed_point_per_s"] = [f.kappa for f in fp]
-    df["fixed_point_scale"] = [f.scale for f in fp]
-    df["fixed_point_converged"] = [f.converged for f in fp]
-    # a fixed point that did not converge is not a result: its kappa is withheld
-    df.loc[~df.fixed_point_converged, "kappa_fixed_point_per_s"] = np.nan
-    kb, sb = tuning.im_best_scale(sets, zeta=recipes.IM_ZETA)
-    df["kappa_best_scale_per_s"] = kb
-    df["best_scale"] = sb
-    # online retuning from the joint encoder (time-history kappa, with its like-for-like
-    # reference: the same simulation and fit with the gains as designed)
-    for col in ("kappa_designed_th_per_s", "kappa_online_per_s", "online_final_scale"):
-        df[col] = np.nan
-    df["online_updates"] = pd.array([pd.NA] * len(df), dtype="Int64")
-    lo, hi = tuning.OnlineRetuning().scale_limits
-    for i, g in enumerate(sets):
-        step = ONLINE_OLS_STEP_DEG if df.system.iloc[i] == "OLS" else ONLINE_LS_STEP_DEG
-        if df.theta_s1_deg.iloc[i] % step or df.theta_s2_deg.iloc[i] % step:
-            continue
-        base = ["y_b", "theta_b"] if df.system.iloc[i] == "OLS" else SARA_BASE
-        m = g.plant()
-        x0 = simulate.base_deflection_state(m, base, _Q_B0 if base != SARA_BASE else
-                                            _LS_Q0, rigid=g.joints)
-        ref = tuning.im_online(g, x0, zeta=recipes.IM_ZETA, update=False)
-        onl = tuning.im_online(g, x0, zeta=recipes.IM_ZETA)
-        df.loc[i, "kappa_designed_th_per_s"] = ref.kappa
-        df.loc[i, "kappa_online_per_s"] = onl.kappa
-        df.loc[i, "online_final_scale"] = onl.final_scale
-        df.loc[i, "online_updates"] = onl.updates
-    # within 5 % of a limit of the tuning scale: the estimate ran away rather than settled
-    fs = df.online_final_scale
-    df["online_at_limit"] = (fs <= 1.05 * lo) | (fs >= hi / 1.05)
-    return df
 
 
 @register("im_retuning", description="IM kappa as designed, retuned to its closed-loop dominant "
@@ -259,115 +96,6 @@ def im_retuning() -> pd.DataFrame:
 # --------------------------------------------------------------------------
 # the bound
 # --------------------------------------------------------------------------
-def _bound_cases():
-    """``(system, cfg, im GainSet, {pped method: GainSet (diagonal)}, {full pped: GainSet})``."""
-    out = []
-    for s in VS_SYSTEMS:
-        for a in _grid(BOUND_VS_STEP_DEG):
-            out.append((s, dict(theta_r_deg=a), recipes.vs_gains("im", s, a),
-                        {m: recipes.vs_gains(m, s, a) for m in ("pped_a", "pped_b")}, {}))
-    for a in _grid(BOUND_OLS_STEP_DEG):
-        for b in _grid(BOUND_OLS_STEP_DEG):
-            gs = recipes.ols_gain_sets(a, b, 0.0)
-            full = recipes.ols_gain_sets(a, b, 0.0, methods=("pped_a", "pped_b"),
-                                         diagonal=dict(pped_a=False, pped_b=False))
-            out.append(("OLS", dict(theta_s1_deg=a, theta_s2_deg=b), gs["im"],
-                        {m: gs[m] for m in ("pped_a", "pped_b")}, full))
-    for L2 in BOUND_LS_LAURA2_DEG:
-        for a in _grid(BOUND_LS_STEP_DEG):
-            for b in _grid(BOUND_LS_STEP_DEG):
-                im = _try(recipes.laura_sara_gains, "im", L2, a, b, 0.0)
-                if im is None:
-                    continue
-                pp = recipes.laura_sara_gains("pped", L2, a, b, 0.0, diagonal=True)
-                out.append(("LAURA-SARA", dict(laura2_deg=L2, theta_s1_deg=a, theta_s2_deg=b),
-                            im, {"pped": pp}, {}))
-    return out
-
-
-def _bound_over(groups, objective):
-    """Run the batched bound per plant structure; returns {(case, structure): Bound}.
-
-    ``groups``: ``{(names, joints, search): [(case, plant, starts)]}``; where ``search`` is
-    False only the starts are evaluated (``max_iter=0``, no default starts).
-    """
-    out = {}
-    for key, items in groups.items():
-        models = [m for _, m, _ in items]
-        starts = [st for _, _, st in items]
-        opts = dict(BOUND_OPTIONS) if key[2] else dict(max_iter=0, default_starts=())
-        res = bounds.damping_bound_batch(models, list(key[1]), starts=starts, objective=objective,
-                                         **opts)
-        for (case, _, _), r in zip(items, res):
-            out[(case, key)] = r
-    return out
-
-
-@cached
-def bound_results() -> pd.DataFrame:
-    """The decentralised-PD bound, IM and P-PED fractions, and the LQR reference."""
-    cases = _bound_cases()
-    groups: dict = {}
-    slow: dict = {}
-    for c, (system, cfg, im, pp, full) in enumerate(cases):
-        m = im.plant()
-        g0 = next(iter(pp.values()))
-        mp = g0.plant()
-        pp_starts = [(g.P, g.D) for g in pp.values()]
-        if mp.names == m.names and g0.joints == im.joints:  # one plant for both methods (VS)
-            items = [((tuple(m.names), tuple(im.joints), True), m, [(im.P, im.D)] + pp_starts)]
-        else:
-            search = system in BOUND_SEARCH_PPED_PLANT
-            items = [((tuple(m.names), tuple(im.joints), True), m, [(im.P, im.D)]),
-                     ((tuple(mp.names), tuple(g0.joints), search), mp, pp_starts)]
-        for key, plant, st in items:
-            groups.setdefault(key, []).append((c, plant, st))
-            if system in BOUND_SLOWEST_SYSTEMS:
-                slow.setdefault(key, []).append((c, plant, st))
-    res = {"first_mode": _bound_over(groups, "first_mode"),
-           "slowest_strain": _bound_over(slow, "slowest_strain")}
-    rows = []
-    for c, (system, cfg, im, pp, full) in enumerate(cases):
-        b_fm = max((r for (cc, _), r in res["first_mode"].items() if cc == c),
-                   key=lambda r: r.kappa)
-        b_ss = max((r.kappa for (cc, _), r in res["slowest_strain"].items() if cc == c),
-                   default=np.nan)
-        row = dict(system=system, **cfg, kappa_bound_per_s=b_fm.kappa,
-                   kappa_bound_slowest_per_s=b_ss, bound_from_start=b_fm.from_start)
-        rows.append(row)
-    df = pd.DataFrame(rows)
-    ims = [c[2] for c in cases]
-    df["kappa_im_per_s"] = sweeps.gain_sets_kappa(ims).kappa_per_s.to_numpy()
-    df["kappa_im_slowest_per_s"] = sweeps.gain_sets_kappa(
-        ims, dominant="slowest_strain").kappa_per_s.to_numpy()
-    for slot, suffix in ((3, ""), (4, "_full")):
-        names = sorted({m for c in cases for m in c[slot]})
-        for m in names:
-            at = [i for i, c in enumerate(cases) if m in c[slot]]
-            k = sweeps.gain_sets_kappa([cases[i][slot][m] for i in at],
-                                       missing="nan").kappa_per_s.to_numpy()
-            df[f"kappa_{m}{suffix}_per_s"] = np.nan
-            df.loc[at, f"kappa_{m}{suffix}_per_s"] = k
-    df["im_fraction"] = df.kappa_im_per_s / df.kappa_bound_per_s
-    df["im_slowest_fraction"] = df.kappa_im_slowest_per_s / df.kappa_bound_slowest_per_s
-    for m in ("pped_a", "pped_b", "pped", "pped_a_full", "pped_b_full"):
-        if f"kappa_{m}_per_s" in df:
-            df[f"{m}_fraction"] = df[f"kappa_{m}_per_s"] / df.kappa_bound_per_s
-    # LQR reference with IM's peak torque, coarse OLS subset
-    df["kappa_lqr_per_s"] = np.nan
-    df["lqr_matched"] = pd.array([pd.NA] * len(df), dtype="boolean")
-    for c, (system, cfg, im, pp, full) in enumerate(cases):
-        if system != "OLS" or cfg["theta_s1_deg"] % LQR_STEP_DEG or \
-                cfg["theta_s2_deg"] % LQR_STEP_DEG:
-            continue
-        m = im.plant()
-        x0 = simulate.base_deflection_state(m, ["y_b", "theta_b"], _Q_B0, rigid=im.joints)
-        t_end = 10.0 / max(sweeps.gain_sets_kappa([im]).freq_hz.iloc[0], 1e-3)
-        budget = bounds.pd_peak_torque(m, im.joints, im.P, im.D, x0, t_end=t_end)
-        lq = bounds.lqr_reference(m, im.joints, x0, budget)
-        df.loc[c, "kappa_lqr_per_s"] = lq.kappa
-        df.loc[c, "lqr_matched"] = lq.matched
-    return df
 
 
 @register("damping_bound", description="Largest eigenvalue kappa of decentralised joint PD, IM "
@@ -381,62 +109,6 @@ def damping_bound() -> pd.DataFrame:
 # --------------------------------------------------------------------------
 # where to put the micro-manipulator
 # --------------------------------------------------------------------------
-def _choice(kap: pd.DataFrame, mp: pd.DataFrame, keys, by) -> list[dict]:
-    """Rows of :func:`configuration_choice` for one manipulator (tidy κ and map tables)."""
-    rows = []
-    for meth, ks in kap.groupby("method"):
-        ks = ks.dropna(subset=["kappa_per_s"])
-        best = ks.kappa_per_s.max()
-        n_top = max(1, int(round(TOP_SHARE * len(ks))))
-        top_k = set(map(tuple, ks.nlargest(n_top, "kappa_per_s")[keys].to_numpy()))
-        for name, ms in mp.groupby("map"):
-            j = ks.merge(ms, on=keys)
-            pick = j.loc[j.value.idxmax()]
-            top_m = set(map(tuple, j.nlargest(n_top, "value")[keys].to_numpy()))
-            rows.append(dict(**by, method=meth, map=name,
-                             **{f"pick_{k}": pick[k] for k in keys},
-                             kappa_pick_per_s=float(pick.kappa_per_s),
-                             kappa_best_per_s=float(best),
-                             regret=float((best - pick.kappa_per_s) / best),
-                             top10_overlap=len(top_k & top_m) / n_top))
-    return rows
-
-
-@cached
-def choice_results() -> pd.DataFrame:
-    """Map picks, their κ, regret and top-10 % overlap (see :func:`configuration_choice`)."""
-    rows = []
-    th = _grid(VS_STEP_DEG)
-    vm = pf.vs_maps(theta_deg=th)
-    for s in VS_SYSTEMS:
-        sets, meta = [], []
-        for a in th:
-            for m in recipes.METHODS["vs"]:
-                sets.append(recipes.vs_gains(m, s, a))
-                meta.append(dict(theta_r_deg=a, method=m))
-        k = pd.concat([pd.DataFrame(meta), sweeps.gain_sets_kappa(sets)], axis=1)
-        rows += _choice(k, vm[vm.system == s], ["theta_r_deg"], dict(system=s))
-    g = _grid(OLS_STEP_DEG)
-    k = sweeps.ols_kappa_grid(g, g, progress=False)
-    rows += _choice(k, pf.ols_maps(g, g), ["theta_s1_deg", "theta_s2_deg"], dict(system="OLS"))
-    g = _grid(LS_STEP_DEG)
-    for L2 in LS_LAURA2_DEG:
-        mp = recipes.laura_sara_grid(L2, g, g, progress=False)
-        tidy = mp.melt(id_vars=["theta_s1_deg", "theta_s2_deg"],
-                       value_vars=["cm_norm", "adm_norm", "mim_norm"], var_name="map")
-        tidy["map"] = tidy["map"].str.replace("_norm", "", regex=False)
-        sets, meta = [], []
-        for a in g:
-            for b in g:
-                for m in recipes.METHODS["laura_sara"]:
-                    gs = _try(recipes.laura_sara_gains, m, L2, a, b, 0.0)
-                    if gs is not None:
-                        sets.append(gs)
-                        meta.append(dict(theta_s1_deg=a, theta_s2_deg=b, method=m))
-        k = pd.concat([pd.DataFrame(meta), sweeps.gain_sets_kappa(sets, missing="nan")], axis=1)
-        rows += _choice(k, tidy, ["theta_s1_deg", "theta_s2_deg"],
-                        dict(system="LAURA-SARA", laura2_deg=L2))
-    return pd.DataFrame(rows)
 
 
 @register("configuration_choice", description="The configuration each prediction map picks, "
@@ -450,51 +122,6 @@ def configuration_choice() -> pd.DataFrame:
 # --------------------------------------------------------------------------
 # the Chapter 1 methods
 # --------------------------------------------------------------------------
-def _csd_cases():
-    out = []
-    for a in _grid(CSD_OLS_STEP_DEG):
-        for b in _grid(CSD_OLS_STEP_DEG):
-            out.append(("OLS", dict(theta_s1_deg=a, theta_s2_deg=b),
-                        recipes.ols_gains("im", a, b, 0.0), ["y_b", "theta_b"], _Q_B0))
-    for L2 in LS_LAURA2_DEG:
-        for a in _grid(CSD_LS_STEP_DEG):
-            for b in _grid(CSD_LS_STEP_DEG):
-                im = _try(recipes.laura_sara_gains, "im", L2, a, b, 0.0, **_LS_IM)
-                if im is not None:
-                    out.append(("LAURA-SARA", dict(laura2_deg=L2, theta_s1_deg=a,
-                                                   theta_s2_deg=b), im, list(SARA_BASE), _LS_Q0))
-    return out
-
-
-@cached
-def csd_results() -> pd.DataFrame:
-    """IM, inertial damping and Sharf's method at IM's peak torque (see :mod:`mmlib.methods`)."""
-    rows = []
-    for system, cfg, im, base, q0 in _csd_cases():
-        m = im.plant()
-        x0 = simulate.base_deflection_state(m, base, q0, rigid=im.joints)
-        k_im = sweeps.gain_sets_kappa([im]).iloc[0]
-        t_end = 10.0 / max(k_im.freq_hz, 1e-3)
-        budget = bounds.pd_peak_torque(m, im.joints, im.P, im.D, x0, t_end=t_end)
-        rows.append(dict(system=system, **cfg, method="im", kappa_per_s=k_im.kappa_per_s,
-                         gain=np.nan, peak_torque_Nm=budget, torque_budget_Nm=budget,
-                         matched=True, stable=bool(k_im.stable)))
-        j = im.joints
-        F_in = (lambda x, m=m, j=j: methods.inertial_damping_feedback(m, j, x))
-        F_sh = (lambda x, m=m, j=j, base=base: methods.sharf_feedback(m, j, base, x))
-        designs = {
-            "inertial": methods.match_torque(m, j, F_in, x0, budget, t_end=t_end,
-                                             budgeted=lambda x, F=F_in: F(x) - F(0.0)),
-            "sharf": methods.match_torque(m, j, F_sh, x0, budget, t_end=t_end),
-        }
-        for meth, d in designs.items():
-            rows.append(dict(system=system, **cfg, method=meth, kappa_per_s=d.kappa, gain=d.gain,
-                             peak_torque_Nm=d.peak_torque, torque_budget_Nm=budget,
-                             matched=d.matched, stable=d.stable))
-    df = pd.DataFrame(rows)
-    # a design that missed its torque budget or lost stability is not a result: withheld
-    df.loc[~(df.matched & df.stable), "kappa_per_s"] = np.nan
-    return df
 
 
 @register("csd_methods", description="Chapter 1 methods (inertial damping, Sharf's method) at "
@@ -503,29 +130,6 @@ def csd_methods() -> pd.DataFrame:
     """``system, [laura2_deg,] theta_s1_deg, theta_s2_deg, method, kappa_per_s, gain,
     peak_torque_Nm, torque_budget_Nm, matched, stable``."""
     return csd_results().copy()
-
-
-@cached
-def csd_r2_results() -> pd.DataFrame:
-    """r² of CM, ADM and MIM against IM, inertial damping and Sharf's method."""
-    d = csd_results()
-    keys = ["theta_s1_deg", "theta_s2_deg"]
-    g = _grid(CSD_OLS_STEP_DEG)
-    o = pf.correlations(d[d.system == "OLS"], pf.ols_maps(g, g), keys)
-    o.insert(0, "system", "OLS")
-    out = [o]
-    g = _grid(CSD_LS_STEP_DEG)
-    for L2 in LS_LAURA2_DEG:
-        mp = recipes.laura_sara_grid(L2, g, g, progress=False)
-        tidy = mp.melt(id_vars=keys, value_vars=["cm_norm", "adm_norm", "mim_norm"],
-                       var_name="map")
-        tidy["map"] = tidy["map"].str.replace("_norm", "", regex=False)
-        sub = d[(d.system == "LAURA-SARA") & (d.laura2_deg == L2)]
-        r = pf.correlations(sub, tidy, keys)
-        r.insert(0, "laura2_deg", L2)
-        r.insert(0, "system", "LAURA-SARA")
-        out.append(r)
-    return pd.concat(out, ignore_index=True)
 
 
 @register("csd_methods_r2", description="r2 of CM, ADM and MIM against IM, inertial damping and "
@@ -553,16 +157,16 @@ def beyond_claims() -> list[dict]:
     for s in tuple(VS_SYSTEMS) + ("OLS", "LAURA-SARA"):
         sub = bz[bz.system == s].set_index("zeta")
         best = float(sub.mean_kappa_per_s.idxmax())
-        ratio = float(sub.mean_kappa_per_s.loc[recipes.IM_ZETA] / sub.mean_kappa_per_s.max())
+        ratio = float(sub.mean_kappa_per_s.loc[IM_ZETA] / sub.mean_kappa_per_s.max())
         out.append(claim(f"{s}: mean IM kappa at zeta = 0.5 as a share of the best zeta's "
                          f"(best zeta {best:g})", "§5.1.2, Ch. 7", "-", np.nan, ratio,
                          kind="finding", note="zeta in " + ", ".join(f"{x:g}" for x in
-                                                                      tuning.ZETAS)))
+                                                                      ZETAS)))
     im = z[z.tuning == "im"]
     d = z[z.tuning == "den_hartog"]
     for s in ("OLS", "LAURA-SARA"):
         r = float(d[d.system == s].kappa_per_s.mean() /
-                  im[(im.system == s) & (im.zeta == recipes.IM_ZETA)].kappa_per_s.mean())
+                  im[(im.system == s) & (im.zeta == IM_ZETA)].kappa_per_s.mean())
         out.append(claim(f"{s}: mean kappa of Den Hartog tuning / IM (zeta 0.5)", "Ch. 7", "-",
                          np.nan, r, kind="finding",
                          note="mu per configuration from the locked first mode"))

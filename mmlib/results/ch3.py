@@ -22,15 +22,13 @@ Van Vliet (1997), Chapter 3 (§3.3.4, eq. 3.25), Appendix B, eq. 5.2.
 
 from __future__ import annotations
 
-from functools import lru_cache
-
 import numpy as np
 import pandas as pd
 
-from .. import msd, recipes, thesis
-from ..modal import guyan_model, modes
-from ..models import SARA_BASE, VS_SYSTEMS, FlexibleLink, laura_sara, vs_manipulator
-from ..structures import cantilever_tip_stiffness
+from .. import thesis
+from ..studies.chapter3 import (APPENDIX_B_RATIOS, GAIN_EXAMPLE_CONFIGS, appendix_b_checks,
+                                appendix_b_optimum, base_modes, gain_example_sets,
+                                link_tip_stiffness)
 from .registry import register
 from .scorecard import agrees, claim, claims_group
 
@@ -38,54 +36,17 @@ __all__ = ["APPENDIX_B_RATIOS", "GAIN_EXAMPLE_CONFIGS", "table_3_1", "eq_3_25", 
            "gain_example_sets", "gains_examples"]
 
 
-@lru_cache(maxsize=None)
-def _table_3_1() -> pd.DataFrame:
-    rows = []
-    for a in (-15, 60):
-        m = laura_sara(a, sara="base")
-        res = {"complete": modes(m), "reduced": modes(guyan_model(m, SARA_BASE))}
-        for k in (0, 1):
-            for name, r in res.items():
-                v = r.shape(k, SARA_BASE, sign="y_S0")
-                rows.append(dict(laura2_deg=a, mode=k + 1, model=name, freq_hz=r.freq_hz[k],
-                                 x_S0=v[0], y_S0=v[1], theta_S0=v[2]))
-    return pd.DataFrame(rows)
-
-
 @register("table_3_1", description="Table 3.1: modes of LAURA + SARA base, complete vs "
           "Guyan-reduced, in the SARA base frame")
 def table_3_1() -> pd.DataFrame:
     """Table 3.1: frequencies and unit-norm base mode shapes (``y_S0 > 0``)."""
-    return _table_3_1().copy()
+    return base_modes().copy()
 
 
 @register("eq_3_25", description="eq. 3.25: LAURA link cantilever tip stiffness")
 def eq_3_25() -> pd.DataFrame:
     """eq. 3.25 from the beam element with the default link section and E."""
-    fl = FlexibleLink("link", 0.0, 0.0)
-    K = cantilever_tip_stiffness(fl.E, fl.A, fl.I, fl.length)
-    return pd.DataFrame([dict(k_xx=K[0, 0], k_yy=K[1, 1], k_ytheta=K[1, 2],
-                              k_thetatheta=K[2, 2], E_pa=fl.E, length_m=fl.length)])
-
-
-#: Mass ratios m_r / m_b of the Appendix B table, both sides of m_r = 4 m_b.
-APPENDIX_B_RATIOS = (0.1, 0.25, 0.5, 1.0, 2.0, 3.0, 4.0, 5.0, 8.0, 20.0)
-
-
-@lru_cache(maxsize=None)
-def _appendix_b() -> pd.DataFrame:
-    rows = []
-    m_b, k_b = 1.0, 1.0
-    for ratio in APPENDIX_B_RATIOS:
-        m_r = ratio * m_b
-        a = msd.optimal_gains_analytic(m_b, m_r, k_b)
-        n = msd.optimal_gains_numeric(m_b, m_r, k_b)
-        rows.append(dict(m_b=m_b, m_r=m_r, k_b=k_b, regime=a.regime, k_r_analytic=a.k_r,
-                         c_r_analytic=a.c_r, k_r_numeric=n.k_r, c_r_numeric=n.c_r,
-                         min_damping_ratio=a.min_damping_ratio,
-                         slowest_decay_analytic_per_s=a.slowest_decay_rate,
-                         slowest_decay_numeric_per_s=n.slowest_decay_rate))
-    return pd.DataFrame(rows)
+    return link_tip_stiffness()
 
 
 @register("appendix_b", description="Appendix B: analytic (eq. B.5-B.8) vs numerical "
@@ -97,40 +58,7 @@ def appendix_b() -> pd.DataFrame:
     B.5-B.8 design; the numeric design maximises the least damping ratio and,
     where every pole can be made real (``m_r >= 4 m_b``), the slowest decay.
     """
-    return _appendix_b().copy()
-
-
-#: Configurations of the gain examples: (theta_S1, theta_S2) in degrees.
-GAIN_EXAMPLE_CONFIGS = {"laura_sara": [(-15.0, 45.0, -90.0), (60.0, -45.0, -90.0)],
-                        "ols": [(45.0, -90.0), (0.0, 90.0)]}
-
-
-def gain_example_sets() -> list[dict]:
-    """The gain sets behind ``gains_examples``, with their models.
-
-    Returns
-    -------
-    list of dict
-        Keys ``manipulator``, ``config`` (label), ``diagonal``, ``gains``
-        (:class:`mmlib.gains.GainSet`) and ``model`` (the full linear model
-        of that configuration, for closed loops).
-    """
-    out = []
-    for cfg in GAIN_EXAMPLE_CONFIGS["laura_sara"]:
-        label = f"theta_L2={cfg[0]:g} theta_S1={cfg[1]:g} theta_S2={cfg[2]:g}"
-        for meth in ("pped", "im"):
-            for diagonal in (True, False):
-                g = recipes.laura_sara_gains(meth, *cfg, diagonal=diagonal)
-                out.append(dict(manipulator="laura_sara", config=label, diagonal=diagonal,
-                                gains=g, model=g.model))
-    for cfg in GAIN_EXAMPLE_CONFIGS["ols"]:
-        label = f"theta_S1={cfg[0]:g} theta_S2={cfg[1]:g}"
-        for meth in ("pped_a", "pped_b", "im"):
-            for diagonal in (True, False):
-                g = recipes.ols_gains(meth, *cfg, diagonal=diagonal)
-                out.append(dict(manipulator="ols", config=label, diagonal=diagonal,
-                                gains=g, model=g.model))
-    return out
+    return appendix_b_optimum().copy()
 
 
 @register("gains_examples", description="example P-PED and IM joint gain matrices (full and "
@@ -158,7 +86,7 @@ def gains_examples() -> pd.DataFrame:
 def table_3_1_claims() -> list[dict]:
     """Scorecard rows of Table 3.1 (frequencies and base mode shapes)."""
     out = []
-    t31 = _table_3_1().set_index(["laura2_deg", "mode", "model"])
+    t31 = base_modes().set_index(["laura2_deg", "mode", "model"])
     for (a, mode, model), ref in thesis.TABLE_3_1.items():
         row = t31.loc[(a, mode, model)]
         out.append(claim(f"Table 3.1 {a} deg mode {mode} {model} freq", "Table 3.1", "Hz",
@@ -192,16 +120,17 @@ def eq_3_25_claims() -> list[dict]:
 def appendix_b_claims() -> list[dict]:
     """Scorecard rows of Appendix B and eq. 5.2."""
     out = []
-    ab = _appendix_b()
+    ab = appendix_b_optimum()
     sub = ab[ab.m_r < 4 * ab.m_b]
     rel = np.maximum(np.abs(sub.k_r_numeric / sub.k_r_analytic - 1),
                      np.abs(sub.c_r_numeric / sub.c_r_analytic - 1)).max()
     out.append(claim("App. B: B.7-B.8 gains identical to the iterative (numerical) optimum, "
                      "m_r < 4 m_b, max relative difference", "App. B.3", "-", 0.0, float(rel),
                      quantity="numerical", note="the largest relative difference of k_r and c_r"))
-    crit = msd.optimal_gains_analytic(1.0, 4.0, 1.0)
+    chk = appendix_b_checks(30.0)
     out.append(claim("App. B: m_r = 4 m_b critically damped (least damping ratio)", "App. B.3",
-                     "-", 1.0, crit.min_damping_ratio, quantity="numerical", resolution=0.0,
+                     "-", 1.0, chk["critical_min_damping_ratio"], quantity="numerical",
+                     resolution=0.0,
                      note="critically damped: a least damping ratio of exactly 1"))
     over = ab[ab.m_r > 4 * ab.m_b]
     gain = float((over.slowest_decay_numeric_per_s / over.slowest_decay_analytic_per_s).min())
@@ -211,23 +140,16 @@ def appendix_b_claims() -> list[dict]:
                      note="all poles real for m_r > 4 m_b; a triple pole decays faster than the "
                      "two double poles of eq. B.5-B.6 (notebook 03); the error verdict needs "
                      "the numeric design at least 1 % faster"))
-    A = msd.system_matrix(1.0, 2.0, 3.0, 0.7, 0.4)
-    B = msd.printed_system_matrix_B2(1.0, 2.0, 3.0, 0.7, 0.4)
-    wrong = int(np.sum(~np.isclose(A, B)))
+    wrong = chk["b2_entries_differing"]
     out.append(claim("App. B: printed system matrix eq. B.2 consistent with eq. B.3 "
                      "(entries that differ from the derived matrix)", "eq. B.2", "-", 0.0,
                      float(wrong), kind="qualitative", holds=wrong == 0, misprint=wrong > 0,
                      note="sign errors in rows 3-4 of B.2; B.3 is right (notebook 03)"))
-    for name, p in VS_SYSTEMS.items():
-        th = 30.0
-        k_b = vs_manipulator(name, base_only=True).K[0, 0]
-        opt = msd.optimal_gains_analytic(p.m_b, p.m_r, k_b)
-        for var, factor in (("pped_a", np.cos(np.radians(th)) ** 2), ("pped_b", 1.0)):
-            g = recipes.vs_gains(var, name, th)
-            out.append(claim(f"eq. 5.2 p_{var[-1].upper()} ({name}, theta_r = {th:g} deg)",
-                             "eq. 5.2", "Nm/rad", 0.25 * opt.k_r * p.L_r**2 * factor,
-                             float(g.P[0, 0]), quantity="identity", resolution=0.0,
-                             evidence="by construction",
-                             note="not a printed value: 'thesis' is eq. 5.2 evaluated with the "
-                             "App. B k_ry, 'reproduced' the gain the code builds; checks the code"))
+    th = 30.0
+    for (name, var), v in chk["eq_5_2"].items():
+        out.append(claim(f"eq. 5.2 p_{var[-1].upper()} ({name}, theta_r = {th:g} deg)",
+                         "eq. 5.2", "Nm/rad", v["expected"], v["built"], quantity="identity",
+                         resolution=0.0, evidence="by construction",
+                         note="not a printed value: 'thesis' is eq. 5.2 evaluated with the "
+                         "App. B k_ry, 'reproduced' the gain the code builds; checks the code"))
     return out

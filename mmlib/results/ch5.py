@@ -19,49 +19,15 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from .. import performance as pf
-from .. import recipes, thesis
-from ..cache import cached
+from .. import thesis
+from ..studies.chapter5 import (ols_alternatives, ols_map_r2, ols_map_results, ols_results,
+                                vs_map_r2, vs_map_results, vs_results)
 from .registry import register
 from .scorecard import claim, claims_group
 
 __all__ = ["vs_results", "ols_results", "ols_alternatives", "chapter5_claims"]
 
 _KAPPA_COLS = ["kappa_per_s", "kappa_fit_per_s", "kappa_fit_stderr_per_s", "fit_r2"]
-
-
-@cached
-def vs_results() -> pd.DataFrame:
-    """The VS study (:func:`mmlib.performance.vs_study`), computed once (:func:`mmlib.cache.cached`)."""
-    return pf.vs_study()
-
-
-@cached
-def vs_map_results() -> pd.DataFrame:
-    """VS prediction maps (:func:`mmlib.performance.vs_maps`)."""
-    return pf.vs_maps()
-
-
-@cached
-def ols_results() -> pd.DataFrame:
-    """The OLS study with the default matrices (:data:`mmlib.performance.OLS_MATRICES`)."""
-    return pf.ols_study()
-
-
-@cached
-def ols_map_results() -> pd.DataFrame:
-    """OLS prediction maps (:func:`mmlib.performance.ols_maps`)."""
-    return pf.ols_maps()
-
-
-@cached
-def ols_alternatives() -> pd.DataFrame:
-    """Eigenvalue κ of OLS with the other matrix structure of each method, and IM with 7 %."""
-    other = {m: ("diagonal" if v == "full" else "full") for m, v in pf.OLS_MATRICES.items()}
-    a = pf.ols_study(matrices=other, time_history=False)
-    b = pf.ols_study(methods=("im",), reduction=recipes.IM_REDUCTION, time_history=False)
-    b["matrices"] = "diagonal, 7 % reduction"
-    return pd.concat([a, b], ignore_index=True)
 
 
 @register("fig_5_2", description="Figure 5.2: kappa of VS1-VS4 over theta_r, P-PED_A, P-PED_B, IM")
@@ -86,7 +52,7 @@ def fig_5_4() -> pd.DataFrame:
 @register("fig_5_5", description="Figure 5.5: r2 of each map against each method, VS1-VS4")
 def fig_5_5() -> pd.DataFrame:
     """``system, map, method, r2`` against the eigenvalue κ."""
-    return pf.correlations(vs_results(), vs_map_results(), ["theta_r_deg"], by=["system"])
+    return vs_map_r2()
 
 
 @register("fig_5_6", description="Figure 5.6: mode-shape error of the VS dominant mode under IM")
@@ -116,7 +82,7 @@ def fig_5_11() -> pd.DataFrame:
 @register("fig_5_12", description="Figure 5.12: r2 of each map against each method, OLS")
 def fig_5_12() -> pd.DataFrame:
     """``map, method, r2`` against the eigenvalue κ."""
-    return pf.correlations(ols_results(), ols_map_results(), _OLS_KEYS)
+    return ols_map_r2()
 
 
 @register("fig_5_13_to_5_15", description="Figures 5.13-5.15: normalised CM, ADM, MIM of OLS")

@@ -34,17 +34,15 @@ Van Vliet (1997), Chapter 6 (§6.2.1-6.3.2, eq. 6.1-6.4, Table 6.2, Figures 6.4-
 
 from __future__ import annotations
 
-from functools import lru_cache
-
 import numpy as np
 import pandas as pd
 
-from .. import experiment, freqchange, gains, grids, kappa, maps, performance, recipes, thesis
-from ..modal import decouple_translations, guyan_model, modes
-from ..models import SARA_BASE, SARA_JOINTS, laura_sara, ols
+from .. import grids, thesis
 from ..stats import r2
-from ..cache import cached
-from . import ch5
+from ..studies import chapter5, chapter6 as s6
+from ..studies.chapter6 import (EXPERIMENT_GRID_DEG, LAURA2_DEG, MAP_GRID_DEG, PREDICTED_RELEASE,
+                                STIFF_REFERENCE, TRUNCATION, all_measured_kappa, map_grid,
+                                measured_kappa, surface_claims)
 from .registry import register
 from .scorecard import claim, claims_group
 
@@ -56,66 +54,19 @@ __all__ = ["EXPERIMENT_GRID_DEG", "LAURA2_DEG", "MAP_GRID_DEG", "measured_kappa"
            "fig_6_6_cases", "ch6_predicted", "ch6_surface_comparison", "surface_claims",
            "truncated_centre", "TRUNCATION", "STIFF_REFERENCE", "PREDICTED_RELEASE"]
 
-#: LAURA elbow angles of the experiments (§6.1).
-LAURA2_DEG = (-15.0, 60.0)
-#: 45 deg grid of the experiments (Figures 6.4-6.6), -180..180 deg inclusive.
-EXPERIMENT_GRID_DEG = grids.EXPERIMENT_PLOT_DEG
-#: 15 deg grid of Figures 6.7-6.9 (-180..165 deg; plots close it at +180).
-MAP_GRID_DEG = grids.CH6_MAP_DEG
-
 
 @register("table_6_2", description="Table 6.2: first mode shape at the SARA base, SARA "
           "locked straight out")
 def table_6_2() -> pd.DataFrame:
     """Table 6.2: first mode, full manipulator with SARA locked at zero."""
-    rows = []
-    for a in (-15, 60):
-        v = modes(laura_sara(a, sara="locked")).shape(0, SARA_BASE, sign="y_S0")
-        rows.append(dict(laura2_deg=a, x_S0=v[0], y_S0=v[1], theta_S0=v[2]))
-    return pd.DataFrame(rows)
-
-
-@lru_cache(maxsize=None)
-def _stiffness() -> pd.DataFrame:
-    rows = []
-    for a in (-15, 0, 60):
-        g = guyan_model(laura_sara(a, sara="base"), SARA_BASE)
-        K = g.K
-        d = decouple_translations(g.M, g.K)
-        rows.append(dict(laura2_deg=a, k_xx=K[0, 0], k_xy=K[0, 1], k_xtheta=K[0, 2],
-                         k_yy=K[1, 1], k_ytheta=K[1, 2], k_thetatheta=K[2, 2],
-                         khat_1=d.k_hat[0], khat_2=d.k_hat[1],
-                         condition_number=d.condition_number))
-    return pd.DataFrame(rows)
+    return s6.first_mode_at_sara_base()
 
 
 @register("stiffness_6_1_to_6_4", description="eq. 6.1-6.4: Guyan-reduced LAURA stiffness "
           "at the SARA base, decoupled translational stiffness, condition number")
 def stiffness_6_1_to_6_4() -> pd.DataFrame:
     """eq. 6.1-6.4 (units N/m, N/rad, Nm/rad; compliant joints, LAURA + SARA base)."""
-    return _stiffness().copy()
-
-
-@cached
-def _dominant_mode_change() -> pd.DataFrame:
-    rows = []
-    for tL2 in LAURA2_DEG:
-        for s1 in EXPERIMENT_GRID_DEG:
-            for s2 in EXPERIMENT_GRID_DEG:
-                try:
-                    m, P, D = recipes.im_diagonal_gains(tL2, s1, s2)
-                except ValueError:
-                    rows.append(dict(laura2_deg=tL2, theta_s1_deg=s1, theta_s2_deg=s2))
-                    continue
-                ch = maps.dominant_mode_change(m, SARA_JOINTS[:2], P)
-                cl = gains.closed_loop(m.M, m.K, P, D, m.index(SARA_JOINTS[:2]))
-                pk = kappa.kappa_from_poles(cl, m.M, m.K)
-                rows.append(dict(laura2_deg=tL2, theta_s1_deg=s1, theta_s2_deg=s2,
-                                 omega_locked=ch.omega_locked, omega_gains=ch.omega_gains,
-                                 frac_change=ch.frac_change, shape_error=ch.shape_error,
-                                 frac_change_pd=abs(pk.pole) / ch.omega_locked - 1.0,
-                                 kappa_eig=pk.kappa))
-    return pd.DataFrame(rows)
+    return s6.base_stiffness().copy()
 
 
 @register("dominant_mode_change", description="Figure 6.6: dominant frequency and mode-shape "
@@ -125,34 +76,7 @@ def dominant_mode_change() -> pd.DataFrame:
     ``frac_change`` (P as joint springs), ``frac_change_pd`` (|s| of the first-mode closed-loop
     pole with P and D), ``shape_error`` (sine of the angle, all elastic coordinates),
     ``kappa_eig`` (1/s).  NaN where eq. 3.37 has no real solution."""
-    return _dominant_mode_change().copy()
-
-
-@cached
-def all_measured_kappa() -> pd.DataFrame:
-    """κ of every deployment record (``experiment.kappa_table`` with ``KAPPA_WINDOW``),
-    every series."""
-    return experiment.kappa_table(window=experiment.KAPPA_WINDOW)
-
-
-def measured_kappa() -> pd.DataFrame:
-    """κ of the grid records (§6.1: diagonal gains on the 45 deg grid), the Figures 6.4-6.5
-    experiments; the other series of §6.2.1 are in :func:`other_experiments`."""
-    k = all_measured_kappa()
-    return k[k.series == "grid"].reset_index(drop=True)
-
-
-@cached
-def map_grid() -> pd.DataFrame:
-    """CM, ADM, MIM (normalised per LAURA angle) on the 15 deg grid, tidy."""
-    frames = []
-    for a in LAURA2_DEG:
-        g = recipes.laura_sara_grid(a, MAP_GRID_DEG, MAP_GRID_DEG, progress=False)
-        t = g.melt(id_vars=["laura2_deg", "theta_s1_deg", "theta_s2_deg"],
-                   value_vars=["cm_norm", "adm_norm", "mim_norm"], var_name="map")
-        t["map"] = t["map"].str.replace("_norm", "", regex=False)
-        frames.append(t)
-    return pd.concat(frames, ignore_index=True)
+    return s6.im_mode_change().copy()
 
 
 @register("fig_6_4_6_5", description="Figures 6.4-6.5: measured kappa over the 45 deg grid, "
@@ -205,7 +129,7 @@ def stiffness_claims() -> list[dict]:
             out.append(claim(f"Table 6.2 {a} deg {c}", "Table 6.2", u, ref[j],
                              float(t62.loc[a, c]), quantity="mode_shape",
                              note="printed to 3 decimals"))
-    st = _stiffness().set_index("laura2_deg")
+    st = s6.base_stiffness().set_index("laura2_deg")
     units = dict(k_xx="N/m", k_xy="N/m", k_xtheta="N/rad", k_yy="N/m", k_ytheta="N/rad",
                  k_thetatheta="Nm/rad")
     for a, ref in thesis.EQ_6_1_6_2.items():
@@ -253,7 +177,7 @@ def figure_6_6_claims() -> list[dict]:
     * "the lesser change ... is likely due to the extra mass in the flexible
       structure": SARA's effective mass ratio in the first mode (``fig_6_6_absorber``).
     """
-    d = _dominant_mode_change()
+    d = s6.im_mode_change()
     cause = _fig_6_6_cause()
     out = []
     for tL2 in LAURA2_DEG:
@@ -289,7 +213,7 @@ _BUDGET = ("the loss from the design model to the records is the test bed's: mos
 
 def _predicted_claims() -> dict:
     """``surface_claims`` of the design-model prediction (first-mode poles)."""
-    return surface_claims(_ch6_predicted(), "kappa_per_s")
+    return surface_claims(s6.predicted(), "kappa_per_s")
 
 
 @claims_group("ch6.experiments", evidence="test bed")
@@ -378,7 +302,7 @@ def experiment_claims() -> list[dict]:
                              "(share of records)", "Table 2.1, §6.1", "-", np.nan,
                              float(kk.saturated.mean()), kind="finding",
                              note=f"a record is saturated when a SARA torque sits at its "
-                             f"Table 2.1 limit in more than {100 * experiment.SATURATED_SHARE:g} % "
+                             f"Table 2.1 limit in more than {100 * s6.SATURATED_SHARE:g} % "
                              f"of the samples after the switch; median share of the stiff-PD "
                              f"hold with tau_S1 at its limit {kk.sat_before_S1_share.median():.2f}"
                              " (the hold's stability in the discrete loop: "
@@ -417,17 +341,6 @@ def pped_other_experiments() -> pd.DataFrame:
     order = {s: i for i, s in enumerate(OTHER_SERIES)}
     return o.sort_values(["series", *keys], key=lambda c: c.map(order) if c.name == "series"
                          else c).reset_index(drop=True)
-
-
-def _design_pped_kappa(tL2: float, s1: float, s2: float) -> tuple[float, float]:
-    """κ (1/s) of the design model's first-mode pole under diagonal and full P-PED."""
-    out = []
-    for diagonal in (True, False):
-        g = recipes.laura_sara_gains("pped", tL2, s1, s2, 0.0, diagonal=diagonal)
-        m = g.model
-        cl = gains.closed_loop(m.M, m.K, g.P, g.D, m.index(list(SARA_JOINTS)))
-        out.append(kappa.kappa_from_poles(cl, m.M, m.K).kappa)
-    return out[0], out[1]
 
 
 @claims_group("ch6.other_experiments", evidence="test bed")
@@ -472,7 +385,7 @@ def other_experiment_claims() -> list[dict]:
     fk = ok[(ok.series == "full") & pair]
     worse = float((fk.kappa_per_s < fk.kappa_grid_per_s).mean()) if len(fk) else np.nan
     fr = float(fk.kappa_per_s.mean() / fk.kappa_grid_per_s.mean()) if len(fk) else np.nan
-    dm = [_design_pped_kappa(r.laura2_deg, r.theta_s1_deg, r.theta_s2_deg) for r in
+    dm = [s6.design_pped_kappa(r.laura2_deg, r.theta_s1_deg, r.theta_s2_deg) for r in
           fk.itertuples()]
     d_worse = float(np.mean([f < g for g, f in dm])) if dm else np.nan
     out.append(claim(
@@ -532,68 +445,11 @@ def predicted_claims() -> list[dict]:
 # --------------------------------------------------------------------------
 # Figure 6.6: every reading of "the change in omega_e" (issue 13, item 1)
 # --------------------------------------------------------------------------
-#: Stiff PD reference of the ``stiff`` reading: the deployment phase's gains of §6.1,
-#: ``P_i = J_i w^2``, ``D_i = 2 zeta J_i w`` with ``J_i`` the diagonal of ``M_rr``; the
-#: same numbers as :class:`mmlib.testbed.experiments.StiffPD` (5 Hz, 0.05, the hold with a
-#: 6 dB gain margin in the discrete loop; a test checks).
-STIFF_REFERENCE = (5.0, 0.05)
-#: Roots of eq. 3.37 read (see :func:`mmlib.gains.im_gains_diagonal`).
-ROOTS = ("rule_of_thumb", "printed", "other")
-_READING_GRIDS = {45: grids.EXPERIMENT_DEG, 15: MAP_GRID_DEG}
-
-
-def _stiff_gains(M_rr: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    hz, z = STIFF_REFERENCE
-    w = 2 * np.pi * hz
-    J = np.diag(M_rr)
-    return np.diag(J * w * w), np.diag(2 * z * J * w)
-
-
-def _reading_case(full, locked, joints, roots=ROOTS) -> list[dict]:
-    """All readings of one configuration (model with SARA free, wrist dropped)."""
-    m = full.drop(["theta_S3"])
-    idx = m.index(joints)
-    M_rr = m.M[np.ix_(idx, idx)]
-    P0, D0 = _stiff_gains(M_rr)
-    mu = freqchange.absorber_mass_ratio(m, joints)
-    out = []
-    for red in (recipes.IM_REDUCTION, 0.0):
-        w = gains.im_tuning_frequencies(locked, 2, reduction=red)
-        for root in roots:
-            try:
-                P, D = gains.im_gains_diagonal(M_rr, w[0], w[1], recipes.IM_ZETA, root=root)
-            except ValueError:
-                out.append(dict(reduction=red, root=root, mu=mu))
-                continue
-            r = freqchange.frequency_readings(m, joints, P, D, reference_P=P0, reference_D=D0)
-            out.append(dict(reduction=red, root=root, mu=mu, **r))
-    return out
-
-
-@cached
-def _fig_6_6_cases() -> pd.DataFrame:
-    rows = []
-    joints = list(SARA_JOINTS[:2])
-    for grid, g in _READING_GRIDS.items():
-        roots = ROOTS if grid == 45 else ROOTS[:1]  # 15 deg: the default root only (cost)
-        for man, tL2 in (("ols", np.nan), ("laura_sara", -15.0), ("laura_sara", 60.0)):
-            for s1 in g:
-                for s2 in g:
-                    if man == "ols":
-                        full = ols(s1, s2, 0.0)
-                        locked = ols(s1, s2, 0.0, sara="locked")
-                    else:
-                        full = laura_sara(tL2, s1, s2, 0.0)
-                        locked = laura_sara(tL2, s1, s2, 0.0, sara="locked")
-                    for r in _reading_case(full, locked, joints, roots):
-                        rows.append(dict(grid_deg=grid, manipulator=man, laura2_deg=tL2,
-                                         theta_s1_deg=s1, theta_s2_deg=s2, **r))
-    return pd.DataFrame(rows)
 
 
 def fig_6_6_cases() -> pd.DataFrame:
     """Per configuration, every frequency reading (rad/s) and ``mu`` (see ``fig_6_6_readings``)."""
-    return _fig_6_6_cases().copy()
+    return s6.reading_cases().copy()
 
 
 @register("fig_6_6_readings", description="Figure 6.6 ledger: largest change of the dominant "
@@ -615,12 +471,12 @@ def fig_6_6_readings() -> pd.DataFrame:
     ``ols_centre_change_pct``, ``laura_sara_centre_change_pct`` (|change| at the
     straight-out configuration (0, 0), where §5.2.2 finds the truncation).
     """
-    d = _fig_6_6_cases()
+    d = s6.reading_cases()
     rows = []
     for (grid, red, root), g in d.groupby(["grid_deg", "reduction", "root"], sort=False):
-        for ref in freqchange.REFERENCES:
-            for freq in freqchange.FREQUENCIES:
-                for track in freqchange.TRACKING:
+        for ref in s6.REFERENCES:
+            for freq in s6.FREQUENCIES:
+                for track in s6.TRACKING:
                     num = g[f"gains_{freq}_{track}"]
                     den = g["ref_locked"] if ref == "locked" else g[f"ref_stiff_{freq}"]
                     ch = 100 * (num / den - 1.0)
@@ -656,8 +512,8 @@ def fig_6_6_absorber() -> pd.DataFrame:
     """``manipulator, laura2_deg, mu_min, mu_mean, mu_max, split_max_pct`` (100 sqrt(mu_max)/2)
     and ``change_max_pct`` (the default reading: locked, springs, shape, 7 %, rule of thumb),
     45 deg grid."""
-    d = _fig_6_6_cases()
-    d = d[(d.grid_deg == 45) & (d.reduction == recipes.IM_REDUCTION)
+    d = s6.reading_cases()
+    d = d[(d.grid_deg == 45) & (d.reduction == s6.IM_REDUCTION)
           & (d.root == "rule_of_thumb")]
     rows = []
     for (man, tL2), g in d.groupby(["manipulator", "laura2_deg"], dropna=False, sort=False):
@@ -673,33 +529,6 @@ def fig_6_6_absorber() -> pd.DataFrame:
 # --------------------------------------------------------------------------
 # the design model's prediction of the experiments (issue 13, item 2)
 # --------------------------------------------------------------------------
-#: Release of the ``kappa_fit_per_s`` simulation: 1 cm of y_S0 (the Guyan shape), as
-#: the OLS simulations (§5.1.2); the experiments deployed LAURA instead (§6.1).
-PREDICTED_RELEASE = (("y_S0",), (0.01,))
-
-
-@cached
-def _ch6_predicted() -> pd.DataFrame:
-    rows = []
-    base, q0 = PREDICTED_RELEASE
-    for tL2 in LAURA2_DEG:
-        for s1 in grids.EXPERIMENT_DEG:
-            for s2 in grids.EXPERIMENT_DEG:
-                for meth in ("pped", "im"):
-                    row = dict(laura2_deg=tL2, theta_s1_deg=s1, theta_s2_deg=s2, method=meth)
-                    try:
-                        gs = recipes.laura_sara_gains(
-                            meth, tL2, s1, s2, 0.0, diagonal=True, zeta=recipes.IM_ZETA,
-                            reduction=recipes.IM_REDUCTION if meth == "im" else 0.0)
-                    except ValueError:
-                        rows.append(row)
-                        continue
-                    r = performance.case_kappa(gs, list(base), q_b0=list(q0))
-                    row.update(kappa_per_s=r["kappa_per_s"],
-                               kappa_fit_per_s=r.get("kappa_fit_per_s", np.nan),
-                               fit_r2=r.get("fit_r2", np.nan), stable=r["stable"])
-                    rows.append(row)
-    return pd.DataFrame(rows)
 
 
 @register("ch6_predicted", description="The design model's prediction of the experiments: "
@@ -709,30 +538,7 @@ def ch6_predicted() -> pd.DataFrame:
     """``laura2_deg, theta_s1_deg, theta_s2_deg, method, kappa_per_s`` (first-mode pole),
     ``kappa_fit_per_s`` (fit of a simulated release from 1 cm of ``y_S0``), ``fit_r2``,
     ``stable``.  NaN where diagonal IM has no gains (eq. 3.37)."""
-    return _ch6_predicted().copy()
-
-
-def surface_claims(k: pd.DataFrame, col: str = "kappa_per_s") -> dict:
-    """The numbers of §6.2.2 and §6.3.2 on one κ table (records or prediction).
-
-    Returns ``peak``/``mean`` per LAURA angle for IM and P-PED, ``same_r2`` (the two IM
-    surfaces), ``r2`` (laura2, map, method) -> r2 against the 15 deg maps.
-    """
-    m = map_grid()
-    out = dict(peak={}, mean={}, r2={})
-    for a in LAURA2_DEG:
-        for meth in ("pped", "im"):
-            s = k[(k.laura2_deg == a) & (k.method == meth)].dropna(subset=[col])
-            out["peak"][(a, meth)] = float(s[col].max())
-            out["mean"][(a, meth)] = float(s[col].mean())
-            for mp in ("cm", "adm", "mim"):
-                j = s.merge(m[(m.laura2_deg == a) & (m["map"] == mp)],
-                            on=["laura2_deg", "theta_s1_deg", "theta_s2_deg"])
-                out["r2"][(a, mp, meth)] = r2(j.value, j[col])
-    im = k[k.method == "im"].pivot_table(index=["theta_s1_deg", "theta_s2_deg"],
-                                         columns="laura2_deg", values=col).dropna()
-    out["same_r2"] = float(r2(im[-15.0], im[60.0]))
-    return out
+    return s6.predicted().copy()
 
 
 @register("ch6_surface_comparison", description="Peak, mean, IM surface r2 and map r2: thesis, "
@@ -741,7 +547,7 @@ def ch6_surface_comparison() -> pd.DataFrame:
     """``quantity, laura2_deg, method, map, thesis, records, predicted_poles, predicted_fit``."""
     k = measured_kappa()
     rec = surface_claims(k[k.flag == "ok"])
-    p = _ch6_predicted()
+    p = s6.predicted()
     pp = surface_claims(p, "kappa_per_s")
     pf = surface_claims(p, "kappa_fit_per_s")
     rows = []
@@ -770,9 +576,6 @@ def ch6_surface_comparison() -> pd.DataFrame:
 # --------------------------------------------------------------------------
 # the truncated central region (issue 13, item 6)
 # --------------------------------------------------------------------------
-#: "Truncated" central performance (§5.2.2): IM κ at the straight-out configuration (0, 0),
-#: where the ADM and MIM peak, below this share of the surface's maximum.
-TRUNCATION = 0.95
 
 
 @register("truncated_centre", description="The truncated central region: IM kappa at (0, 0) "
@@ -782,7 +585,7 @@ def truncated_centre() -> pd.DataFrame:
     freq_change_centre_pct`` (the default Figure 6.6 reading at (0, 0): locked, springs,
     by shape, 7 % for LAURA-SARA, 0 for OLS as simulated)."""
     rows = []
-    cases = _fig_6_6_cases()
+    cases = s6.reading_cases()
     cases = cases[(cases.grid_deg == 45) & (cases.root == "rule_of_thumb")
                   & (cases.theta_s1_deg == 0) & (cases.theta_s2_deg == 0)]
 
@@ -794,7 +597,7 @@ def truncated_centre() -> pd.DataFrame:
 
     k = measured_kappa()
     k = k[(k.flag == "ok") & (k.method == "im")]
-    p = _ch6_predicted()
+    p = s6.predicted()
     p = p[p.method == "im"]
     for src, d, col in (("records", k, "kappa_per_s"), ("predicted_poles", p, "kappa_per_s"),
                         ("predicted_fit", p, "kappa_fit_per_s")):
@@ -804,8 +607,8 @@ def truncated_centre() -> pd.DataFrame:
             pk = float(s[col].max())
             rows.append(dict(source=src, laura2_deg=a, kappa_centre_per_s=c0,
                              kappa_peak_per_s=pk, share=c0 / pk, truncated=c0 / pk < TRUNCATION,
-                             freq_change_centre_pct=fc("laura_sara", a, recipes.IM_REDUCTION)))
-    o = ch5.ols_results()
+                             freq_change_centre_pct=fc("laura_sara", a, s6.IM_REDUCTION)))
+    o = chapter5.ols_results()
     o = o[o.method == "im"]
     c0 = float(o[(o.theta_s1_deg == 0) & (o.theta_s2_deg == 0)].kappa_per_s.iloc[0])
     pk = float(o.kappa_per_s.max())

@@ -22,15 +22,15 @@ import pandas as pd
 
 from .. import thesis
 from ..stats import r2
-from . import ch2, ch3, ch5, ch6
-from .registry import register
+from ..studies import chapter5, chapter6
+from .registry import build, register
 
 __all__ = ["conclusions", "TEST_BED", "TRUNCATION"]
 
 #: "Truncated" central performance (§5.2.2): the ADM and MIM predict their peak at the
 #: straight-out configuration (0, 0); IM performance there below this share of its maximum
-#: counts as truncated (:data:`mmlib.results.ch6.TRUNCATION`).
-TRUNCATION = ch6.TRUNCATION
+#: counts as truncated (:data:`mmlib.studies.chapter6.TRUNCATION`).
+TRUNCATION = chapter6.TRUNCATION
 
 
 #: The verdicts on a conclusion about the laboratory experiments, judged on test-bed records.
@@ -52,7 +52,7 @@ def _bed(ok: bool | None) -> str:
 def conclusions() -> pd.DataFrame:
     """``conclusion, evidence, supported`` (see module notes)."""
     out = []
-    t26 = ch2.table_2_6()
+    t26 = build("table_2_6")
     avg = t26.groupby("mode").compliant_error_vs_thesis_pct.mean()
     bound = thesis.MODEL_ERROR_BOUND_PCT
 
@@ -68,7 +68,7 @@ def conclusions() -> pd.DataFrame:
                     "(judged on this compendium's model).",
                     f"compliant model vs the printed Table 2.5 averages: {avg[1]:.1f} % (mode 1), "
                     f"{avg[2]:.1f} % (mode 2)", under(avg[1], avg[2])))
-    ab = ch3.appendix_b()
+    ab = build("appendix_b")
     under = ab[ab.m_r < 4 * ab.m_b]
     rel = float(np.maximum(np.abs(under.k_r_numeric / under.k_r_analytic - 1),
                            np.abs(under.c_r_numeric / under.c_r_analytic - 1)).max())
@@ -79,13 +79,13 @@ def conclusions() -> pd.DataFrame:
                     f"analytic = numerical optimum to {rel:.0e} for m_r < 4 m_b; for m_r > 4 m_b a "
                     f"triple pole decays at least {gain:.2f}x faster than the analytic design",
                     "partly"))
-    vs = ch5.vs_results()
+    vs = chapter5.vs_results()
     m = vs.groupby(["system", "method"]).kappa_per_s.mean().unstack()
     ratio = float((m.im / m[["pped_a", "pped_b"]].max(axis=1)).min())
     out.append(_row("On the VS manipulators IM damped much better than P-PED.",
                     f"mean IM kappa at least {ratio:.2f}x the better P-PED's on every VS system",
                     "yes" if ratio > 1.3 else "partly"))
-    o = ch5.ols_results()
+    o = chapter5.ols_results()
     om = o.groupby("method").kappa_per_s.mean()
     out.append(_row("On the OLS manipulator the two methods were comparable.",
                     "mean kappa " + ", ".join(f"{k} {v:.3f} 1/s" for k, v in om.items()),
@@ -98,8 +98,8 @@ def conclusions() -> pd.DataFrame:
                     f"(truncated: below {TRUNCATION:.0%} of the peak where the ADM/MIM peak); "
                     f"largest frequency drop {100 * im.freq_change.abs().max():.0f} %",
                     "yes" if centre < TRUNCATION * im.kappa_per_s.max() else "no"))
-    r5 = ch5.fig_5_5()
-    r12 = ch5.fig_5_12()
+    r5 = build("fig_5_5")
+    r12 = build("fig_5_12")
     cm = max(r5[r5["map"] == "cm"].r2.max(), r12[r12["map"] == "cm"].r2.max())
     out.append(_row("The Coupling Map was a very poor predictor throughout the simulations.",
                     f"largest CM r2: VS {r5[r5['map'] == 'cm'].r2.max():.2f}, "
@@ -116,7 +116,7 @@ def conclusions() -> pd.DataFrame:
                     "so the MIM holds whatever the gains.",
                     f"largest mode-shape error (sine of the angle): {mse:.3f}",
                     "yes" if mse < 0.1 else "no"))
-    k = ch6.measured_kappa()
+    k = chapter6.measured_kappa()
     k = k[k.flag == "ok"]
     km = k.groupby(["laura2_deg", "method"]).kappa_per_s.mean().unstack()
     out.append(_row("On LAURA-SARA, P-PED performed very poorly and IM significantly better.",
@@ -127,7 +127,7 @@ def conclusions() -> pd.DataFrame:
     c0 = kim[(kim.theta_s1_deg == 0) & (kim.theta_s2_deg == 0)].set_index("laura2_deg").kappa_per_s
     pk = kim.groupby("laura2_deg").kappa_per_s.max()
     share = (c0 / pk).min()
-    tc = ch6.truncated_centre()
+    tc = build("truncated_centre")
     tc = tc[tc.source == "predicted_poles"]
     out.append(_row("The truncated region of the OLS simulations is absent from the LAURA-SARA "
                     "experiments.",
@@ -139,14 +139,14 @@ def conclusions() -> pd.DataFrame:
                     + ", ".join(f"{r.freq_change_centre_pct:.0f} %" for r in tc.itertuples())
                     + " at (0, 0) as on OLS (truncated_centre, fig_6_6_readings)",
                     _bed(bool(share >= TRUNCATION))))
-    f = ch6.fig_6_10()
+    f = build("fig_6_10")
     fi = f[(f.method == "im") & f["map"].isin(["adm", "mim"])].r2
     fp = f[f.method == "pped"].r2
     out.append(_row("On LAURA-SARA, MIM and ADM resemble the IM results; no map predicts P-PED.",
                     f"r2 against measured IM {fi.min():.2f}-{fi.max():.2f}; against P-PED at most "
                     f"{fp.max():.2f}",
                     _bed(True if fi.min() > 0.7 and fp.max() < 0.1 else None)))
-    g = ch6.map_grid()
+    g = chapter6.map_grid()
     adm = g[g["map"] == "adm"].set_index(["laura2_deg", "theta_s1_deg", "theta_s2_deg"]).value
     mim = g[g["map"] == "mim"].set_index(["laura2_deg", "theta_s1_deg", "theta_s2_deg"]).value
     sim = r2(adm.sort_index(), mim.sort_index())

@@ -1,6 +1,7 @@
 """Why Chapter 6 differs, measured on the test bed: full-matrix stability, loss budget, calibration band.
 
-This is the one results module allowed to import :mod:`mmlib.testbed`
+This is the one results module allowed to import the test bed, and of it only the test bed's
+studies, :mod:`mmlib.testbed.budget`, where every computation of these tables lives
 (``tests/test_structure.py``, layer ``results_testbed``).  The other chapter
 modules compare the thesis with what the *records* show, as they would with
 laboratory records; the questions of issue 13 -- is the loop the test bed
@@ -47,103 +48,23 @@ Van Vliet (1997), §2.4.4, §3.3.4, §3.4.1-3.4.2, §6.2.1-6.2.2, Chapter 7.
 
 from __future__ import annotations
 
-import os
-import tempfile
-from concurrent.futures import ProcessPoolExecutor
-from dataclasses import replace
-
 import numpy as np
 import pandas as pd
 
-from .. import gains as gains_mod
-from .. import grids, kappa, thesis
-from ..cache import cached
-from ..closedloop import discrete_verdict, verdict
-from ..models import SARA_JOINTS, laura_sara
-from ..recipes import laura_sara_gains, pped_stiff_share
-from ..progress import Progress
-from ..stats import r2
-from ..testbed import calibrate, campaign, diagnostics as dg
-from .. import experiment
-from ..data import read_record
-from ..testbed import experiments as tb_experiments
-from ..testbed import records as tb_records
-from ..testbed.experiments import strain_energy_check
-from ..testbed import sensitivity
-from ..testbed.instruments import ENCODER_PPR, Instruments
-from ..testbed.truth import TruthParameters
-from . import ch6
+from .. import thesis
+from ..studies import chapter6 as ch6
+from ..testbed.budget import (BUDGET_ITEMS, BUDGET_RECORD_ONLY, MATRICES, N_SPECIAL,
+                              RECONSTRUCTION_CASES, RECONSTRUCTION_T0_S, calibration_band_study,
+                              full_matrix_stability_study, pole_budget, pped_special_study,
+                              reconstruction_study, record_budget, record_summary,
+                              regeneration_ensemble_study, regeneration_tolerances)
 from .registry import register
 from .scorecard import claim, claims_group
 
 __all__ = ["full_matrix_stability", "testbed_loss_budget", "calibration_band",
            "regeneration_ensemble", "regeneration_sensitivity",
-           "pped_special_configurations", "BUDGET_RECORD_ONLY", "N_SPECIAL"]
-
-_GRID = grids.EXPERIMENT_DEG
-#: Frequency grid of the delay margins (coarser than the module default, 0.01-2000 Hz).
-_OMEGA = 2 * np.pi * np.logspace(-2, np.log10(2000.0), 400)
-
-#: Loss-budget items that only a simulated record can show (nonlinear or random):
-#: label -> (TruthParameters changes, Instruments changes) that switch the effect *off*.
-#: Measured on simulated IM records (:func:`budget_records`).
-BUDGET_RECORD_ONLY = {
-    "torque_limits": (dict(torque_limits=False), {}),
-    "encoder_quantisation": ({}, dict(encoder_ppr={j: 2 ** 48 for j in ENCODER_PPR})),
-    "gauge_noise": ({}, dict(gauge_noise_microstrain=0.0)),
-}
-
-
-def _cases():
-    for tL2 in ch6.LAURA2_DEG:
-        for s1 in _GRID:
-            for s2 in _GRID:
-                yield float(tL2), float(s1), float(s2)
-
-
-@cached
-def _full_matrix_stability() -> pd.DataFrame:
-    rows = []
-    bar = Progress("full-matrix stability", 2 * len(_GRID) ** 2)
-    for tL2, s1, s2 in _cases():
-        for meth in ("pped", "im", "stiff"):
-            for mat in (dg.MATRICES if meth != "stiff" else ("diagonal",)):
-                row = dict(laura2_deg=tL2, theta_s1_deg=s1, theta_s2_deg=s2, method=meth,
-                           matrices=mat)
-                try:
-                    g = dg.deployment_gains("im" if meth == "stiff" else meth, tL2, s1, s2,
-                                            matrices=mat)
-                except ValueError:
-                    rows.append(row)
-                    continue
-                P, D = (g.stiff_P, g.stiff_D) if meth == "stiff" else (g.P, g.D)
-                # design model: the gains on the design model's SARA (all three joints)
-                m = laura_sara(tL2, s1, s2, 0.0)
-                cl = gains_mod.closed_loop(m.M, m.K, P, D, m.index(list(SARA_JOINTS)))
-                row["design_max_real_per_s"] = float(cl.poles.real.max())
-                row["design_stable"] = bool(cl.stable)
-                A, M, K = dg.truth_closed_loop(tL2, s1, s2, P, D)
-                lam = np.linalg.eigvals(A)
-                stable = verdict(lam) != "unstable"
-                lam = lam[np.abs(lam) > 1e-9 * np.abs(lam).max()]  # SARA drift poles at 0
-                row["truth_max_real_per_s"] = float(lam.real.max())
-                row["truth_stable"] = stable
-                row["truth_kappa_per_s"] = kappa.kappa_from_poles(A, M, K).kappa
-                Ad, _ = dg.discrete_closed_loop(tL2, s1, s2, P, D)
-                rho = dg.spectral_radius(Ad)
-                row["discrete_spectral_radius"] = rho
-                cls = discrete_verdict(rho)
-                row["discrete_stable"] = cls == "stable"
-                row["discrete_class"] = cls
-                row["p_rank"] = int(np.linalg.matrix_rank(P, tol=1e-9 * np.abs(P).max()))
-                row["delay_margin_continuous_ms"] = 1e3 * dg.delay_margin(
-                    tL2, s1, s2, P, D, omega=_OMEGA)
-                row["delay_margin_discrete_ms"] = (1e3 * dg.delay_margin(
-                    tL2, s1, s2, P, D, controller="discrete", omega=_OMEGA)
-                    if cls != "unstable" else 0.0)
-                rows.append(row)
-        bar.step()
-    return pd.DataFrame(rows)
+           "pped_special_configurations", "BUDGET_RECORD_ONLY", "N_SPECIAL",
+           "RECONSTRUCTION_CASES", "RECONSTRUCTION_T0_S"]
 
 
 @register("full_matrix_stability", description="Diagonal and full P-PED and IM (and the "
@@ -159,125 +80,12 @@ def full_matrix_stability() -> pd.DataFrame:
     ``delay_margin_continuous_ms`` (extra delay on the SARA torques that destabilises the
     continuous truth loop), ``delay_margin_discrete_ms`` (the same beyond the FIR rate
     filter and ZOH; 0 where the discrete loop is already unstable)."""
-    return _full_matrix_stability().copy()
-
-
-def _budget_case(tp: TruthParameters, item: str, switched: str, discrete: bool) -> list[dict]:
-    rows = []
-    for tL2, s1, s2 in _cases():
-        for meth in ("pped", "im"):
-            try:
-                g = dg.deployment_gains(meth, tL2, s1, s2)
-            except ValueError:
-                continue
-            if discrete:
-                k, _ = dg.discrete_kappa(tL2, s1, s2, g.P, g.D, params=tp)
-            else:
-                k, _ = dg.first_mode_kappa(tL2, s1, s2, g.P, g.D, params=tp)
-            rows.append(dict(item=item, switched=switched, laura2_deg=tL2, theta_s1_deg=s1,
-                             theta_s2_deg=s2, method=meth, kappa_per_s=k))
-    return rows
-
-
-@cached
-def _budget_points() -> pd.DataFrame:
-    rows = []
-    items = ["none"] + list(dg.BUDGET_ITEMS) + ["discrete_loop"]
-    bar = Progress("loss budget", 2 * len(items))
-    for item in items:
-        for sw in ("off", "on"):
-            if item == "discrete_loop":
-                # off alone: the calibrated truth in continuous time; on alone: the
-                # design-equivalent plant in the discrete loop
-                tp = dg.budget_params("none", "off" if sw == "off" else "on")
-                rows += _budget_case(tp, item, sw, discrete=sw == "on")
-            else:
-                rows += _budget_case(dg.budget_params(item, sw), item, sw, discrete=False)
-            bar.step()
-    return pd.DataFrame(rows)
+    return full_matrix_stability_study().copy()
 
 
 def budget_points() -> pd.DataFrame:
     """Per configuration κ of every loss-budget case (``testbed_loss_budget`` summarises)."""
-    return _budget_points().copy()
-
-
-def _record_budget_specs():
-    """The grid records of :mod:`mmlib.testbed.campaign` (both methods, seeds as recorded)."""
-    return [s for s in campaign.all_specs() if s.kind == "deployment" and s.series == "grid"]
-
-
-def _record_variant(item: str) -> tuple[TruthParameters, Instruments]:
-    """Truth parameters and instruments of the calibrated test bed with ``item`` switched off
-    (``none``: as recorded).
-
-    Only ``off`` is simulated.  Switched on alone over the design-equivalent plant would
-    need that plant in the discrete loop, and there it is linearly unstable (spectral
-    radius about 1.0002 at (60, 0, 0) under the hold and under IM: with no damping at all,
-    the phase lag of the held torques and the FIR wins), so its records diverge.
-    """
-    tp, inst = TruthParameters.calibrated(), Instruments()
-    if item != "none":
-        tc, ic = BUDGET_RECORD_ONLY[item]
-        tp, inst = replace(tp, **tc), replace(inst, **ic)
-    return tp, inst
-
-
-#: Worker processes of the record budget (its eight simulations are independent).
-BUDGET_JOBS = min(2, os.cpu_count() or 1)
-
-
-def _budget_task(task: tuple[str, float, str]) -> list[dict]:
-    """Simulate, write, read and fit the grid records of one (item, LAURA angle, method)."""
-    item, tL2, method = task
-    tp, inst = _record_variant(item)
-    stiff = tb_experiments.StiffPD()
-    specs = [s for s in _record_budget_specs() if s.theta_L2 == tL2 and s.method == method]
-    with np.errstate(over="ignore", invalid="ignore"):  # a loop without limits may diverge
-        recs = tb_experiments.simulate(specs, params=tp, inst=inst, stiff=stiff)
-    rows = []
-    with tempfile.TemporaryDirectory(prefix="mmlib-budget-") as tmp:
-        for r in recs:
-            row = dict(item=item, switched="off", laura2_deg=r.spec.theta_L2,
-                       theta_s1_deg=r.spec.theta_S1, theta_s2_deg=r.spec.theta_S2,
-                       method=method)
-            if not np.isfinite(r.data.to_numpy()).all():
-                rows.append(dict(row, kappa_per_s=np.nan, flag="diverged",
-                                 sat_after_share=np.nan))
-                continue
-            csv, _ = tb_records.write_record(tmp, r, params=tp, inst=inst,
-                                             pulse=tb_experiments.ImpactPulse(), stiff=stiff)
-            rec = read_record(csv)
-            with np.errstate(over="ignore", invalid="ignore"):  # huge, growing records
-                k = experiment.experiment_kappa(rec, experiment.KAPPA_WINDOW)
-            sat = experiment.saturation_share(rec)
-            rows.append(dict(row, kappa_per_s=k.kappa if k.flag == "ok" else np.nan,
-                             flag=k.flag, sat_after_share=sat["sat_after_share"]))
-    return rows
-
-
-@cached
-def _budget_records() -> pd.DataFrame:
-    # as recorded: the committed records themselves (the same simulation, written and read)
-    k = ch6.measured_kappa()
-    rows = [dict(item="none", switched="off", laura2_deg=r.laura2_deg,
-                 theta_s1_deg=r.theta_s1_deg, theta_s2_deg=r.theta_s2_deg, method=r.method,
-                 kappa_per_s=r.kappa_per_s if r.flag == "ok" else np.nan,
-                 flag="ok" if r.flag == "ok" else r.flag, sat_after_share=r.sat_after_share)
-            for r in k.itertuples()]
-    tasks = [(it, tL2, m) for it in BUDGET_RECORD_ONLY for tL2 in ch6.LAURA2_DEG
-             for m in ("pped", "im")]
-    bar = Progress("loss budget: simulated records", len(tasks))
-    if BUDGET_JOBS > 1:
-        with ProcessPoolExecutor(max_workers=BUDGET_JOBS) as pool:
-            for part in pool.map(_budget_task, tasks):  # in task order: deterministic
-                rows += part
-                bar.step()
-    else:
-        for t in tasks:
-            rows += _budget_task(t)
-            bar.step()
-    return pd.DataFrame(rows)
+    return pole_budget().copy()
 
 
 def budget_records() -> pd.DataFrame:
@@ -285,25 +93,8 @@ def budget_records() -> pd.DataFrame:
     recorded (``none``, the committed records) and with each of :data:`BUDGET_RECORD_ONLY`
     switched off alone, simulated, written to a scratch folder and fitted like the records
     (``flag`` ``diverged`` where the simulated loop overflowed; on alone is not simulated:
-    :func:`_record_variant`)."""
-    return _budget_records().copy()
-
-
-def _record_summary(g: pd.DataFrame, method: str) -> dict:
-    """Peak, mean, r2 against ADM / MIM and accepted count of one method's κ, per LAURA angle."""
-    m = ch6.map_grid()
-    out = {}
-    for a in ch6.LAURA2_DEG:
-        s = g[(g.laura2_deg == a) & (g.method == method)].dropna(subset=["kappa_per_s"])
-        r = {}
-        for mp in ("adm", "mim"):
-            j = s.merge(m[(m.laura2_deg == a) & (m["map"] == mp)],
-                        on=["laura2_deg", "theta_s1_deg", "theta_s2_deg"])
-            r[mp] = r2(j.value, j.kappa_per_s) if len(j) >= 3 else np.nan
-        out[a] = dict(peak_kappa_per_s=float(s.kappa_per_s.max()) if len(s) else np.nan,
-                      mean_kappa_per_s=float(s.kappa_per_s.mean()) if len(s) else np.nan,
-                      r2_adm=r["adm"], r2_mim=r["mim"], n_accepted=len(s))
-    return out
+    :func:`record_variant`)."""
+    return record_budget().copy()
 
 
 @register("testbed_loss_budget", description="Loss budget of the test bed's kappa: each "
@@ -321,10 +112,10 @@ def testbed_loss_budget() -> pd.DataFrame:
     :data:`BUDGET_RECORD_ONLY` from simulated records of the whole grid, P-PED and IM
     (:func:`budget_records`; ``none`` is the committed records), switched off alone only:
     ``not simulated`` rows (NaN) for on alone, whose design-equivalent plant diverges in
-    the discrete loop (:func:`_record_variant`).  ``n_accepted``: configurations with a κ
+    the discrete loop (:func:`record_variant`).  ``n_accepted``: configurations with a κ
     (records: accepted fits; a diverged or refused record has none).
     """
-    d = _budget_points()
+    d = pole_budget()
     rows = []
     for (item, sw), g in d.groupby(["item", "switched"], sort=False):
         sc = ch6.surface_claims(g)
@@ -338,10 +129,10 @@ def testbed_loss_budget() -> pd.DataFrame:
                                  n_accepted=int(g[(g.laura2_deg == a) & (g.method == meth)]
                                                 .kappa_per_s.notna().sum()),
                                  source="poles"))
-    rb = _budget_records()
+    rb = record_budget()
     for (item, sw), g in rb.groupby(["item", "switched"], sort=False):
         for meth in ("pped", "im"):
-            summ = _record_summary(g, meth)
+            summ = record_summary(g, meth)
             for a in ch6.LAURA2_DEG:
                 rows.append(dict(item=item, switched=sw, laura2_deg=a, method=meth, **summ[a],
                                  source="records"))
@@ -355,34 +146,6 @@ def testbed_loss_budget() -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-@cached
-def _calibration_band() -> pd.DataFrame:
-    fits = calibrate.fit_alternatives()
-    rows = []
-    bar = Progress("calibration band", len(fits))
-    for label, fit in fits.items():
-        tp = replace(TruthParameters(), **fit.values)
-        tp = replace(tp, c_air_bearing=calibrate.fit_air_bearing_drag(tp))
-        pts = pd.DataFrame(_budget_case(tp, label, "", discrete=False))
-        sc = ch6.surface_claims(pts)
-        row = dict(calibration=label, adopted=label == calibrate.ADOPTED,
-                   table_2_5_rms_pct=100 * fit.rms, table_2_5_max_pct=100 * fit.max_abs,
-                   c_air_bearing=tp.c_air_bearing)
-        for c, cfg in enumerate(("I", "II", "III", "IV")):
-            for mnum in (0, 1):
-                row[f"residual_{cfg}_mode{mnum + 1}_pct"] = 100 * fit.residuals[c, mnum]
-        for a in ch6.LAURA2_DEG:
-            tag = "m15" if a < 0 else "60"
-            row[f"im_peak_{tag}_per_s"] = sc["peak"][(a, "im")]
-            row[f"im_mean_{tag}_per_s"] = sc["mean"][(a, "im")]
-            row[f"r2_adm_im_{tag}"] = sc["r2"][(a, "adm", "im")]
-            row[f"r2_mim_im_{tag}"] = sc["r2"][(a, "mim", "im")]
-        row["im_surfaces_r2"] = sc["same_r2"]
-        rows.append(row)
-        bar.step()
-    return pd.DataFrame(rows)
-
-
 @register("calibration_band", description="Calibrations that fit Table 2.5 comparably: their "
           "residuals and the Chapter 6 IM peak / mean kappa and r2 each implies")
 def calibration_band() -> pd.DataFrame:
@@ -390,7 +153,7 @@ def calibration_band() -> pd.DataFrame:
     air-bearing drag refitted to the 0.04 1/s of §6.2: Table 2.5 residuals (%), and from
     the continuous truth poles the IM peak / mean κ, r2 of ADM / MIM against IM and r2
     between the two IM surfaces."""
-    return _calibration_band().copy()
+    return calibration_band_study().copy()
 
 
 def _share(mask) -> float:
@@ -400,10 +163,10 @@ def _share(mask) -> float:
 @claims_group("testbed.full_matrices", evidence="test bed")
 def full_matrix_claims() -> list[dict]:
     """§6.2.1-6.2.2 and Chapter 7: "SARA was unstable when using the full gain matrices"."""
-    d = _full_matrix_stability()
+    d = full_matrix_stability_study()
     d = d[d.discrete_class.notna()]
     sel = {(m, x): d[(d.method == m) & (d.matrices == x)] for m in ("pped", "im")
-           for x in dg.MATRICES}
+           for x in MATRICES}
     stiff = d[d.method == "stiff"]
     pf, pd_ = sel[("pped", "full")], sel[("pped", "diagonal")]
     imf, imd = sel[("im", "full")], sel[("im", "diagonal")]
@@ -493,7 +256,7 @@ def testbed_claims() -> list[dict]:
 
     for a in ch6.LAURA2_DEG:
         cal, des = val("none", "off", a), val("none", "on", a)
-        offs = {it: val(it, "off", a) for it in list(dg.BUDGET_ITEMS) + ["discrete_loop"]}
+        offs = {it: val(it, "off", a) for it in list(BUDGET_ITEMS) + ["discrete_loop"]}
         parts = ", ".join(f"{it} {v:.2f}" for it, v in offs.items())
         rec = ", ".join(f"{it} {val(it, 'off', a, t=br):.2f}" for it in BUDGET_RECORD_ONLY)
         parts += (f"; IM peak of the records, whole grid: as recorded "
@@ -546,50 +309,6 @@ def testbed_claims() -> list[dict]:
 # --------------------------------------------------------------------------
 # §6.2.1's other experiments, predicted (issue 13, item 7; no new records)
 # --------------------------------------------------------------------------
-#: Special configurations per LAURA angle (smallest share of the stiff direction): the
-#: test bed's campaign records them (:data:`mmlib.testbed.campaign.N_SPECIAL`).
-N_SPECIAL = campaign.N_SPECIAL
-
-
-def _pped_variants(tL2: float, s1: float, s2: float) -> dict:
-    """Stiff-direction share of diagonal P-PED and κ (design poles) of the P-PED variants."""
-    g = laura_sara_gains("pped", tL2, s1, s2, 0.0, diagonal=True)
-    m = g.model
-    idx = m.index(list(SARA_JOINTS))
-
-    def kap(P, D):
-        cl = gains_mod.closed_loop(m.M, m.K, P, D, idx)
-        return kappa.kappa_from_poles(cl, m.M, m.K).kappa
-
-    gf = laura_sara_gains("pped", tL2, s1, s2, 0.0, diagonal=False)
-    gu = laura_sara_gains("pped", tL2, s1, s2, 0.0, diagonal=True, decouple=False)
-    return dict(stiff_share=pped_stiff_share(g), kappa_diagonal_per_s=kap(g.P, g.D),
-                kappa_full_per_s=kap(gf.P, gf.D),
-                kappa_undecoupled_per_s=kap(gu.P, gu.D))
-
-
-@cached
-def _pped_special() -> pd.DataFrame:
-    rows = []
-    bar = Progress("P-PED special configurations", 2 * len(ch6.MAP_GRID_DEG))
-    for tL2 in ch6.LAURA2_DEG:
-        for s1 in ch6.MAP_GRID_DEG:
-            for s2 in ch6.MAP_GRID_DEG:
-                rows.append(dict(laura2_deg=float(tL2), theta_s1_deg=float(s1),
-                                 theta_s2_deg=float(s2), **_pped_variants(tL2, s1, s2)))
-            bar.step()
-    d = pd.DataFrame(rows)
-    special = {c[:3] for c in campaign.special_configurations()}
-    d["special"] = [(a, b, c) in special for a, b, c in
-                    zip(d.laura2_deg, d.theta_s1_deg, d.theta_s2_deg)]
-    for i in d.index[d.special]:
-        r = d.loc[i]
-        g = dg.deployment_gains("pped", r.laura2_deg, r.theta_s1_deg, r.theta_s2_deg)
-        d.loc[i, "truth_kappa_per_s"] = dg.first_mode_kappa(
-            r.laura2_deg, r.theta_s1_deg, r.theta_s2_deg, g.P, g.D)[0]
-        Ad, _ = dg.discrete_closed_loop(r.laura2_deg, r.theta_s1_deg, r.theta_s2_deg, g.P, g.D)
-        d.loc[i, "discrete_spectral_radius"] = dg.spectral_radius(Ad)
-    return d
 
 
 @register("pped_special_configurations", description="§6.2.1's other experiments, predicted: "
@@ -603,13 +322,13 @@ def pped_special_configurations() -> pd.DataFrame:
     :data:`N_SPECIAL` smallest shares per LAURA angle) and for those the test bed's
     ``truth_kappa_per_s`` (continuous) and ``discrete_spectral_radius``.  A prediction; the
     test bed's records of these experiments are ``pped_other_experiments``."""
-    return _pped_special().copy()
+    return pped_special_study().copy()
 
 
 @claims_group("testbed.pped_special")
 def pped_special_claims() -> list[dict]:
     """§6.2.1 and §6.4 predicted on the design model (the records: ``ch6.other_experiments``)."""
-    d = _pped_special()
+    d = pped_special_study()
     out = []
     sp, al = d[d.special], d
     ratio = float(sp.kappa_diagonal_per_s.mean() / al.kappa_diagonal_per_s.mean())
@@ -652,27 +371,6 @@ def pped_special_claims() -> list[dict]:
 # --------------------------------------------------------------------------
 # the two-gauge strain-energy reconstruction against the truth model
 # --------------------------------------------------------------------------
-#: Configurations of the reconstruction check: (theta_L2, theta_S1, theta_S2, method), IM and
-#: P-PED records of both LAURA angles, the Figure 6.2 case first.
-RECONSTRUCTION_CASES = ((60.0, -45.0, -90.0, "im"), (60.0, -45.0, 135.0, "im"),
-                        (-15.0, 45.0, -90.0, "im"), (-15.0, 0.0, -45.0, "pped"),
-                        (60.0, -45.0, 135.0, "pped"), (-15.0, 135.0, 90.0, "im"))
-#: The comparison starts this long after the switch (s), as the κ window does.
-RECONSTRUCTION_T0_S = 1.0
-
-
-@cached
-def _reconstruction() -> pd.DataFrame:
-    rows = []
-    for a, s1, s2, meth in RECONSTRUCTION_CASES:
-        c = strain_energy_check(a, s1, s2, meth)
-        err = c.ratio[c.t >= RECONSTRUCTION_T0_S] - 1.0
-        rows.append(dict(laura2_deg=a, theta_s1_deg=s1, theta_s2_deg=s2, method=meth,
-                         V_err_median_pct=100 * np.median(np.abs(err)),
-                         V_err_max_pct=100 * np.abs(err).max(),
-                         kappa_truth_per_s=c.kappa_truth, kappa_gauges_per_s=c.kappa_gauges,
-                         kappa_err_pct=100 * (c.kappa_gauges / c.kappa_truth - 1)))
-    return pd.DataFrame(rows)
 
 
 @register("strain_energy_reconstruction", description="the two-gauge strain energy of the "
@@ -687,15 +385,12 @@ def strain_energy_reconstruction() -> pd.DataFrame:
     :data:`RECONSTRUCTION_T0_S` after the switch (median and largest absolute value), and κ
     fitted to each energy with the compendium's window.
     """
-    return _reconstruction().copy()
+    return reconstruction_study().copy()
 
 
 # --------------------------------------------------------------------------
 # how far another machine's rounding moves a record (the regeneration tolerances)
 # --------------------------------------------------------------------------
-@cached
-def _regeneration_ensemble() -> pd.DataFrame:
-    return sensitivity.sensitivity_ensemble(progress=None)  # progress to the terminal
 
 
 @register("regeneration_ensemble", description="records of every series regenerated with "
@@ -707,7 +402,7 @@ def regeneration_ensemble() -> pd.DataFrame:
     ``record, kind, series, method, laura2_deg, member, perturbation, rel, quantity,
     unit, value, difference, flag_changed``.
     """
-    return _regeneration_ensemble().copy()
+    return regeneration_ensemble_study().copy()
 
 
 @register("regeneration_sensitivity", description="per regime and quantity: the "
@@ -720,4 +415,4 @@ def regeneration_sensitivity() -> pd.DataFrame:
     derived_tolerance, tolerance, gain_error_min, gain_error_max,
     gain_error_detected_share``.
     """
-    return sensitivity.tolerance_table(_regeneration_ensemble())
+    return regeneration_tolerances()

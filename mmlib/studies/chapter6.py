@@ -1,0 +1,265 @@
+"""Chapter 6 studies: SARA's base stiffness, the IM frequency change, the records' κ, the prediction.
+
+Each study is computed once (:func:`mmlib.cache.cached` or :func:`functools.lru_cache`)
+and read by :mod:`mmlib.results.ch6`; the test bed's own studies of the same chapter
+(:mod:`mmlib.testbed.budget`) build on :func:`map_grid`, :func:`measured_kappa` and
+:func:`surface_claims`.
+
+κ is measured on the deployment records in ``data/raw/deployment`` (read through
+:mod:`mmlib.data`; these records come from the virtual test bed, see their sidecars)
+with :func:`mmlib.experiment.kappa_table`; the prediction maps come from the design
+model (:func:`mmlib.recipes.laura_sara_grid`).
+
+References
+----------
+Van Vliet (1997), Chapter 6 (§6.2.1-6.3.2, eq. 6.1-6.4, Table 6.2, Figures 6.4-6.10).
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+
+import numpy as np
+import pandas as pd
+
+from .. import experiment, freqchange, gains, grids, kappa, maps, performance, recipes
+from ..cache import cached
+from ..modal import decouple_translations, guyan_model, modes
+from ..models import SARA_BASE, SARA_JOINTS, laura_sara, ols
+from ..stats import r2
+
+__all__ = ["LAURA2_DEG", "EXPERIMENT_GRID_DEG", "MAP_GRID_DEG", "first_mode_at_sara_base",
+           "base_stiffness", "im_mode_change", "all_measured_kappa", "measured_kappa",
+           "map_grid", "design_pped_kappa", "STIFF_REFERENCE", "ROOTS", "READING_GRIDS",
+           "reading_cases", "PREDICTED_RELEASE", "predicted", "surface_claims", "TRUNCATION",
+           "IM_REDUCTION", "SATURATED_SHARE", "REFERENCES", "FREQUENCIES", "TRACKING"]
+
+#: The constants the Chapter 6 tables and claims state, as the studies use them: the 7 % IM
+#: reduction of the experiments (§3.4.2), the share of samples at a torque limit above which
+#: a record is saturated, and the axes of the Figure 6.6 readings.
+IM_REDUCTION = recipes.IM_REDUCTION
+SATURATED_SHARE = experiment.SATURATED_SHARE
+REFERENCES, FREQUENCIES, TRACKING = freqchange.REFERENCES, freqchange.FREQUENCIES, freqchange.TRACKING
+
+
+#: LAURA elbow angles of the experiments (§6.1).
+LAURA2_DEG = (-15.0, 60.0)
+#: 45 deg grid of the experiments (Figures 6.4-6.6), -180..180 deg inclusive.
+EXPERIMENT_GRID_DEG = grids.EXPERIMENT_PLOT_DEG
+#: 15 deg grid of Figures 6.7-6.9 (-180..165 deg; plots close it at +180).
+MAP_GRID_DEG = grids.CH6_MAP_DEG
+
+
+def first_mode_at_sara_base() -> pd.DataFrame:
+    """Table 6.2: the first mode at the SARA base, full manipulator with SARA locked at zero.
+
+    ``laura2_deg, x_S0, y_S0, theta_S0`` (the shape at the base, sign of ``y_S0``).
+    """
+    rows = []
+    for a in (-15, 60):
+        v = modes(laura_sara(a, sara="locked")).shape(0, SARA_BASE, sign="y_S0")
+        rows.append(dict(laura2_deg=a, x_S0=v[0], y_S0=v[1], theta_S0=v[2]))
+    return pd.DataFrame(rows)
+
+
+@lru_cache(maxsize=None)
+def base_stiffness() -> pd.DataFrame:
+    """eq. 6.1-6.4: Guyan-reduced LAURA stiffness at the SARA base (compliant joints, LAURA +
+    SARA base), the decoupled translational stiffnesses and the condition number of §6.2.1."""
+    rows = []
+    for a in (-15, 0, 60):
+        g = guyan_model(laura_sara(a, sara="base"), SARA_BASE)
+        K = g.K
+        d = decouple_translations(g.M, g.K)
+        rows.append(dict(laura2_deg=a, k_xx=K[0, 0], k_xy=K[0, 1], k_xtheta=K[0, 2],
+                         k_yy=K[1, 1], k_ytheta=K[1, 2], k_thetatheta=K[2, 2],
+                         khat_1=d.k_hat[0], khat_2=d.k_hat[1],
+                         condition_number=d.condition_number))
+    return pd.DataFrame(rows)
+
+
+@cached
+def im_mode_change() -> pd.DataFrame:
+    """Figure 6.6 on the 45 deg grid: dominant frequency and mode shape under diagonal IM gains
+    against SARA locked, and the eigenvalue κ (``dominant_mode_change`` table)."""
+    rows = []
+    for tL2 in LAURA2_DEG:
+        for s1 in EXPERIMENT_GRID_DEG:
+            for s2 in EXPERIMENT_GRID_DEG:
+                try:
+                    m, P, D = recipes.im_diagonal_gains(tL2, s1, s2)
+                except ValueError:
+                    rows.append(dict(laura2_deg=tL2, theta_s1_deg=s1, theta_s2_deg=s2))
+                    continue
+                ch = maps.dominant_mode_change(m, SARA_JOINTS[:2], P)
+                cl = gains.closed_loop(m.M, m.K, P, D, m.index(SARA_JOINTS[:2]))
+                pk = kappa.kappa_from_poles(cl, m.M, m.K)
+                rows.append(dict(laura2_deg=tL2, theta_s1_deg=s1, theta_s2_deg=s2,
+                                 omega_locked=ch.omega_locked, omega_gains=ch.omega_gains,
+                                 frac_change=ch.frac_change, shape_error=ch.shape_error,
+                                 frac_change_pd=abs(pk.pole) / ch.omega_locked - 1.0,
+                                 kappa_eig=pk.kappa))
+    return pd.DataFrame(rows)
+
+
+@cached
+def all_measured_kappa() -> pd.DataFrame:
+    """κ of every deployment record (``experiment.kappa_table`` with ``KAPPA_WINDOW``),
+    every series."""
+    return experiment.kappa_table(window=experiment.KAPPA_WINDOW)
+
+
+def measured_kappa() -> pd.DataFrame:
+    """κ of the grid records (§6.1: diagonal gains on the 45 deg grid), the Figures 6.4-6.5
+    experiments; the other series of §6.2.1 are in :func:`other_experiments`."""
+    k = all_measured_kappa()
+    return k[k.series == "grid"].reset_index(drop=True)
+
+
+@cached
+def map_grid() -> pd.DataFrame:
+    """CM, ADM, MIM (normalised per LAURA angle) on the 15 deg grid, tidy."""
+    frames = []
+    for a in LAURA2_DEG:
+        g = recipes.laura_sara_grid(a, MAP_GRID_DEG, MAP_GRID_DEG, progress=False)
+        t = g.melt(id_vars=["laura2_deg", "theta_s1_deg", "theta_s2_deg"],
+                   value_vars=["cm_norm", "adm_norm", "mim_norm"], var_name="map")
+        t["map"] = t["map"].str.replace("_norm", "", regex=False)
+        frames.append(t)
+    return pd.concat(frames, ignore_index=True)
+
+
+def design_pped_kappa(tL2: float, s1: float, s2: float) -> tuple[float, float]:
+    """κ (1/s) of the design model's first-mode pole under diagonal and full P-PED."""
+    out = []
+    for diagonal in (True, False):
+        g = recipes.laura_sara_gains("pped", tL2, s1, s2, 0.0, diagonal=diagonal)
+        m = g.model
+        cl = gains.closed_loop(m.M, m.K, g.P, g.D, m.index(list(SARA_JOINTS)))
+        out.append(kappa.kappa_from_poles(cl, m.M, m.K).kappa)
+    return out[0], out[1]
+
+
+#: Stiff PD reference of the ``stiff`` reading: the deployment phase's gains of §6.1,
+#: ``P_i = J_i w^2``, ``D_i = 2 zeta J_i w`` with ``J_i`` the diagonal of ``M_rr``; the
+#: same numbers as :class:`mmlib.testbed.experiments.StiffPD` (5 Hz, 0.05, the hold with a
+#: 6 dB gain margin in the discrete loop; a test checks).
+STIFF_REFERENCE = (5.0, 0.05)
+
+
+#: Roots of eq. 3.37 read (see :func:`mmlib.gains.im_gains_diagonal`).
+ROOTS = ("rule_of_thumb", "printed", "other")
+
+
+READING_GRIDS = {45: grids.EXPERIMENT_DEG, 15: MAP_GRID_DEG}
+
+
+def _stiff_gains(M_rr: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    hz, z = STIFF_REFERENCE
+    w = 2 * np.pi * hz
+    J = np.diag(M_rr)
+    return np.diag(J * w * w), np.diag(2 * z * J * w)
+
+
+def _reading_case(full, locked, joints, roots=ROOTS) -> list[dict]:
+    """All readings of one configuration (model with SARA free, wrist dropped)."""
+    m = full.drop(["theta_S3"])
+    idx = m.index(joints)
+    M_rr = m.M[np.ix_(idx, idx)]
+    P0, D0 = _stiff_gains(M_rr)
+    mu = freqchange.absorber_mass_ratio(m, joints)
+    out = []
+    for red in (recipes.IM_REDUCTION, 0.0):
+        w = gains.im_tuning_frequencies(locked, 2, reduction=red)
+        for root in roots:
+            try:
+                P, D = gains.im_gains_diagonal(M_rr, w[0], w[1], recipes.IM_ZETA, root=root)
+            except ValueError:
+                out.append(dict(reduction=red, root=root, mu=mu))
+                continue
+            r = freqchange.frequency_readings(m, joints, P, D, reference_P=P0, reference_D=D0)
+            out.append(dict(reduction=red, root=root, mu=mu, **r))
+    return out
+
+
+@cached
+def reading_cases() -> pd.DataFrame:
+    """Per configuration, every frequency reading of Figure 6.6 (rad/s) and ``mu``: OLS and
+    LAURA-SARA at both angles, the 45 deg grid with every root of eq. 3.37 and the 15 deg grid
+    with the default root, the 7 % reduction on and off."""
+    rows = []
+    joints = list(SARA_JOINTS[:2])
+    for grid, g in READING_GRIDS.items():
+        roots = ROOTS if grid == 45 else ROOTS[:1]  # 15 deg: the default root only (cost)
+        for man, tL2 in (("ols", np.nan), ("laura_sara", -15.0), ("laura_sara", 60.0)):
+            for s1 in g:
+                for s2 in g:
+                    if man == "ols":
+                        full = ols(s1, s2, 0.0)
+                        locked = ols(s1, s2, 0.0, sara="locked")
+                    else:
+                        full = laura_sara(tL2, s1, s2, 0.0)
+                        locked = laura_sara(tL2, s1, s2, 0.0, sara="locked")
+                    for r in _reading_case(full, locked, joints, roots):
+                        rows.append(dict(grid_deg=grid, manipulator=man, laura2_deg=tL2,
+                                         theta_s1_deg=s1, theta_s2_deg=s2, **r))
+    return pd.DataFrame(rows)
+
+
+#: Release of the ``kappa_fit_per_s`` simulation: 1 cm of y_S0 (the Guyan shape), as
+#: the OLS simulations (§5.1.2); the experiments deployed LAURA instead (§6.1).
+PREDICTED_RELEASE = (("y_S0",), (0.01,))
+
+
+@cached
+def predicted() -> pd.DataFrame:
+    """The design model's prediction of the experiments: diagonal P-PED and IM (7 %), κ of the
+    first-mode pole and of a simulated release from :data:`PREDICTED_RELEASE`, 45 deg grid."""
+    rows = []
+    base, q0 = PREDICTED_RELEASE
+    for tL2 in LAURA2_DEG:
+        for s1 in grids.EXPERIMENT_DEG:
+            for s2 in grids.EXPERIMENT_DEG:
+                for meth in ("pped", "im"):
+                    row = dict(laura2_deg=tL2, theta_s1_deg=s1, theta_s2_deg=s2, method=meth)
+                    try:
+                        gs = recipes.laura_sara_gains(
+                            meth, tL2, s1, s2, 0.0, diagonal=True, zeta=recipes.IM_ZETA,
+                            reduction=recipes.IM_REDUCTION if meth == "im" else 0.0)
+                    except ValueError:
+                        rows.append(row)
+                        continue
+                    r = performance.case_kappa(gs, list(base), q_b0=list(q0))
+                    row.update(kappa_per_s=r["kappa_per_s"],
+                               kappa_fit_per_s=r.get("kappa_fit_per_s", np.nan),
+                               fit_r2=r.get("fit_r2", np.nan), stable=r["stable"])
+                    rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def surface_claims(k: pd.DataFrame, col: str = "kappa_per_s") -> dict:
+    """The numbers of §6.2.2 and §6.3.2 on one κ table (records or prediction).
+
+    Returns ``peak``/``mean`` per LAURA angle for IM and P-PED, ``same_r2`` (the two IM
+    surfaces), ``r2`` (laura2, map, method) -> r2 against the 15 deg maps.
+    """
+    m = map_grid()
+    out = dict(peak={}, mean={}, r2={})
+    for a in LAURA2_DEG:
+        for meth in ("pped", "im"):
+            s = k[(k.laura2_deg == a) & (k.method == meth)].dropna(subset=[col])
+            out["peak"][(a, meth)] = float(s[col].max())
+            out["mean"][(a, meth)] = float(s[col].mean())
+            for mp in ("cm", "adm", "mim"):
+                j = s.merge(m[(m.laura2_deg == a) & (m["map"] == mp)],
+                            on=["laura2_deg", "theta_s1_deg", "theta_s2_deg"])
+                out["r2"][(a, mp, meth)] = r2(j.value, j[col])
+    im = k[k.method == "im"].pivot_table(index=["theta_s1_deg", "theta_s2_deg"],
+                                         columns="laura2_deg", values=col).dropna()
+    out["same_r2"] = float(r2(im[-15.0], im[60.0]))
+    return out
+
+
+#: "Truncated" central performance (§5.2.2): IM κ at the straight-out configuration (0, 0),
+#: where the ADM and MIM peak, below this share of the surface's maximum.
+TRUNCATION = 0.95
