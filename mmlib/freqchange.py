@@ -20,11 +20,11 @@ tracking (which mode is "the dominant mode" with gains)
     ``order``: the lowest one (undamped: the lowest mode that strains the
     structure; poles: the strain-carrying pole of smallest ``|s|``).
 
-:func:`absorber_mass_ratio` gives the physical scale of the change: a
-micro-manipulator tuned to a mode is a tuned vibration absorber on it, and
-splits the mode into ``omega_e / sqrt(1 +- sqrt(mu))``, about
-``omega_e (1 -+ sqrt(mu)/2)``, with ``mu`` the effective mass ratio of the
-joints in the mode.
+:func:`mmlib.modal.absorber_mass_fraction` gives the physical scale of the
+change: a micro-manipulator tuned to a mode is a tuned vibration absorber on
+it, and splits the mode into ``omega_e / sqrt(1 +- sqrt(m_a))``, about
+``omega_e (1 -+ sqrt(m_a)/2)``, with ``m_a`` the share of the mode's modal mass
+that the joints carry.
 
 References
 ----------
@@ -45,8 +45,7 @@ from .maps import mode_shape_error
 from .modal import dominant_mode, split
 from .structures import LinearModel
 
-__all__ = ["FREQUENCIES", "TRACKING", "REFERENCES", "frequency_readings",
-           "absorber_mass_ratio"]
+__all__ = ["FREQUENCIES", "TRACKING", "REFERENCES", "frequency_readings"]
 
 #: Frequency definitions of :func:`frequency_readings`.
 FREQUENCIES = ("springs", "abs_pole", "damped")
@@ -122,34 +121,3 @@ def frequency_readings(model: LinearModel, rigid: Sequence[str], P: np.ndarray, 
     else:
         out.update(ref_stiff_springs=np.nan, ref_stiff_abs_pole=np.nan, ref_stiff_damped=np.nan)
     return out
-
-
-def absorber_mass_ratio(model: LinearModel, rigid: Sequence[str]) -> float:
-    """Effective mass ratio ``mu`` of the joints ``rigid`` in the locked first mode.
-
-    With the first locked mode ``phi`` scaled to unit modal mass
-    (``phi^T M_ee phi = 1``) and the inertial coupling ``b = M_re phi``,
-    ``mu = b^T M_rr^-1 b``.  Joints tuned to the mode's frequency (IM, eq.
-    3.31) form a tuned absorber with it; the undamped pair is
-    ``omega_e / sqrt(1 +- sqrt(mu))`` (exact for one joint coupled to one
-    mode), so the frequency changes by about ``sqrt(mu) / 2``.
-
-    Parameters
-    ----------
-    model : LinearModel
-    rigid : sequence of str
-
-    Returns
-    -------
-    float
-        ``mu`` (dimensionless, in [0, 1)).
-
-    References
-    ----------
-    Van Vliet (1997), §3.4.1 (the damped vibration absorber analogy).
-    """
-    p = split(model, rigid)
-    _, q = dominant_mode(p.M_ee, p.K_ee, mode=0)
-    phi = q / np.sqrt(q @ p.M_ee @ q)
-    b = p.M_er.T @ phi
-    return float(b @ np.linalg.solve(p.M_rr, b))

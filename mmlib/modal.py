@@ -43,6 +43,7 @@ __all__ = [
     "Partition",
     "split",
     "dominant_mode",
+    "absorber_mass_fraction",
     "eig_checked",
     "eig_checked_batch",
 ]
@@ -567,3 +568,53 @@ def eig_checked_batch(A: np.ndarray):
         _, _, Vh = np.linalg.svd(A[i] - s[i, k] * eye)
         W[i, :, k] = Vh[-1].conj()
     return s, W
+
+
+def absorber_mass_fraction(model: LinearModel, joints: Sequence[str], *, mode: int = 0) -> float:
+    """Share ``m_a`` of a locked mode's modal mass that the joints ``q_r`` carry.
+
+    With the joints locked the structure vibrates in mode ``phi`` of
+    ``(M_ee, K_ee)`` (:func:`split`, :func:`dominant_mode`), scaled to unit
+    modal mass, ``phi^T M_ee phi = 1``.  Released, the joints let the part
+    ``m_a = b^T M_rr^-1 b`` of it move relative to the structure, with the
+    inertial coupling ``b = M_re phi``; ``1 - m_a`` stays (the Schur complement
+    ``M_ee - M_er M_rr^-1 M_re`` in the mode).  ``0 <= m_a < 1``.
+
+    The compendium's two readings of a micro-manipulator as a tuned absorber
+    on the mode both start here, so that they use one quantity:
+
+    * the split of the mode by joints tuned to it (IM, eq. 3.31):
+      ``omega_e / sqrt(1 +- sqrt(m_a))``, exact for one joint coupled to one
+      mode, about ``omega_e (1 -+ sqrt(m_a) / 2)``
+      (:func:`mmlib.freqchange.frequency_readings`, Figure 6.6);
+    * Den Hartog's mass ratio, absorber mass over main mass,
+      ``mu = m_a / (1 - m_a)`` (:func:`mmlib.tuning.effective_mass_ratio`,
+      the compendium's one ``mu``; for the two-mass system of Appendix B it
+      is ``m_r / m_b``).
+
+    The thesis's own ``mu`` (eq. 3.27-3.31) is a different quantity, the
+    frequency ratio ``omega_e / omega_r`` of :func:`mmlib.gains.im_objective`.
+
+    Parameters
+    ----------
+    model : LinearModel
+        The manipulator with the joints free (no stiffness on ``joints``).
+    joints : sequence of str
+        The micro-manipulator joints ``q_r``.
+    mode : int
+        Locked mode (0: the dominant, §3.4.1).
+
+    Returns
+    -------
+    float
+
+    References
+    ----------
+    Van Vliet (1997), eq. 3.2 (partition), §3.4.1 (the damped vibration absorber
+    analogy), §4.3 (eq. 4.14); Den Hartog (1956), §3.3.
+    """
+    p = split(model, joints)
+    _, q = dominant_mode(p.M_ee, p.K_ee, mode=mode)
+    phi = q / np.sqrt(q @ p.M_ee @ q)
+    b = p.M_er.T @ phi
+    return float(b @ np.linalg.solve(p.M_rr, b))

@@ -35,7 +35,7 @@ import numpy as np
 from . import msd
 from .gains import GainSet, im_gains_diagonal, im_gains_full
 from .kappa import kappa_from_poles
-from .modal import check_symmetric_pd, eig_checked
+from .modal import absorber_mass_fraction, eig_checked
 from .structures import LinearModel
 from .sweeps import gain_sets_kappa
 
@@ -115,18 +115,15 @@ def appendix_b_tuning(m_b: float, m_r: float, k_b: float) -> tuple[float, float]
 
 
 def effective_mass_ratio(model: LinearModel, joints: Sequence[str], *, mode: int = 0) -> float:
-    """Absorber mass ratio ``mu`` of a micro-manipulator for one structural mode.
+    """Den Hartog's absorber mass ratio ``mu`` of a micro-manipulator for one structural mode.
 
-    With the joints ``q_r`` locked the structure vibrates in mode ``phi``
-    (mass-normalised over the elastic coordinates ``q_e``, the coordinates
-    with structural stiffness).  Released, the joints let the part
-    ``m_a = phi^T M_er M_rr^-1 M_re phi`` of that modal mass (of 1) move
-    relative to the structure -- the absorber mass -- and ``1 - m_a`` stays
-    (the Schur complement ``M_ee - M_er M_rr^-1 M_re`` in the mode).  The
-    ratio ``mu = m_a / (1 - m_a)`` is exactly ``m_r / m_b`` for the
-    two-mass system of Appendix B (coordinates ``y_b`` and the relative
-    ``y_r``), and the per-configuration reading of Den Hartog's ``mu`` for
-    a manipulator (the option of issue 14).
+    ``mu = m_a / (1 - m_a)``, absorber mass over main mass, with ``m_a`` the share
+    of the locked mode's modal mass that the joints carry
+    (:func:`mmlib.modal.absorber_mass_fraction`).  It is exactly ``m_r / m_b`` for
+    the two-mass system of Appendix B (coordinates ``y_b`` and the relative
+    ``y_r``), and the per-configuration reading of Den Hartog's ``mu`` for a
+    manipulator (the option of issue 14).  This is the compendium's one ``mu``;
+    the Figure 6.6 split is written in ``m_a`` itself.
 
     Parameters
     ----------
@@ -146,19 +143,7 @@ def effective_mass_ratio(model: LinearModel, joints: Sequence[str], *, mode: int
     Van Vliet (1997), eq. 3.2 (partition), §3.4.1, §4.3 (eq. 4.14);
     Den Hartog (1956), §3.3.
     """
-    r = model.index(list(joints))
-    K = model.K
-    scale = max(np.abs(K).max(), 1e-300)
-    e = [i for i in range(model.n) if i not in r and np.abs(K[i]).max() > 1e-12 * scale]
-    M = model.M
-    Mee, Kee = M[np.ix_(e, e)], K[np.ix_(e, e)]
-    check_symmetric_pd("M_ee", Mee)
-    L = np.linalg.cholesky(Mee)
-    Li = np.linalg.inv(L)
-    w2, U = np.linalg.eigh(Li @ Kee @ Li.T)
-    phi = Li.T @ U[:, mode]
-    Mre = M[np.ix_(r, e)]
-    m_a = float(phi @ Mre.T @ np.linalg.solve(M[np.ix_(r, r)], Mre @ phi))
+    m_a = absorber_mass_fraction(model, joints, mode=mode)
     return m_a / (1.0 - m_a)
 
 

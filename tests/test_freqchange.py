@@ -1,11 +1,11 @@
-"""Tests of the Figure 6.6 readings and the tuned-absorber mass ratio (mmlib.freqchange)."""
+"""Tests of the Figure 6.6 readings (mmlib.freqchange) and the absorber mass fraction behind them."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from mmlib import freqchange
+from mmlib import freqchange, modal, tuning
 from mmlib.structures import LinearModel
 
 
@@ -14,9 +14,18 @@ def _absorber(k=4.0, b=0.3, J=0.5):
     return LinearModel(["y", "th"], np.array([[1.0, b], [b, J]]), np.diag([k, 0.0]))
 
 
-def test_mass_ratio_of_a_single_coupled_joint():
+def test_mass_fraction_of_a_single_coupled_joint():
+    # unit modal mass, coupling b, joint inertia J: the joint carries m_a = b^2 / J of the mode
     m = _absorber(b=0.3, J=0.5)
-    assert freqchange.absorber_mass_ratio(m, ["th"]) == pytest.approx(0.3**2 / 0.5, rel=1e-12)
+    assert modal.absorber_mass_fraction(m, ["th"]) == pytest.approx(0.3**2 / 0.5, rel=1e-12)
+
+
+def test_one_mu_den_hartogs_ratio_is_built_on_the_same_fraction():
+    # absorber mass over main mass: m_a / (1 - m_a), from the one computation of m_a
+    m = _absorber(b=0.3, J=0.5)
+    f = modal.absorber_mass_fraction(m, ["th"])
+    assert tuning.effective_mass_ratio(m, ["th"]) == pytest.approx(f / (1 - f), rel=1e-14)
+    assert not hasattr(freqchange, "absorber_mass_ratio")
 
 
 def test_tuned_joint_splits_the_mode_by_sqrt_mu():

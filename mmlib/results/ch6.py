@@ -18,7 +18,7 @@ Registered tables
     maps on the 15 deg grid; r2 of each map against each method's measured κ.
 ``fig_6_6_readings``, ``fig_6_6_absorber``
     Why Figure 6.6 differs: every reading of the frequency change the text
-    allows, and SARA's effective mass ratio in the first mode.
+    allows, and the share of the first mode's modal mass SARA carries.
 ``ch6_predicted``, ``ch6_surface_comparison``, ``truncated_centre``
     The design model's prediction of the experiments, and the §6.2.2 / §6.3.2
     numbers on it beside the records' and the thesis's; the central region.
@@ -154,15 +154,15 @@ def _fig_6_6_cause() -> str:
     led = fig_6_6_readings()
     ab = fig_6_6_absorber().set_index("manipulator")
     ls = led[["laura_sara_m15_max_change_pct", "laura_sara_60_max_change_pct"]].max(axis=1)
-    ols_mu = float(ab.loc["ols", "mu_max"])
-    ls_mu = float(ab.loc["laura_sara", "mu_max"].max())
+    ols_ma = float(ab.loc["ols", "m_a_max"])
+    ls_ma = float(ab.loc["laura_sara", "m_a_max"].max())
     return (f"cause: none of the {len(led)} readings of fig_6_6_readings (reference locked or "
             f"stiff PD, |s|, Im s or springs, by shape or order, 7 % on or off, either root of "
             f"eq. 3.37, 45 or 15 deg grid) gets the larger of the two LAURA-SARA angles below "
             f"{ls.min():.1f} %; the change is "
-            f"the tuned-absorber split of the first mode, about sqrt(mu)/2, and SARA's effective "
-            f"mass ratio in it is as large on LAURA-SARA (mu up to {ls_mu:.2f}) as on OLS "
-            f"({ols_mu:.2f}), so the 'extra mass in the flexible structure' does not shrink it on "
+            f"the tuned-absorber split of the first mode, about sqrt(m_a)/2, and the share m_a of "
+            f"its modal mass that SARA carries is as large on LAURA-SARA (up to {ls_ma:.2f}) as on "
+            f"OLS ({ols_ma:.2f}), so the 'extra mass in the flexible structure' does not shrink it on "
             f"the design model (fig_6_6_absorber)")
 
 
@@ -175,7 +175,7 @@ def figure_6_6_claims() -> list[dict]:
     * whether any reading of the text gives both "as much as 15 %" on OLS and "less
       than 5 %" on LAURA-SARA (``fig_6_6_readings``);
     * "the lesser change ... is likely due to the extra mass in the flexible
-      structure": SARA's effective mass ratio in the first mode (``fig_6_6_absorber``).
+      structure": the share of the first mode's modal mass SARA carries (``fig_6_6_absorber``).
     """
     d = s6.im_mode_change()
     cause = _fig_6_6_cause()
@@ -198,9 +198,9 @@ def figure_6_6_claims() -> list[dict]:
     ab = fig_6_6_absorber().set_index("manipulator")
     ratio = float(ab.loc["laura_sara", "split_max_pct"].max() / ab.loc["ols", "split_max_pct"])
     out.append(claim("the dominant frequency of LAURA-SARA changes less than OLS's because of "
-                     "the extra structural mass (ratio of the absorber splits sqrt(mu)/2)",
+                     "the extra structural mass (ratio of the absorber splits sqrt(m_a)/2)",
                      "§6.2.2", "-", np.nan, ratio, kind="qualitative", holds=ratio <= 0.5,
-                     note="largest sqrt(mu)/2 over the 45 deg grid, LAURA-SARA over OLS; "
+                     note="largest sqrt(m_a)/2 over the 45 deg grid, LAURA-SARA over OLS; "
                      "'lesser change' (5 % against 15 %) read as at most half", why=""))
     return out
 
@@ -506,10 +506,13 @@ def fig_6_6_readings() -> pd.DataFrame:
     return out
 
 
-@register("fig_6_6_absorber", description="Figure 6.6: effective mass ratio mu of SARA in the "
-          "locked first mode and the tuned-absorber split sqrt(mu)/2, OLS and LAURA-SARA")
+@register("fig_6_6_absorber", description="Figure 6.6: the share m_a of the locked first mode's "
+          "modal mass that SARA carries and the tuned-absorber split sqrt(m_a)/2, OLS and "
+          "LAURA-SARA")
 def fig_6_6_absorber() -> pd.DataFrame:
-    """``manipulator, laura2_deg, mu_min, mu_mean, mu_max, split_max_pct`` (100 sqrt(mu_max)/2)
+    """``manipulator, laura2_deg, m_a_min, m_a_mean, m_a_max`` (the share of the locked first
+    mode's modal mass SARA carries, :func:`mmlib.modal.absorber_mass_fraction`; Den Hartog's
+    mass ratio is ``m_a / (1 - m_a)``), ``split_max_pct`` (100 sqrt(m_a_max)/2)
     and ``change_max_pct`` (the default reading: locked, springs, shape, 7 %, rule of thumb),
     45 deg grid."""
     d = s6.reading_cases()
@@ -518,11 +521,12 @@ def fig_6_6_absorber() -> pd.DataFrame:
     rows = []
     for (man, tL2), g in d.groupby(["manipulator", "laura2_deg"], dropna=False, sort=False):
         ch = 100 * (g.gains_springs_shape / g.ref_locked - 1.0)
-        rows.append(dict(manipulator=man, laura2_deg=tL2, mu_min=g.mu.min(), mu_mean=g.mu.mean(),
-                         mu_max=g.mu.max(), split_max_pct=100 * np.sqrt(g.mu.max()) / 2,
+        rows.append(dict(manipulator=man, laura2_deg=tL2, m_a_min=g.m_a.min(),
+                         m_a_mean=g.m_a.mean(), m_a_max=g.m_a.max(),
+                         split_max_pct=100 * np.sqrt(g.m_a.max()) / 2,
                          change_max_pct=float(ch.abs().max()),
                          r_change_vs_split=float(np.corrcoef(ch.abs().fillna(0),
-                                                             np.sqrt(g.mu))[0, 1])))
+                                                             np.sqrt(g.m_a))[0, 1])))
     return pd.DataFrame(rows)
 
 

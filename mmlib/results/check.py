@@ -733,9 +733,9 @@ MEASURED: dict[str, dict[str, tuple[float, float]]] = {
         "laura_sara_centre_change_pct": (5.7e-11, 0.0),
     },
     "fig_6_6_absorber": {
-        "mu_min": (6.9e-12, 0.0),
-        "mu_mean": (8.7e-14, 0.0),
-        "mu_max": (1.4e-12, 0.0),
+        "m_a_min": (6.9e-12, 0.0),
+        "m_a_mean": (8.7e-14, 0.0),
+        "m_a_max": (1.4e-12, 0.0),
         "split_max_pct": (7e-13, 0.0),
         "change_max_pct": (3.2e-11, 0.0),
         "r_change_vs_split": (4.4e-11, 0.0),

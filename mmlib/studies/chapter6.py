@@ -24,7 +24,7 @@ import pandas as pd
 
 from .. import experiment, freqchange, gains, grids, kappa, maps, performance, recipes
 from ..cache import cached
-from ..modal import decouple_translations, guyan_model, modes
+from ..modal import absorber_mass_fraction, decouple_translations, guyan_model, modes
 from ..models import SARA_BASE, SARA_JOINTS, laura_sara, ols
 from ..stats import r2
 
@@ -167,7 +167,7 @@ def _reading_case(full, locked, joints, roots=ROOTS) -> list[dict]:
     idx = m.index(joints)
     M_rr = m.M[np.ix_(idx, idx)]
     P0, D0 = _stiff_gains(M_rr)
-    mu = freqchange.absorber_mass_ratio(m, joints)
+    m_a = absorber_mass_fraction(m, joints)
     out = []
     for red in (recipes.IM_REDUCTION, 0.0):
         w = gains.im_tuning_frequencies(locked, 2, reduction=red)
@@ -175,16 +175,17 @@ def _reading_case(full, locked, joints, roots=ROOTS) -> list[dict]:
             try:
                 P, D = gains.im_gains_diagonal(M_rr, w[0], w[1], recipes.IM_ZETA, root=root)
             except ValueError:
-                out.append(dict(reduction=red, root=root, mu=mu))
+                out.append(dict(reduction=red, root=root, m_a=m_a))
                 continue
             r = freqchange.frequency_readings(m, joints, P, D, reference_P=P0, reference_D=D0)
-            out.append(dict(reduction=red, root=root, mu=mu, **r))
+            out.append(dict(reduction=red, root=root, m_a=m_a, **r))
     return out
 
 
 @cached
 def reading_cases() -> pd.DataFrame:
-    """Per configuration, every frequency reading of Figure 6.6 (rad/s) and ``mu``: OLS and
+    """Per configuration, every frequency reading of Figure 6.6 (rad/s) and ``m_a`` (the
+    share of the locked first mode's modal mass SARA carries, :func:`mmlib.modal.absorber_mass_fraction`): OLS and
     LAURA-SARA at both angles, the 45 deg grid with every root of eq. 3.37 and the 15 deg grid
     with the default root, the 7 % reduction on and off."""
     rows = []
