@@ -28,15 +28,15 @@ def test_one_mu_den_hartogs_ratio_is_built_on_the_same_fraction():
     assert not hasattr(freqchange, "absorber_mass_ratio")
 
 
-def test_tuned_joint_splits_the_mode_by_sqrt_mu():
-    # p = J w_e^2 (eq. 3.31): the undamped pair is w_e / sqrt(1 +- sqrt(mu)), exactly
+def test_tuned_joint_splits_the_mode_by_sqrt_m_a():
+    # p = J w_e^2 (eq. 3.31): the undamped pair is w_e / sqrt(1 +- sqrt(m_a)), exactly
     k, b, J = 4.0, 0.3, 0.5
     m = _absorber(k, b, J)
-    mu = b * b / J
+    m_a = b * b / J
     r = freqchange.frequency_readings(m, ["th"], np.array([[J * k]]), np.array([[1e-9]]))
     w0 = np.sqrt(k)
     assert r["ref_locked"] == pytest.approx(w0)
-    pair = sorted([w0 / np.sqrt(1 + np.sqrt(mu)), w0 / np.sqrt(1 - np.sqrt(mu))])
+    pair = sorted([w0 / np.sqrt(1 + np.sqrt(m_a)), w0 / np.sqrt(1 - np.sqrt(m_a))])
     assert min(abs(r["gains_springs_shape"] - p) for p in pair) < 1e-9
     assert r["gains_springs_order"] == pytest.approx(pair[0], rel=1e-9)
     # without D the closed-loop poles are the undamped pair

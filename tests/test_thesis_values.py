@@ -129,11 +129,12 @@ def test_scorecard_all_reproduced_or_explained():
         # notebook 05: P-PED_A peak on OLS 13 % above the printed 1.08 1/s
         "OLS pped_a: peak kappa (full matrices)",
         # notebook 06, "Why Chapter 6 differs" (design model): no reading of Figure 6.6 gives the thesis's
-        # pattern, and SARA's effective mass ratio is as large on LAURA-SARA as on OLS
+        # pattern, and the share m_a of the first mode's modal mass that SARA carries is as large on
+        # LAURA-SARA as on OLS
         "some reading of Figure 6.6 gives OLS 'as much as 15 %' and LAURA-SARA 'less than 5 %' "
         "(readings that do)",
         "the dominant frequency of LAURA-SARA changes less than OLS's because of the extra "
-        "structural mass (ratio of the absorber splits sqrt(mu)/2)",
+        "structural mass (ratio of the absorber splits sqrt(m_a)/2)",
         # the design model's prediction: peaks reproduced, means higher, the maps explain its
         # own IM surfaces no better than the records'
         "predicted IM mean kappa, theta_L2 = -15 deg",
