@@ -23,6 +23,8 @@ Modules (by topic, in the style of python-control):
   verdict (``stable`` / ``marginal`` / ``unstable``) under one tolerance.
 - :mod:`mmlib.msd`, :mod:`mmlib.gains` -- Appendix B optimum, P-PED,
   Impedance Matching, closed loop (poles, damping; Ch. 3).
+- :mod:`mmlib.gainmethods` -- the one registry of gain methods (names, options,
+  defaults).
 - :mod:`mmlib.recipes` -- the gains of LAURA-SARA, OLS and VS (``METHODS``,
   ``gains_for``, the 7 % ``IM_REDUCTION``; §3.4.2, Ch. 5-6).
 - :mod:`mmlib.maps`, :mod:`mmlib.kappa`, :mod:`mmlib.simulate`,

@@ -48,7 +48,7 @@ from typing import Callable, Mapping, Sequence
 import numpy as np
 import pandas as pd
 
-from . import bounds, grids, kappa, maps
+from . import bounds, gainmethods, grids, kappa, maps
 from .gains import (GainSet, closed_loop, im_gains_diagonal, im_gains_full,
                     im_tuning_frequencies, pped_design, pped_design_axially_rigid,
                     virtual_jacobian, virtual_link_lengths)
@@ -79,15 +79,15 @@ __all__ = [
     "write",
 ]
 
-#: Gain methods ``advise`` knows: Impedance Matching and P-PED (Chapter 3), the names of
-#: a description's ``[design] methods``.
-METHODS = ("im", "pped")
+#: Gain methods a description's ``[design] methods`` lists: Impedance Matching and P-PED
+#: (Chapter 3; :data:`mmlib.gainmethods.DESIGN_METHODS`).
+METHODS = gainmethods.DESIGN_METHODS
 #: P-PED with its variant named, as the thesis's Chapter 5 tables name the methods behind an
 #: axially rigid link (§3.3.4, §5.2.2: P-PED_A, P-PED_B): ``pped_a`` is ``pped`` with
 #: ``[design.pped] variant = "A"`` whatever the file says, ``pped_b`` with ``"B"``.
-VARIANTS = {"pped_a": "A", "pped_b": "B"}
-#: Every method name :func:`design_gains` accepts.
-METHOD_NAMES = METHODS + tuple(VARIANTS)
+VARIANTS = {n: m.variant for n, m in gainmethods.METHODS.items() if m.base == "axially_rigid"}
+#: Every method name :func:`design_gains` accepts: the registry's (:mod:`mmlib.gainmethods`).
+METHOD_NAMES = gainmethods.names()
 #: Per-configuration flags (``flag`` column; ``ok`` where none applies).
 FLAGS = ("ok", "im_no_real_gains", "unstable", "no_dominant_pole")
 #: ``bound(description, kappa_table, picks) -> dict | None``: the attainable-κ hook
@@ -151,9 +151,7 @@ def check_methods(desc: Description, methods: Sequence[str]) -> tuple:
     """
     out = tuple(methods)
     for m in out:
-        if m not in METHOD_NAMES:
-            raise ValueError(f"method must be one of {', '.join(map(repr, METHOD_NAMES))}, "
-                             f"got {m!r}")
+        gainmethods.get(m)  # raises naming the registry's methods
         if m in VARIANTS and not desc.axially_rigid:
             raise ValueError(f"{desc.file}: method {m!r}: P-PED variants A and B are for an "
                              "axially rigid link (§3.3.4); use 'pped' (variant 'both')")
@@ -829,7 +827,7 @@ def write(adv: Advice, out: Path | str) -> list[Path]:
     cols = adv.angle_columns
     if cols:
         with matplotlib.rc_context({"figure.dpi": 100}):
-            for name, panels in (("kappa", [(_TITLES[m], adv.kappa[adv.kappa.method == m],
+            for name, panels in (("kappa", [(gainmethods.label(m), adv.kappa[adv.kappa.method == m],
                                              "kappa_per_s")
                                             for m in adv.methods]),
                                  ("maps", [(mp.upper(), adv.maps, mp + "_norm")
@@ -849,7 +847,6 @@ def write(adv: Advice, out: Path | str) -> list[Path]:
     return files
 
 
-_TITLES = {"im": "Impedance Matching", "pped": "P-PED"}
 
 
 def _panel(ax, df, cols, col, title):

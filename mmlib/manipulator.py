@@ -53,6 +53,8 @@ from typing import Any, Mapping
 
 import numpy as np
 
+from . import gainmethods
+from .gainmethods import DESIGN_METHODS
 from .structures import Assembly, Frame, LinearModel
 
 __all__ = [
@@ -365,6 +367,9 @@ class Gauge:
 class Design:
     """Gain and map options (Chapter 3, §4.1; defaults the Chapter 5 simulations).
 
+    The methods, the options and their defaults are the registry's
+    (:mod:`mmlib.gainmethods`).
+
     Attributes
     ----------
     methods : tuple of str
@@ -388,11 +393,11 @@ class Design:
     """
 
     methods: tuple = ("pped", "im")
-    im_matrices: str = "diagonal"
-    im_zeta: float = 0.5
-    im_reduction: float = 0.0
-    pped_variant: str = "both"
-    pped_matrices: str = "full"
+    im_matrices: str = gainmethods.get("im").option("matrices").default
+    im_zeta: float = gainmethods.get("im").option("zeta").default
+    im_reduction: float = gainmethods.get("im").option("reduction").default
+    pped_variant: str = gainmethods.get("pped").option("variant").default
+    pped_matrices: str = gainmethods.get("pped").option("matrices").default
     map_joints: tuple | None = None
 
 
@@ -786,23 +791,26 @@ def _parse(data: Mapping, file: str) -> Description:
         dt = top.get("design", kind="table")
         methods = tuple(dt.get("methods", list(design.methods), "strlist"))
         for m in methods:
-            if m not in ("im", "pped"):
-                dt.fail("methods", f"unknown method {m!r}; use 'im' and/or 'pped'")
+            if m not in DESIGN_METHODS:
+                dt.fail("methods", f"unknown method {m!r}; use "
+                        + " and/or ".join(map(repr, DESIGN_METHODS)))
         kw: dict[str, Any] = dict(methods=methods)
+        im, pped = gainmethods.get("im"), gainmethods.get("pped")
         if dt.has("im"):
             it = dt.get("im", kind="table")
-            kw.update(im_matrices=it.get("matrices", "diagonal", "str",
-                                         choices=("diagonal", "full")),
-                      im_zeta=it.get("zeta", 0.5, positive=True),
-                      im_reduction=it.get("reduction", 0.0, nonneg=True))
+            o = im.option("matrices")
+            kw.update(im_matrices=it.get("matrices", o.default, "str", choices=o.choices),
+                      im_zeta=it.get("zeta", im.option("zeta").default, positive=True),
+                      im_reduction=it.get("reduction", im.option("reduction").default,
+                                          nonneg=True))
             if kw["im_reduction"] >= 1:
                 it.fail("reduction", f"must be a fraction in [0, 1), got {kw['im_reduction']!r}")
             it.finish()
         if dt.has("pped"):
             pt = dt.get("pped", kind="table")
-            kw.update(pped_variant=pt.get("variant", "both", "str", choices=("both", "A", "B")),
-                      pped_matrices=pt.get("matrices", "full", "str",
-                                           choices=("full", "diagonal")))
+            ov, om = pped.option("variant"), pped.option("matrices")
+            kw.update(pped_variant=pt.get("variant", ov.default, "str", choices=ov.choices),
+                      pped_matrices=pt.get("matrices", om.default, "str", choices=om.choices))
             pt.finish()
         if dt.has("maps"):
             mt = dt.get("maps", kind="table")

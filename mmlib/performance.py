@@ -26,7 +26,7 @@ from typing import Callable, Sequence
 import numpy as np
 import pandas as pd
 
-from . import grids, kappa, maps, recipes, simulate
+from . import gainmethods, grids, kappa, maps, recipes, simulate
 from .gains import GainSet
 from .modal import eig_checked
 from .models import SARA_JOINTS, VS_SYSTEMS, ols, vs_manipulator
@@ -257,8 +257,10 @@ VS_GRID_DEG = grids.VS_DEG
 #: *diagonal* IM results ("Only the diagonal gain matrix results are presented
 #: here"); for P-PED it describes the *full* 3 x 3 matrices ("Each element of
 #: the 3 x 3 matrices is a non-linear function of the SARA joint angles"), and
-#: the diagonal restriction of §3.3.4 is an experimental measure.
-OLS_MATRICES = {"pped_a": "full", "pped_b": "full", "im": "diagonal"}
+#: the diagonal restriction of §3.3.4 is an experimental measure.  These are the
+#: registry's defaults (:mod:`mmlib.gainmethods`): P-PED full, IM diagonal.
+OLS_MATRICES = {n: gainmethods.get(n).option("matrices").default
+                for n in gainmethods.names(axially_rigid=True)}
 
 
 def ols_study(theta_s1_deg: Sequence[float] | None = None,

@@ -33,6 +33,7 @@ from typing import Sequence
 import numpy as np
 import pandas as pd
 
+from . import gainmethods
 from .gains import (GainSet, im_gains_diagonal, im_gains_full, im_tuning_frequencies,
                     pped_design, pped_design_axially_rigid, pped_design_principal,
                     virtual_jacobian,
@@ -65,17 +66,17 @@ IM_REDUCTION = 0.07
 
 #: Impedance Matching damping ratio ``zeta``: "a compromise value of
 #: zeta = 0.5" (§5.1.2), used for the OLS simulations and the LAURA-SARA
-#: experiments alike (§6.2.2).
-IM_ZETA = 0.5
+#: experiments alike (§6.2.2); the default of the registry's IM option.
+IM_ZETA = gainmethods.get("im").option("zeta").default
 
-#: The gain methods of each manipulator.  LAURA-SARA: P-PED with both base
-#: translations (``"pped"``, §3.3.4 last paragraph, the experiments) and IM;
-#: OLS and VS (axially rigid link, §5.1.1): P-PED_A, P-PED_B (§3.3.4,
+#: The gain methods of each manipulator, from the one registry (:mod:`mmlib.gainmethods`).
+#: LAURA-SARA: P-PED with both base translations (``"pped"``, §3.3.4 last paragraph, the
+#: experiments) and IM; OLS and VS (axially rigid link, §5.1.1): P-PED_A, P-PED_B (§3.3.4,
 #: §5.1.2) and IM.
 METHODS = {
-    "laura_sara": ("pped", "im"),
-    "ols": ("pped_a", "pped_b", "im"),
-    "vs": ("pped_a", "pped_b", "im"),
+    "laura_sara": gainmethods.names(axially_rigid=False),
+    "ols": gainmethods.names(axially_rigid=True),
+    "vs": gainmethods.names(axially_rigid=True),
 }
 
 _LABELS = {"laura_sara": "LAURA-SARA", "ols": "OLS", "vs": "VS"}

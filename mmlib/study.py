@@ -152,8 +152,8 @@ def study(desc: Description, *, methods: Sequence[str] | None = None, step_deg: 
         From :func:`mmlib.manipulator.load` (macro configuration: the file's,
         see :meth:`Description.with_macro`).
     methods : sequence of str, optional
-        :data:`mmlib.advise.METHOD_NAMES`; default the file's ``[design]
-        methods``.  On ``mmlib/manipulators/ols.toml``, ``("pped_a", "pped_b",
+        Names of the gain-method registry (:mod:`mmlib.gainmethods`); default the
+        file's ``[design] methods``.  On ``mmlib/manipulators/ols.toml``, ``("pped_a", "pped_b",
         "im")`` are the three methods of Figures 5.8-5.10.
     step_deg : float
         Grid step of the joints with a range (:func:`mmlib.grids.span`).
