@@ -152,7 +152,7 @@ def modal_strain(A, x0, K, n):
 
 def case_kappa(gs: GainSet, base: Sequence[str], *, model: LinearModel | None = None,
                window: FitWindow = DEFAULT_WINDOW, q_b0: Sequence[float] = Q_B0,
-               time_history: bool = True) -> dict:
+               time_history: bool = True, metrics: bool = False) -> dict:
     """κ of one configuration and gain set, from the poles and from a simulated record.
 
     Parameters
@@ -170,6 +170,11 @@ def case_kappa(gs: GainSet, base: Sequence[str], *, model: LinearModel | None = 
     q_b0 : sequence of float
     time_history : bool
         Also simulate and fit (slower).
+    metrics : bool
+        With ``time_history``, also the release metrics of the same release
+        (:func:`mmlib.simulate.release_peaks`, sampled for the fastest pole):
+        ``peak_torque_Nm``, ``peak_excursion_rad``, ``peak_rate_rad_per_s`` over
+        ``[0, release_t_end_s]``, the end of the fitted record.
 
     Returns
     -------
@@ -195,6 +200,10 @@ def case_kappa(gs: GainSet, base: Sequence[str], *, model: LinearModel | None = 
         X = simulate.free_response(cl.A, x0, t)
         V = simulate.strain_energy(X[:, :m.n], m.K)
         out["fit_t_start_s"] = t_start
+        if metrics:  # on a grid fine enough for the fast poles that carry the torque peak
+            rm = simulate.release_peaks(cl.A, x0, m.index(gs.joints), gs.P, gs.D, float(t[-1]))
+            out.update(peak_torque_Nm=rm.peak_torque_Nm, peak_excursion_rad=rm.peak_excursion_rad,
+                       peak_rate_rad_per_s=rm.peak_rate_rad_per_s, release_t_end_s=rm.t_end_s)
         try:
             f = kappa.fit_decay(t, V, t_start=t_start, method=window.method)
             out.update(kappa_fit_per_s=f.kappa, kappa_fit_stderr_per_s=f.stderr, fit_r2=f.r2)
@@ -320,7 +329,7 @@ FLAGS = ("ok", "im_no_real_gains", "unstable", "no_dominant_pole")
 def grid_study(configs: Sequence[dict], design: Callable, methods: Sequence[str],
                base: Sequence[str], *, window: FitWindow = DEFAULT_WINDOW,
                q_b0: Sequence[float] = Q_B0, time_history: bool = True, flags: bool = False,
-               label: str = "study", progress=None) -> pd.DataFrame:
+               metrics: bool = False, label: str = "study", progress=None) -> pd.DataFrame:
     """The Chapter 5 study of one manipulator over a set of configurations.
 
     For each configuration and method: the gains (``design``), the three κ
@@ -349,6 +358,8 @@ def grid_study(configs: Sequence[dict], design: Callable, methods: Sequence[str]
     flags : bool
         Add a ``flag`` column (:data:`FLAGS`) and flag, instead of raising,
         a closed loop without a pole carrying the locked first mode.
+    metrics : bool
+        Add the release metrics of each simulated release (:func:`case_kappa`).
     label : str
         Progress label.
     progress : file-like or False, optional
@@ -375,7 +386,7 @@ def grid_study(configs: Sequence[dict], design: Callable, methods: Sequence[str]
                 continue
             try:
                 row.update(case_kappa(gs, base, window=window, q_b0=q_b0,
-                                      time_history=time_history))
+                                      time_history=time_history, metrics=metrics))
             except ValueError:
                 if not flags:
                     raise

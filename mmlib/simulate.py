@@ -29,6 +29,9 @@ __all__ = [
     "base_deflection_state",
     "Response",
     "simulate_release",
+    "ReleaseMetrics",
+    "release_metrics",
+    "release_peaks",
 ]
 
 
@@ -216,3 +219,123 @@ def simulate_release(model: LinearModel, rigid: Sequence[str], P: np.ndarray, D:
     q, qd = X[:, :n], X[:, n:]
     return Response(np.asarray(t, float), q, qd, strain_energy(q, model.K), cl.A,
                     list(model.names))
+
+
+@dataclass(frozen=True)
+class ReleaseMetrics:
+    """The joints' peaks over a simulated release: what a comparison of methods holds equal.
+
+    Attributes
+    ----------
+    peak_torque_Nm : float
+        Largest ``|tau_i| = |(P q_r + D q_r')_i|`` over the joints and the samples (Nm,
+        or N for a prismatic joint).
+    peak_excursion_rad : float
+        Largest ``|q_r,i|`` (rad, or m): how far the joints move from their nominal
+        angles; the thesis's reason not to let IM's ζ go to zero (§3.4.1, §5.1.2) and
+        its objection to Sharf's method (§1.3).
+    peak_rate_rad_per_s : float
+        Largest ``|q_r,i'|`` (rad/s, or m/s).
+    t_end_s : float
+        The last sample time: the peaks are over ``[0, t_end_s]``.
+    samples : int
+    """
+
+    peak_torque_Nm: float
+    peak_excursion_rad: float
+    peak_rate_rad_per_s: float
+    t_end_s: float
+    samples: int
+
+
+def release_metrics(X: np.ndarray, joint_index: Sequence[int], P: np.ndarray, D: np.ndarray,
+                    t) -> ReleaseMetrics:
+    """Peak joint torque, excursion and rate of a response ``X`` (:func:`free_response`).
+
+    Parameters
+    ----------
+    X : ndarray, shape (k, 2n)
+        States ``[q, q']`` at the sample times.
+    joint_index : sequence of int
+        Indices of the controlled joints ``q_r`` in ``q``.
+    P, D : ndarray
+        The joint gains, ``tau = -P q_r - D q_r'``.
+    t : array_like, shape (k,)
+        The sample times (s).
+
+    Returns
+    -------
+    ReleaseMetrics
+
+    Notes
+    -----
+    The peaks are those of the samples: sample finely enough for the fastest
+    pole that carries joint motion (the Chapter 5 window samples the dominant
+    pole at 40 points per cycle or more, :class:`mmlib.performance.FitWindow`).
+    """
+    X = np.atleast_2d(np.asarray(X, float))
+    t = _times(t)
+    if X.shape[0] != t.size or X.shape[1] % 2:
+        raise ValueError(f"X must have one row per time and 2n columns, got {X.shape} for "
+                         f"{t.size} times")
+    n = X.shape[1] // 2
+    idx = [int(i) for i in joint_index]
+    q, qd = X[:, idx], X[:, [n + i for i in idx]]
+    P, D = np.atleast_2d(np.asarray(P, float)), np.atleast_2d(np.asarray(D, float))
+    tau = q @ P.T + qd @ D.T
+    return ReleaseMetrics(float(np.abs(tau).max()), float(np.abs(q).max()),
+                          float(np.abs(qd).max()), float(t[-1]), int(t.size))
+
+
+def release_peaks(A: np.ndarray, x0: np.ndarray, joint_index: Sequence[int], P: np.ndarray,
+                  D: np.ndarray, t_end: float, *, points_per_cycle: int = 40,
+                  max_samples: int = 200_000) -> ReleaseMetrics:
+    """:func:`release_metrics` of the exact response on a grid fine enough for every pole.
+
+    A fit window samples for the dominant pole; the joint torque peaks in the first
+    instants of a release, carried by faster poles.  Here the grid has
+    ``points_per_cycle`` samples per period of the fastest pole of ``A`` (a sampled
+    sinusoid's peak is then within ``1 - cos(pi / points_per_cycle)`` = 0.3 % of the
+    true one), at most ``max_samples`` over ``[0, t_end]``.  The response is
+    ``expm(A dt)`` applied step by step, as :func:`free_response` does, evaluated in
+    blocks (the powers ``expm(A dt)^j`` of one block applied at once).
+
+    Parameters
+    ----------
+    A : ndarray, shape (2n, 2n)
+        Closed-loop state matrix.
+    x0 : ndarray, shape (2n,)
+    joint_index, P, D
+        As :func:`release_metrics`.
+    t_end : float
+        End of the release (s).
+    points_per_cycle : int
+    max_samples : int
+
+    Returns
+    -------
+    ReleaseMetrics
+        ``samples`` says how finely the peaks were sampled.
+    """
+    A = np.asarray(A, float)
+    x0 = np.asarray(x0, float).ravel()
+    if not (np.isfinite(t_end) and t_end > 0):
+        raise ValueError(f"t_end must be a positive time, got {t_end!r}")
+    w = float(np.abs(np.linalg.eigvals(A)).max())
+    dt = 2.0 * np.pi / (points_per_cycle * w) if w > 0 else t_end
+    k = int(min(max(np.ceil(t_end / dt), 1), max_samples - 1))
+    t = np.linspace(0.0, t_end, k + 1)
+    Phi = sla.expm(A * (t[1] - t[0]))
+    block = 256
+    powers = np.empty((block, A.shape[0], A.shape[0]))
+    powers[0] = np.eye(A.shape[0])
+    for j in range(1, block):
+        powers[j] = Phi @ powers[j - 1]
+    step = Phi @ powers[-1]
+    X = np.empty((t.size, x0.size))
+    x = x0
+    for b in range(0, t.size, block):
+        m = min(block, t.size - b)
+        X[b:b + m] = powers[:m] @ x
+        x = step @ x
+    return release_metrics(X, joint_index, P, D, t)

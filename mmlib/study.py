@@ -23,6 +23,9 @@ which :func:`mmlib.performance.ols_study` is the OLS case):
 
   and for IM the change of the dominant frequency and mode shape under the
   IM compliance (Figures 5.11, 5.16);
+* the release metrics of the same simulated release (:data:`RELEASE_METRICS`,
+  :func:`mmlib.simulate.release_metrics`): peak joint torque, excursion and
+  rate, the budget a comparison of methods must state (§1.3, §3.4.1);
 * the three prediction maps CM, ADM and MIM on the same grid (§4.1-4.3,
   Figures 5.13-5.15), normalised to a maximum of one;
 * the r² of each map against each method's κ surface (Figure 5.12), against
@@ -57,7 +60,7 @@ from . import advise, maps, performance
 from .manipulator import Description
 from .stats import r2
 
-__all__ = ["Study", "MAPS", "KAPPA_READINGS", "study", "release_deflection", "report",
+__all__ = ["Study", "MAPS", "KAPPA_READINGS", "RELEASE_METRICS", "study", "release_deflection", "report",
            "summary", "write"]
 
 #: The prediction maps (§4.1-4.3).
@@ -69,6 +72,12 @@ KAPPA_READINGS = {
     "kappa_slowest_per_s": "slowest strain-carrying closed-loop pole",
     "kappa_fit_per_s": "time history: strain-energy decay of the simulated release, fitted "
                        "(eq. 4.18, mmlib.performance.FitWindow)",
+}
+#: The release metrics of every row with a simulated release, by column.
+RELEASE_METRICS = {
+    "peak_torque_Nm": "largest |P q_r + D q_r'| of any joint over the release",
+    "peak_excursion_rad": "largest |q_r| of any joint (rad) over the release",
+    "peak_rate_rad_per_s": "largest |q_r'| of any joint (rad/s) over the release",
 }
 #: Base deflection at release: 1 cm along the base's transverse coordinate (§5.1.2).
 DEFLECTION_M = 0.01
@@ -90,8 +99,10 @@ class Study:
     kappa : DataFrame
         Per configuration and method: the angles, ``method, matrices, flag,
         stable`` and the κ readings of :data:`KAPPA_READINGS` with
-        ``kappa_fit_stderr_per_s, fit_r2, fit_t_start_s``; IM rows also
-        ``freq_change`` (fraction) and ``mode_shape_error``.
+        ``kappa_fit_stderr_per_s, fit_r2, fit_t_start_s``, the release metrics
+        of :data:`RELEASE_METRICS` over ``[0, release_t_end_s]`` (NaN without
+        a simulated release); IM rows also ``freq_change`` (fraction) and
+        ``mode_shape_error``.
     maps : DataFrame
         Tidy: the angles, ``map, value`` (normalised to a maximum of one).
     r2 : DataFrame
@@ -208,16 +219,17 @@ def study(desc: Description, *, methods: Sequence[str] | None = None, step_deg: 
 
     base, q_b0 = release_deflection(desc)
     kt = performance.grid_study(rows, design, methods, base, window=window, q_b0=q_b0,
-                                time_history=time_history, flags=True,
+                                time_history=time_history, flags=True, metrics=True,
                                 label=f"study {desc.name}", progress=progress)
     for c in ("kappa_per_s", "kappa_slowest_per_s", "kappa_fit_per_s",
-              "kappa_fit_stderr_per_s", "fit_r2", "fit_t_start_s"):
+              "kappa_fit_stderr_per_s", "fit_r2", "fit_t_start_s", *RELEASE_METRICS,
+              "release_t_end_s"):
         if c not in kt:
             kt[c] = np.nan
     kt["stable"] = kt["stable"].astype(bool)
     bad = kt.flag != "ok"
     kt.loc[bad, ["kappa_per_s", "kappa_slowest_per_s", "kappa_fit_per_s",
-                 "kappa_fit_stderr_per_s", "fit_r2"]] = np.nan
+                 "kappa_fit_stderr_per_s", "fit_r2", *RELEASE_METRICS]] = np.nan
     lead = cols + ["method", "matrices", "flag", "stable"] + list(KAPPA_READINGS)
     kt = kt[lead + [c for c in kt.columns if c not in lead]]
 
@@ -265,7 +277,8 @@ def summary(st: Study) -> dict:
                      for n in st.grid_joints},
                configurations=int(len(st.kappa) // max(len(st.methods), 1)),
                release=dict(zip(st.base, st.q_b0)),
-               kappa_readings=KAPPA_READINGS, warnings=list(st.warnings))
+               kappa_readings=KAPPA_READINGS, release_metrics=RELEASE_METRICS,
+               warnings=list(st.warnings))
     per = {}
     for meth in st.methods:
         k = st.kappa[st.kappa.method == meth]
@@ -276,6 +289,11 @@ def summary(st: Study) -> dict:
             entry[c] = (None if v.empty else
                         dict(mean=_num(v.mean()), min=_num(v.min()), max=_num(v.max()),
                              n=int(len(v))))
+        entry["release"] = {}
+        for c in RELEASE_METRICS:
+            v = ok[c].dropna()
+            entry["release"][c] = (None if v.empty else
+                                   dict(median=_num(v.median()), max=_num(v.max()), n=int(len(v))))
         b = st.best[st.best.method == meth] if len(st.best) else st.best
         entry["best"] = [dict({c: float(r[c]) for c in cols}, kappa_per_s=_num(r.kappa_per_s))
                          for _, r in b.iterrows()]
@@ -313,6 +331,14 @@ def report(st: Study) -> str:
             v = e[c]
             lines.append(f"  {meth:<8} {c:<20} " + (" ".join(_k(v[x]) for x in ("mean", "min", "max"))
                                                      + f" {v['n']:4d}" if v else "   n/a"))
+        r = e["release"]
+        if r["peak_torque_Nm"]:
+            lines.append(f"  {meth:<8} release peaks (median / max): torque "
+                         f"{r['peak_torque_Nm']['median']:.3g} / {r['peak_torque_Nm']['max']:.3g} Nm, "
+                         f"excursion {r['peak_excursion_rad']['median']:.3g} / "
+                         f"{r['peak_excursion_rad']['max']:.3g} rad, rate "
+                         f"{r['peak_rate_rad_per_s']['median']:.3g} / "
+                         f"{r['peak_rate_rad_per_s']['max']:.3g} rad/s")
         flagged = {f: n for f, n in e["flags"].items() if f != "ok" and n}
         if flagged:
             lines.append(f"  {meth:<8} flagged " + ", ".join(f"{n} {f}" for f, n in flagged.items()))

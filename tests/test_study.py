@@ -117,6 +117,7 @@ def test_flagged_configurations_take_part_in_no_statistic(tmp_path):
     bad = k[k.flag != "ok"]
     assert (bad.flag == "im_no_real_gains").any() and (k.flag == "ok").any()
     assert bad[list(sm.KAPPA_READINGS)].isna().all().all()
+    assert bad[list(sm.RELEASE_METRICS)].isna().all().all()
     ok = set(zip(k.W1_deg[k.flag == "ok"], k.W2_deg[k.flag == "ok"]))
     assert set(zip(st.best.W1_deg, st.best.W2_deg)) <= ok
     assert (st.r2.n_configurations == len(ok)).all()
@@ -143,6 +144,28 @@ def test_cli_json_and_text_carry_the_same_picks(tmp_path, capsys):
                 f"best {p['kappa_best_per_s']:6.3f}, regret {p['regret_per_s']:6.3f}") in text
     for r in out["r2"]:
         assert f"{r['map']:<4} im       {r['r2_pole']:7.3f} {r['r2_fit']:7.3f}" in text
+    rel = out["kappa"]["im"]["release"]
+    assert (f"torque {rel['peak_torque_Nm']['median']:.3g} / {rel['peak_torque_Nm']['max']:.3g} Nm"
+            in text)
+
+
+def test_release_metrics_are_those_of_the_fitted_release():
+    """Peak torque of the study's release = bounds.pd_peak_torque on the same window (another
+    code path: eigen-decomposition instead of expm)."""
+    from mmlib import bounds
+
+    d = mp.load(mp.thesis_file("ols"))
+    st = sm.study(d, methods=("im",), axes=dict(S1=[45.0], S2=[-90.0]), progress=False)
+    row = st.kappa.iloc[0]
+    gs = sm.advise.design_gains(d, "im", dict(S1=45.0, S2=-90.0))
+    m = gs.plant()
+    base, q0 = sm.release_deflection(d)
+    x0 = sm.performance.simulate.base_deflection_state(m, base, q0, rigid=gs.joints)
+    ref = bounds.pd_peak_torque(m, gs.joints, gs.P, gs.D, x0, t_end=row.release_t_end_s,
+                                samples=200_000)  # 5e-5 s: the peak to 1e-5
+    # sampled at 40 points per cycle of the fastest pole: within 1 - cos(pi/40) = 0.31 % below
+    assert ref * (1 - 3.1e-3) <= row.peak_torque_Nm <= ref * (1 + 1e-9)
+    assert row.peak_excursion_rad > 0 and row.peak_rate_rad_per_s > 0
 
 
 @pytest.mark.parametrize("args,msg", [
