@@ -64,6 +64,8 @@ __all__ = [
     "fixed_quantities",
     "configuration_maps",
     "rank_picks",
+    "grid_configurations",
+    "json_number",
     "description_warnings",
     "FLAGS",
     "BoundHook",
@@ -125,6 +127,35 @@ def grid_axes(desc: Description, step_deg: float = 15.0) -> dict[str, np.ndarray
                          f"({names}) have a range; advise grids at most two (give the others "
                          f"range_deg = [a, a])")
     return {j.name: grids.span(*j.range_deg, step_deg) for j in joints}
+
+
+def grid_configurations(desc: Description, step_deg: float = 15.0,
+                        axes: Mapping[str, Sequence[float]] | None = None
+                        ) -> tuple[list[str], list[dict]]:
+    """The gridded joints' names and every configuration of the grid (``{name: deg}``).
+
+    ``axes`` gives the angles per gridded joint explicitly; otherwise
+    :func:`grid_axes` with ``step_deg``.  Every configuration is range-checked.
+
+    Raises
+    ------
+    ValueError
+        For axes that are not exactly the gridded joints, or an angle outside a
+        joint's range (naming the joint).
+    """
+    names = [j.name for j in desc.grid_joints]
+    if axes is None:
+        ax = grid_axes(desc, step_deg)
+    else:
+        ax = {k: np.asarray(v, float) for k, v in axes.items()}
+        if sorted(ax) != sorted(names):
+            raise ValueError(f"axes must give exactly the gridded joints {names}, got {list(ax)}")
+    configs = [dict()]
+    for n in names:
+        configs = [dict(c, **{n: float(a)}) for c in configs for a in ax[n]]
+    for c in configs:
+        desc.micro_angles(c)  # range check (raises naming the joint)
+    return names, configs
 
 
 @dataclass
@@ -368,19 +399,7 @@ def advise(desc: Description, *, methods: Sequence[str] | None = None, step_deg:
     Van Vliet (1997), §3.3-3.4 (gains), §4.1-4.4 (maps, κ), Chapters 5-6.
     """
     methods = check_methods(desc, desc.design.methods if methods is None else methods)
-    if axes is None:
-        ax = grid_axes(desc, step_deg)
-    else:
-        ax = {k: np.asarray(v, float) for k, v in axes.items()}
-        names = [j.name for j in desc.grid_joints]
-        if sorted(ax) != sorted(names):
-            raise ValueError(f"axes must give exactly the gridded joints {names}, got {list(ax)}")
-    gnames = [j.name for j in desc.grid_joints]
-    configs = [dict()]
-    for n in gnames:
-        configs = [dict(c, **{n: float(a)}) for c in configs for a in ax[n]]
-    for c in configs:
-        desc.micro_angles(c)  # range check (raises naming the joint)
+    gnames, configs = grid_configurations(desc, step_deg, axes)
 
     # nominal locked modes
     nominal = desc.model(micro="locked")
@@ -675,9 +694,13 @@ def _where(row, cols) -> str:
     return ", ".join(f"{c[:-4]} {row[c]:g}" for c in cols) + " deg"
 
 
-def _num(v):
+def json_number(v) -> float | None:
+    """A float for JSON: ``None`` where it is not finite (the reports' missing value)."""
     v = float(v)
     return None if not math.isfinite(v) else v
+
+
+_num = json_number
 
 
 def summary(adv: Advice) -> dict:

@@ -622,30 +622,40 @@ def _macro(items: Sequence[str]) -> dict:
     return macro
 
 
-def _run_advise(args: argparse.Namespace) -> int:
+def _description(args: argparse.Namespace):
+    """The description file of ``args.file`` with the ``--macro`` angles applied."""
+    from . import manipulator
+
+    desc = manipulator.load(args.file)
+    macro = _macro(args.macro)
+    return desc.with_macro(**macro) if macro else desc
+
+
+def _print_result(args: argparse.Namespace, summary: dict, report: str, files) -> None:
+    """``--json``: the summary with the files written; else the report and a line per file."""
     import json
 
+    if args.json:
+        summary["files"] = [str(f) for f in files]
+        print(json.dumps(summary, indent=1, allow_nan=False))
+    else:
+        print(report)
+        for f in files:
+            print(f"wrote {f}")
+
+
+def _run_advise(args: argparse.Namespace) -> int:
     from . import advise, manipulator
 
     try:
-        desc = manipulator.load(args.file)
-        macro = _macro(args.macro)
-        if macro:
-            desc = desc.with_macro(**macro)
+        desc = _description(args)
         methods = None if args.method == "all" else (args.method,)
         hook = None if args.no_bound else advise.decentralised_pd_bound
         adv = advise.advise(desc, methods=methods, step_deg=args.grid, bound=hook)
     except (manipulator.DescriptionError, ValueError) as exc:
         raise CLIError(str(exc), 2) from None
     files = advise.write(adv, args.out) if args.out else []
-    if args.json:
-        out = advise.summary(adv)
-        out["files"] = [str(f) for f in files]
-        print(json.dumps(out, indent=1, allow_nan=False))
-    else:
-        print(advise.report(adv))
-        for f in files:
-            print(f"wrote {f}")
+    _print_result(args, advise.summary(adv), advise.report(adv), files)
     return 0
 
 
@@ -680,33 +690,24 @@ def _add_study(sub: argparse._SubParsersAction) -> None:
 
 
 def _run_study(args: argparse.Namespace) -> int:
-    import json
-
     from . import manipulator, study
 
     try:
-        desc = manipulator.load(args.file)
-        macro = _macro(args.macro)
-        if macro:
-            desc = desc.with_macro(**macro)
+        desc = _description(args)
         methods = None
         if args.method is not None:
             methods = [m.strip() for m in args.method.split(",") if m.strip()]
             if not methods:
                 raise CLIError(f"--method {args.method!r}: no method named", 2)
+        if args.out:  # refuse an unusable --out before the study runs, not after
+            from .io import ensure_writable_dir
+            ensure_writable_dir(args.out)
         st = study.study(desc, methods=methods, step_deg=args.grid,
                          time_history=not args.no_time_history)
     except (manipulator.DescriptionError, ValueError) as exc:
         raise CLIError(str(exc), 2) from None
     files = study.write(st, args.out) if args.out else []
-    if args.json:
-        out = study.summary(st)
-        out["files"] = [str(f) for f in files]
-        print(json.dumps(out, indent=1, allow_nan=False))
-    else:
-        print(study.report(st))
-        for f in files:
-            print(f"wrote {f}")
+    _print_result(args, study.summary(st), study.report(st), files)
     return 0
 
 

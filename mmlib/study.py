@@ -48,7 +48,6 @@ Van Vliet (1997), Chapter 5 (§5.1.2 release, §5.1.3 r², §5.2 OLS),
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Mapping, Sequence
@@ -57,6 +56,7 @@ import numpy as np
 import pandas as pd
 
 from . import advise, maps, performance
+from .io import ensure_writable_dir, write_csv_atomic
 from .manipulator import Description
 from .stats import r2
 
@@ -141,16 +141,6 @@ def release_deflection(desc: Description) -> tuple[list[str], tuple]:
     return base, tuple(DEFLECTION_M if q == y else 0.0 for q in base)
 
 
-def _axes(desc: Description, step_deg: float, axes) -> dict[str, np.ndarray]:
-    if axes is None:
-        return advise.grid_axes(desc, step_deg)
-    ax = {k: np.asarray(v, float) for k, v in axes.items()}
-    names = [j.name for j in desc.grid_joints]
-    if sorted(ax) != sorted(names):
-        raise ValueError(f"axes must give exactly the gridded joints {names}, got {list(ax)}")
-    return ax
-
-
 def study(desc: Description, *, methods: Sequence[str] | None = None, step_deg: float = 15.0,
           axes: Mapping[str, Sequence[float]] | None = None,
           window: performance.FitWindow = performance.DEFAULT_WINDOW,
@@ -184,13 +174,7 @@ def study(desc: Description, *, methods: Sequence[str] | None = None, step_deg: 
     Study
     """
     methods = advise.check_methods(desc, desc.design.methods if methods is None else methods)
-    ax = _axes(desc, step_deg, axes)
-    names = [j.name for j in desc.grid_joints]
-    configs = [dict()]
-    for n in names:
-        configs = [dict(c, **{n: float(a)}) for c in configs for a in ax[n]]
-    for c in configs:
-        desc.micro_angles(c)  # range check (raises naming the joint)
+    names, configs = advise.grid_configurations(desc, step_deg, axes)
     cols = [f"{n}_deg" for n in names]
     rows = [{f"{n}_deg": c[n] for n in names} for c in configs]
 
@@ -199,10 +183,9 @@ def study(desc: Description, *, methods: Sequence[str] | None = None, step_deg: 
     matrices = {"im": d.im_matrices}
     built: dict = {}
 
-    def models(row):
+    def models(row):  # built once per configuration: the gains and the maps use them
         key = tuple(row[c] for c in cols)
         if key not in built:
-            built.clear()
             c = {n: row[f"{n}_deg"] for n in names}
             built[key] = (desc.model(c), desc.model(c, micro="locked"))
         return built[key]
@@ -263,9 +246,7 @@ def _r2(kt: pd.DataFrame, tidy: pd.DataFrame, cols, methods) -> pd.DataFrame:
 # --------------------------------------------------------------------------
 # outputs
 # --------------------------------------------------------------------------
-def _num(v):
-    v = float(v)
-    return v if math.isfinite(v) else None
+_num = advise.json_number
 
 
 def summary(st: Study) -> dict:
@@ -361,16 +342,9 @@ def report(st: Study) -> str:
 def write(st: Study, out: Path | str) -> list[Path]:
     """Tidy CSVs into ``out``: ``kappa.csv``, ``maps.csv``, ``r2.csv``, ``picks.csv``, ``best.csv``.
 
-    Each file is written to a temporary name and renamed, so an interrupted
-    run never leaves a half-written table.
+    Each file is written atomically (:func:`mmlib.io.write_csv_atomic`), so an
+    interrupted run never leaves a half-written table.
     """
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
-    files = []
-    for nm in ("kappa", "maps", "r2", "picks", "best"):
-        p = out / f"{nm}.csv"
-        tmp = p.with_name(f".{p.name}.tmp")
-        getattr(st, nm).to_csv(tmp, index=False)
-        tmp.replace(p)
-        files.append(p)
-    return files
+    out = ensure_writable_dir(out)
+    return [write_csv_atomic(getattr(st, nm), out / f"{nm}.csv", index=False)
+            for nm in ("kappa", "maps", "r2", "picks", "best")]
