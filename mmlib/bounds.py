@@ -21,7 +21,9 @@ proof of optimality (κ is not concave in the gains).
 
 :func:`lqr_reference` -- the full-state linear-quadratic regulator with the
 same actuators (torques on the same joints) whose peak joint torque after
-the release of §5.1.2 equals a given budget (IM's), for comparison.
+the release of §5.1.2 equals a given budget (IM's, :func:`pd_peak_torque`), for
+comparison.  Both peaks are those of the exact response of
+:func:`mmlib.simulate.peak_torque` (the matrix exponential).
 
 References
 ----------
@@ -41,6 +43,7 @@ from .gains import closed_loop_matrices
 from .closedloop import state_matrix
 from .kappa import kappa_from_poles, kappa_from_poles_batch
 from .modal import check_symmetric_pd, stiff_coordinates
+from .simulate import peak_torque
 from .structures import LinearModel
 
 __all__ = ["DEFAULT_STARTS", "Bound", "damping_bound", "damping_bound_batch", "LQRReference",
@@ -273,13 +276,6 @@ class LQRReference:
     matched: bool
 
 
-def _peak_torque(A, Kg, x0, t):
-    s, W = np.linalg.eig(A)
-    c = np.linalg.solve(W, x0.astype(complex))
-    X = np.real(W @ (c[:, None] * np.exp(np.outer(s, t))))
-    return float(np.abs(Kg @ X).max())
-
-
 def lqr_reference(model: LinearModel, joints: Sequence[str], x0: np.ndarray,
                   torque_budget: float, *, t_end: float | None = None,
                   rho_range: tuple[float, float] = (1e-6, 1e6), iterations: int = 24
@@ -336,7 +332,7 @@ def lqr_reference(model: LinearModel, joints: Sequence[str], x0: np.ndarray,
         Pr = sla.solve_continuous_are(A0, B, Q, rho * np.eye(len(idx)))
         G = B.T @ Pr / rho
         Acl = A0 - B @ G
-        return Acl, G, _peak_torque(Acl, G, np.asarray(x0, float), t)
+        return Acl, G, peak_torque(Acl, G, np.asarray(x0, float), t)
 
     lo, hi = np.log(rho_range[0]), np.log(rho_range[1])
     _, _, peak_lo = design(np.exp(lo))  # expensive control: large torque
@@ -359,9 +355,10 @@ def pd_peak_torque(model: LinearModel, joints: Sequence[str], P: np.ndarray, D: 
                    x0: np.ndarray, *, t_end: float, samples: int = 4000) -> float:
     """Largest joint torque ``|P q_r + D q_r'|`` after the release ``x0`` (Nm).
 
-    The exact response of the closed loop (eigen-decomposition) on
-    ``samples`` points of ``[0, t_end]``; the torque budget of
-    :func:`lqr_reference` and of the Chapter 1 methods (issue 14).
+    The exact response of the closed loop (:func:`mmlib.simulate.peak_torque`, the
+    matrix exponential) on ``samples`` points of ``[0, t_end]``; ``inf`` for unstable
+    gains.  The torque budget of :func:`lqr_reference` and of the Chapter 1 methods
+    (issue 14).
     """
     idx = model.index(list(joints))
     n = model.n
@@ -369,4 +366,4 @@ def pd_peak_torque(model: LinearModel, joints: Sequence[str], P: np.ndarray, D: 
     G = np.zeros((len(idx), 2 * n))
     G[:, idx] = P
     G[:, [n + i for i in idx]] = D
-    return _peak_torque(A, G, np.asarray(x0, float), np.linspace(0.0, t_end, samples))
+    return peak_torque(A, G, np.asarray(x0, float), np.linspace(0.0, t_end, samples))

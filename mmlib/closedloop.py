@@ -43,6 +43,21 @@ The tolerance is also a resolution: a mode whose κ (``-2 Re s``, eq. 4.17) is b
 near 4e3 1/s -- is ``"marginal"``, not ``"stable"`` (diagonal P-PED at
 ``(-15, -90, 0)`` deg leaves the first mode with κ = 3.7e-5 1/s).  ``stable``
 flags elsewhere (:attr:`mmlib.gains.ClosedLoop.stable`) mean *not unstable*.
+
+The κ of a closed loop is read three ways, named in :data:`mmlib.kappa.READINGS` and
+computed by :func:`mmlib.kappa.reading` (the columns of
+:data:`mmlib.performance.KAPPA_COLUMNS`):
+
+``"first_mode"``
+    ``-2 Re s`` of the pole carrying the locked first structural mode (eq. 4.17;
+    :func:`mmlib.kappa.kappa_from_poles`), the compendium's eigenvalue κ;
+``"slowest_strain"``
+    ``-2 Re s`` of the least-damped pole that carries strain energy (the same
+    function, ``dominant="slowest_strain"``);
+``"time_history"``
+    the fitted decay of the strain energy of a simulated release (eq. 4.18;
+    :func:`mmlib.simulate.free_response`, the one response routine, then
+    :func:`mmlib.kappa.fit_decay`).
 """
 
 from __future__ import annotations

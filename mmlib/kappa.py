@@ -9,6 +9,20 @@ performance.  Two independent ways to obtain it:
 2. :func:`kappa_from_poles` -- ``kappa = 2 sigma`` of the dominant
    closed-loop pole ``s = -sigma + i omega`` of the linear model.
 
+The named readings
+------------------
+The compendium reads κ of a closed loop three ways, named in :data:`READINGS`
+and computed by :func:`reading` (the one entry point; the Chapter 5 studies,
+:func:`mmlib.performance.case_kappa`, report all three):
+
+* ``"first_mode"`` -- ``kappa = -2 Re s`` of the pole carrying the locked first
+  structural mode (eq. 4.17; :func:`kappa_from_poles`, ``dominant="first_mode"``);
+* ``"slowest_strain"`` -- ``-2 Re s`` of the least-damped pole that carries strain
+  energy (``dominant="slowest_strain"``);
+* ``"time_history"`` -- the decay constant of the strain energy of a simulated
+  release, fitted (eq. 4.18; :func:`mmlib.simulate.free_response`, then
+  :func:`fit_decay`).
+
 The model fitted by :func:`fit_decay` (``method="sine2"``)
 ----------------------------------------------------------
 ``V(t) = exp(-kappa tau) [a + b cos(Omega tau) + c sin(Omega tau)] (+ d)``,
@@ -47,11 +61,11 @@ import numpy as np
 from scipy.integrate import cumulative_trapezoid
 from scipy.optimize import least_squares
 
-from . import checks
+from . import checks, simulate
 from .modal import dominant_mode, eig_checked, eig_checked_batch
 
 __all__ = ["DecayFit", "fit_decay", "oscillation_frequency", "PoleKappa", "kappa_from_poles",
-           "BatchKappa", "kappa_from_poles_batch"]
+           "BatchKappa", "kappa_from_poles_batch", "READINGS", "reading"]
 
 
 # --------------------------------------------------------------------------
@@ -593,3 +607,70 @@ def kappa_from_poles_batch(A, M, K, *, dominant: str = "first_mode", e_idx=None,
     sk = s[np.arange(N), k]
     sk[bad] = np.nan
     return BatchKappa(2 * (-sk.real), sk, sk.imag / (2 * np.pi), -sk.real / np.abs(sk))
+
+
+# --------------------------------------------------------------------------
+# the named readings
+# --------------------------------------------------------------------------
+#: The κ readings of a closed loop, by name: what each one is (see the module notes).
+READINGS = {
+    "first_mode": "first-mode pole: kappa = -2 Re s of the closed-loop pole carrying the "
+                  "locked first structural mode (eq. 4.17)",
+    "slowest_strain": "slowest strain-carrying pole: kappa = -2 Re s of the least-damped "
+                      "closed-loop pole with a strain share of at least min_share (eq. 4.17)",
+    "time_history": "time history: decay constant of the strain energy of the simulated "
+                    "release, fitted over a stated window (eq. 4.18; the studies' window: "
+                    "mmlib.performance.FitWindow)",
+}
+
+
+def reading(cl, M, K, name: str = "first_mode", *, x0=None, t=None, **options):
+    """κ of the closed loop ``cl`` by the named reading of :data:`READINGS`.
+
+    Parameters
+    ----------
+    cl : ClosedLoop or ndarray, shape (2n, 2n)
+        Closed loop (:func:`mmlib.gains.closed_loop`) or its state matrix ``A``.
+    M, K : ndarray, shape (n, n)
+        Mass and *structural* stiffness (joint gains excluded, eq. 3.2).
+    name : {"first_mode", "slowest_strain", "time_history"}
+    x0, t : ndarray
+        ``"time_history"`` only: the initial state of the release
+        (:func:`mmlib.simulate.base_deflection_state`) and the sample times.
+    **options
+        Passed on: to :func:`kappa_from_poles` for the pole readings (``e_idx``,
+        ``mode``, ``min_share``, ``zero_tol``), to :func:`fit_decay` for
+        ``"time_history"`` (``t_start``, ``t_end``, ``method``, ...).
+
+    Returns
+    -------
+    PoleKappa or DecayFit
+        :func:`kappa_from_poles` with ``dominant=name`` for the pole readings; for
+        ``"time_history"`` :func:`fit_decay` of ``V = 1/2 q^T K q`` of the exact
+        response ``expm(A t) x0`` (:func:`mmlib.simulate.free_response`).  Its
+        ``kappa`` is the reading (1/s).
+
+    Raises
+    ------
+    ValueError
+        For an unknown name, a missing or superfluous release, or where the
+        computation refuses (no qualifying pole, a record that is not decaying).
+
+    References
+    ----------
+    Van Vliet (1997), §3.4.1, §4.4 (eq. 4.17-4.18), §5.1.2.
+    """
+    if name not in READINGS:
+        raise ValueError(f"name must be one of {tuple(READINGS)}, got {name!r}")
+    if name != "time_history":
+        if x0 is not None or t is not None:
+            raise ValueError(f"the {name!r} reading is of the poles: x0 and t are for "
+                             "'time_history'")
+        return kappa_from_poles(cl, M, K, dominant=name, **options)
+    if x0 is None or t is None:
+        raise ValueError("the 'time_history' reading simulates a release: give x0 and t")
+    A = np.asarray(getattr(cl, "A", cl), float)
+    K = np.asarray(K, float)
+    X = simulate.free_response(A, x0, t)
+    V = simulate.strain_energy(X[:, :K.shape[0]], K)
+    return fit_decay(t, V, **options)

@@ -27,7 +27,9 @@ the same initial deflection, issue 14).
   near its nominal configuration (the provision Sharf's formulation lacked),
   implemented by computed torque on the micro-manipulator inertia
   ``tau = M_rr q_r''_des`` (the base acceleration neglected, named option).
-* :func:`match_torque` -- the free gain of either method for a torque budget.
+* :func:`match_torque` -- the free gain of either method for a torque budget, the
+  peak torque of the free response from :func:`peak_torque` (that of
+  :mod:`mmlib.simulate`, the one response routine: ``expm``, re-exported here).
 
 Every method returns a state-feedback matrix ``G`` (``tau_r = -G x``,
 ``x = [q, q']``) whose closed loop :func:`closed_loop_matrix` builds; κ is
@@ -49,6 +51,7 @@ import numpy as np
 from .kappa import kappa_from_poles
 from .closedloop import state_matrix, verdict
 from .modal import check_symmetric_pd, stiff_coordinates
+from .simulate import peak_torque
 from .structures import LinearModel
 
 __all__ = ["STIFF_FACTOR", "STIFF_ZETA", "INERTIAL_BUDGET", "SHARF_PD_FACTOR", "SHARF_PD_ZETA",
@@ -146,16 +149,6 @@ def closed_loop_matrix(model: LinearModel, joints: Sequence[str], G: np.ndarray)
     B = np.zeros((2 * n, len(r)))
     B[n:] = Minv[:, r]
     return state_matrix(model.M, model.K) - B @ G
-
-
-def peak_torque(A: np.ndarray, G: np.ndarray, x0: np.ndarray, t: np.ndarray) -> float:
-    """Largest ``|G x(t)|`` of the free response from ``x0`` on ``t`` (Nm); ``inf`` if unstable."""
-    s, W = np.linalg.eig(A)
-    if verdict(s) == "unstable":
-        return float("inf")
-    c = np.linalg.solve(W, np.asarray(x0, float).astype(complex))
-    X = np.real(W @ (c[:, None] * np.exp(np.outer(s, t))))
-    return float(np.abs(G @ X).max())
 
 
 @dataclass

@@ -4,11 +4,12 @@ For a manipulator family (VS1-VS4 over the link angle, OLS over the SARA
 shoulder and elbow angles) this module computes, per configuration and
 method (``pped_a``, ``pped_b``, ``im``):
 
-* κ from the closed-loop poles (:func:`mmlib.kappa.kappa_from_poles`, the
-  pole carrying the locked first mode);
+* κ from the closed-loop poles (the readings ``"first_mode"``, the pole
+  carrying the locked first mode, and ``"slowest_strain"`` of
+  :data:`mmlib.kappa.READINGS`);
 * κ from the simulated strain-energy history after the release from the
-  standard base deflection ``q_b0 = [1 cm, 0]`` (§5.1.2), fitted with
-  :func:`mmlib.kappa.fit_decay` over a stated window;
+  standard base deflection ``q_b0 = [1 cm, 0]`` (§5.1.2), fitted over a stated
+  window (the reading ``"time_history"``);
 * the change of the dominant frequency and mode shape under the IM
   compliance (Figures 5.3, 5.6, 5.11, 5.16);
 * the three prediction maps on the same configurations.
@@ -38,6 +39,7 @@ __all__ = [
     "FitWindow",
     "DEFAULT_WINDOW",
     "Q_B0",
+    "KAPPA_COLUMNS",
     "case_kappa",
     "VS_GRID_DEG",
     "OLS_GRID_DEG",
@@ -53,6 +55,14 @@ __all__ = [
 
 #: Standard initial base deflection ``[y_b, theta_b]`` (m, rad), §5.1.2.
 Q_B0 = (0.01, 0.0)
+
+#: The κ columns of :func:`case_kappa` and the named reading of
+#: :data:`mmlib.kappa.READINGS` each one holds (:func:`mmlib.kappa.reading`).
+KAPPA_COLUMNS = {
+    "kappa_per_s": "first_mode",
+    "kappa_slowest_per_s": "slowest_strain",
+    "kappa_fit_per_s": "time_history",
+}
 
 
 @dataclass(frozen=True)
@@ -183,29 +193,30 @@ def case_kappa(gs: GainSet, base: Sequence[str], *, model: LinearModel | None = 
         (the least-damped strain-carrying pole), ``stable``, and with
         ``time_history`` ``kappa_fit_per_s``, ``kappa_fit_stderr_per_s``,
         ``fit_r2``, ``fit_t_start_s`` (NaN where the fit refuses the record).
+        The κ columns are the named readings of :data:`KAPPA_COLUMNS`
+        (:func:`mmlib.kappa.reading`).
     """
     m = gs.plant(model)
     cl = gs.closed_loop(model)
     out = dict(stable=cl.stable)
-    pk = kappa.kappa_from_poles(cl, m.M, m.K)
+    pk = kappa.reading(cl, m.M, m.K, KAPPA_COLUMNS["kappa_per_s"])
     out["kappa_per_s"] = pk.kappa
-    out["kappa_slowest_per_s"] = kappa.kappa_from_poles(cl, m.M, m.K,
-                                                        dominant="slowest_strain").kappa
+    out["kappa_slowest_per_s"] = kappa.reading(cl, m.M, m.K,
+                                               KAPPA_COLUMNS["kappa_slowest_per_s"]).kappa
     if time_history:
         x0 = simulate.base_deflection_state(m, base, q_b0, rigid=gs.joints)
         comps = modal_strain(cl.A, x0, m.K, m.n)
         k = int(np.argmin([abs(s - pk.pole) for s, _ in comps]))
         others = [c for i, c in enumerate(comps) if i != k]
         t, t_start = window.times(pk.pole, others, comps[k][1])
-        X = simulate.free_response(cl.A, x0, t)
-        V = simulate.strain_energy(X[:, :m.n], m.K)
         out["fit_t_start_s"] = t_start
         if metrics:  # on a grid fine enough for the fast poles that carry the torque peak
             rm = simulate.release_peaks(cl.A, x0, m.index(gs.joints), gs.P, gs.D, float(t[-1]))
             out.update(peak_torque_Nm=rm.peak_torque_Nm, peak_excursion_rad=rm.peak_excursion_rad,
                        peak_rate_rad_per_s=rm.peak_rate_rad_per_s, release_t_end_s=rm.t_end_s)
         try:
-            f = kappa.fit_decay(t, V, t_start=t_start, method=window.method)
+            f = kappa.reading(cl, m.M, m.K, KAPPA_COLUMNS["kappa_fit_per_s"], x0=x0, t=t,
+                              t_start=t_start, method=window.method)
             out.update(kappa_fit_per_s=f.kappa, kappa_fit_stderr_per_s=f.stderr, fit_r2=f.r2)
         except ValueError:
             out.update(kappa_fit_per_s=np.nan, kappa_fit_stderr_per_s=np.nan, fit_r2=np.nan)

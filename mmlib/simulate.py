@@ -6,6 +6,16 @@ energy ``V = 1/2 q_e^T K_ee q_e`` (§4.4, §5.1.2).  For a linear model the
 response is ``x(t) = expm(A t) x0`` with ``x = [q, q']``; it is computed
 here exactly (matrix exponential, no step-size-dependent integrator).
 
+This module is the compendium's one response routine: every time response of a
+linear closed loop is a power of the transition matrix ``expm(A dt)``
+(:func:`transition_matrix`) -- :func:`free_response` (the strain-energy records),
+:func:`release_peaks` and :func:`peak_torque` (the peak joint torques that set the
+torque budgets of :mod:`mmlib.bounds` and :mod:`mmlib.methods`), and the piecewise
+constant gains of :func:`mmlib.tuning.im_online`.  None of them diagonalises ``A``:
+the matrix exponential is exact for a defective ``A`` (a joint without gain, a
+repeated pole), where ``W diag(exp(s t)) W^-1`` of an eigen-decomposition fails
+silently (an ill-conditioned or singular ``W``).
+
 References
 ----------
 Van Vliet (1997), §4.4 (eq. 4.17-4.18), §5.1.2, §5.2.2.
@@ -19,11 +29,13 @@ from typing import Sequence
 import numpy as np
 import scipy.linalg as sla
 
+from .closedloop import verdict
 from .gains import closed_loop
 from .modal import guyan
 from .structures import LinearModel
 
 __all__ = [
+    "transition_matrix",
     "free_response",
     "strain_energy",
     "base_deflection_state",
@@ -32,6 +44,7 @@ __all__ = [
     "ReleaseMetrics",
     "release_metrics",
     "release_peaks",
+    "peak_torque",
 ]
 
 
@@ -44,6 +57,80 @@ def _times(t) -> np.ndarray:
     if t[0] < 0 or np.any(np.diff(t) <= 0):
         raise ValueError("t must be non-negative and strictly increasing")
     return t
+
+
+def _check_system(A, x0):
+    A = np.asarray(A, float)
+    x0 = np.asarray(x0, float).ravel()
+    if A.ndim != 2 or A.shape[0] != A.shape[1] or A.shape[0] != x0.size:
+        raise ValueError(f"A must be square of size len(x0) = {x0.size}, got {A.shape}")
+    if not (np.all(np.isfinite(A)) and np.all(np.isfinite(x0))):
+        raise ValueError("A and x0 must be finite")
+    return A, x0
+
+
+def _uniform(t: np.ndarray) -> bool:
+    dt = np.diff(t)
+    return bool(dt.size and np.allclose(dt, dt[0], rtol=1e-9, atol=0))
+
+
+def transition_matrix(A: np.ndarray, dt: float) -> np.ndarray:
+    """``expm(A dt)``: the exact transition ``x(t + dt) = expm(A dt) x(t)`` of ``x' = A x``.
+
+    The matrix exponential (:func:`scipy.linalg.expm`), not an eigen-decomposition
+    ``W diag(exp(s dt)) W^-1``: exact also for a defective ``A`` (a joint without
+    gain, a repeated pole), where the eigenvector matrix ``W`` is singular.
+
+    Parameters
+    ----------
+    A : ndarray, shape (m, m)
+        State matrix.
+    dt : float
+        Time step (s), finite and non-negative.
+
+    Returns
+    -------
+    ndarray, shape (m, m)
+    """
+    A = np.asarray(A, float)
+    if A.ndim != 2 or A.shape[0] != A.shape[1]:
+        raise ValueError(f"A must be square, got {A.shape}")
+    if not np.all(np.isfinite(A)):
+        raise ValueError("A must be finite")
+    dt = float(dt)
+    if not (np.isfinite(dt) and dt >= 0):
+        raise ValueError(f"dt must be a finite, non-negative time, got {dt!r}")
+    return sla.expm(A * dt)
+
+
+#: Powers of the transition matrix applied at once by the blocked stepping.
+_BLOCK = 256
+
+
+def _blocked_response(Phi: np.ndarray, x0: np.ndarray, k: int,
+                      C: np.ndarray | None = None) -> np.ndarray:
+    """``C Phi^j x0`` for ``j = 0 .. k-1`` (``C`` default the identity), in blocks.
+
+    The powers ``Phi^j`` of one block (``j < min(k, 256)``, each the previous one times
+    ``Phi``) are formed once; each block applies them at once to the state at its
+    start, which one product with ``Phi^block`` advances to the next block.
+    """
+    m = Phi.shape[0]
+    block = int(min(_BLOCK, k))
+    powers = np.empty((block, m, m))
+    powers[0] = np.eye(m)
+    for j in range(1, block):
+        powers[j] = Phi @ powers[j - 1]
+    step = Phi @ powers[-1]
+    if C is not None:
+        powers = np.asarray(C, float) @ powers
+    out = np.empty((k, powers.shape[1]))
+    x = x0
+    for b in range(0, k, block):
+        n = min(block, k - b)
+        out[b:b + n] = powers[:n] @ x
+        x = step @ x
+    return out
 
 
 def free_response(A: np.ndarray, x0: np.ndarray, t) -> np.ndarray:
@@ -67,20 +154,14 @@ def free_response(A: np.ndarray, x0: np.ndarray, t) -> np.ndarray:
     -------
     X : ndarray, shape (k, m)
     """
-    A = np.asarray(A, float)
-    x0 = np.asarray(x0, float).ravel()
-    if A.ndim != 2 or A.shape[0] != A.shape[1] or A.shape[0] != x0.size:
-        raise ValueError(f"A must be square of size len(x0) = {x0.size}, got {A.shape}")
-    if not (np.all(np.isfinite(A)) and np.all(np.isfinite(x0))):
-        raise ValueError("A and x0 must be finite")
+    A, x0 = _check_system(A, x0)
     t = _times(t)
     X = np.empty((t.size, x0.size))
     X[0] = sla.expm(A * t[0]) @ x0
     if t.size == 1:
         return X
-    dt = np.diff(t)
-    if np.allclose(dt, dt[0], rtol=1e-9, atol=0):
-        Phi = sla.expm(A * dt[0])
+    if _uniform(t):
+        Phi = transition_matrix(A, t[1] - t[0])
         for k in range(1, t.size):
             X[k] = Phi @ X[k - 1]
     else:
@@ -325,17 +406,55 @@ def release_peaks(A: np.ndarray, x0: np.ndarray, joint_index: Sequence[int], P: 
     dt = 2.0 * np.pi / (points_per_cycle * w) if w > 0 else t_end
     k = int(min(max(np.ceil(t_end / dt), 1), max_samples - 1))
     t = np.linspace(0.0, t_end, k + 1)
-    Phi = sla.expm(A * (t[1] - t[0]))
-    block = 256
-    powers = np.empty((block, A.shape[0], A.shape[0]))
-    powers[0] = np.eye(A.shape[0])
-    for j in range(1, block):
-        powers[j] = Phi @ powers[j - 1]
-    step = Phi @ powers[-1]
-    X = np.empty((t.size, x0.size))
-    x = x0
-    for b in range(0, t.size, block):
-        m = min(block, t.size - b)
-        X[b:b + m] = powers[:m] @ x
-        x = step @ x
+    X = _blocked_response(transition_matrix(A, t[1] - t[0]), x0, t.size)
     return release_metrics(X, joint_index, P, D, t)
+
+
+def peak_torque(A: np.ndarray, G: np.ndarray, x0: np.ndarray, t) -> float:
+    """Largest ``|(G x(t_k))_i|`` of the free response ``x(t) = expm(A t) x0`` on ``t``.
+
+    The peak joint torque of a state feedback ``tau = -G x`` (for joint PD gains
+    ``G = [P on q_r, D on q_r']``, the torque :func:`release_metrics` reports) after a
+    release: the torque budget of :func:`mmlib.bounds.pd_peak_torque`,
+    :func:`mmlib.bounds.lqr_reference` and :func:`mmlib.methods.match_torque`.  For
+    uniformly spaced ``t`` the torques are ``G expm(A dt)^j x(t_0)``, stepped in blocks
+    as :func:`release_peaks` does; otherwise from :func:`free_response`.  Exact (the
+    matrix exponential) also for a defective ``A``.
+
+    Parameters
+    ----------
+    A : ndarray, shape (m, m)
+        Closed-loop state matrix.
+    G : ndarray, shape (r, m)
+        Torques ``G x`` whose peak is taken.
+    x0 : ndarray, shape (m,)
+        State at ``t = 0``.
+    t : array_like, shape (k,)
+        Non-negative, strictly increasing sample times (s); the peak is that of the
+        samples.
+
+    Returns
+    -------
+    float
+        ``inf`` if ``A`` is unstable (:func:`mmlib.closedloop.verdict`): the torque grows
+        without bound, whatever the window shows; ``inf`` also where the response
+        overflows floating point although the eigen-solver calls every pole stable (an
+        ill-conditioned loop: Sharf's feedback on OLS at ``(-90, -180)`` deg and gain
+        1e-4 grows past 1e256 within 20 s), never a finite number read from it.
+    """
+    A, x0 = _check_system(A, x0)
+    G = np.atleast_2d(np.asarray(G, float))
+    if G.ndim != 2 or G.shape[1] != x0.size:
+        raise ValueError(f"G must have {x0.size} columns, got {G.shape}")
+    t = _times(t)
+    if verdict(np.linalg.eigvals(A)) == "unstable":
+        return float("inf")
+    with np.errstate(over="ignore", invalid="ignore"):
+        if _uniform(t):
+            x = sla.expm(A * t[0]) @ x0 if t[0] > 0 else x0
+            tau = _blocked_response(transition_matrix(A, t[1] - t[0]), x, t.size, G)
+        else:
+            tau = free_response(A, x0, t) @ G.T
+    if not np.all(np.isfinite(tau)):  # overflow: no finite peak, beyond any budget
+        return float("inf")
+    return float(np.abs(tau).max())

@@ -55,7 +55,7 @@ from typing import Mapping, Sequence
 import numpy as np
 import pandas as pd
 
-from . import advise, maps, performance
+from . import advise, kappa, maps, performance
 from .io import ensure_writable_dir, write_csv_atomic
 from .manipulator import Description
 from .stats import r2
@@ -65,14 +65,11 @@ __all__ = ["Study", "MAPS", "KAPPA_READINGS", "RELEASE_METRICS", "study", "relea
 
 #: The prediction maps (§4.1-4.3).
 MAPS = ("cm", "adm", "mim")
-#: The κ readings of every row, by column: what each one is.
-KAPPA_READINGS = {
-    "kappa_per_s": "first-mode pole: 2 sigma of the closed-loop pole carrying the locked "
-                   "first mode (eq. 4.17-4.18)",
-    "kappa_slowest_per_s": "slowest strain-carrying closed-loop pole",
-    "kappa_fit_per_s": "time history: strain-energy decay of the simulated release, fitted "
-                       "(eq. 4.18, mmlib.performance.FitWindow)",
-}
+#: The κ readings of every row, by column: what each one is (the named readings of
+#: :data:`mmlib.kappa.READINGS` that :data:`mmlib.performance.KAPPA_COLUMNS` puts in
+#: each column; the time history over the window of :class:`mmlib.performance.FitWindow`).
+KAPPA_READINGS = {col: kappa.READINGS[name]
+                  for col, name in performance.KAPPA_COLUMNS.items()}
 #: The release metrics of every row with a simulated release, by column.
 RELEASE_METRICS = {
     "peak_torque_Nm": "largest |P q_r + D q_r'| of any joint over the release",

@@ -35,7 +35,8 @@ import numpy as np
 from . import msd
 from .gains import GainSet, im_gains_diagonal, im_gains_full
 from .kappa import kappa_from_poles
-from .modal import absorber_mass_fraction, eig_checked
+from .modal import absorber_mass_fraction
+from .simulate import transition_matrix
 from .structures import LinearModel
 from .sweeps import gain_sets_kappa
 
@@ -337,8 +338,8 @@ class OnlineRetuning:
         Simulated time in periods of the locked first mode.
     samples_per_period : int
         Sampling (and gain-update) grid: the response is advanced exactly
-        (matrix exponential of the closed loop with the gains in force)
-        from sample to sample; a new gain takes effect at the sample after
+        (:func:`mmlib.simulate.transition_matrix`, the matrix exponential
+        of the closed loop with the gains in force) from sample to sample; a new gain takes effect at the sample after
         the crossing that produced it.
     scale_limits : (float, float)
         Range of the tuning scale.
@@ -413,9 +414,8 @@ def im_online(gs: GainSet, x0: np.ndarray, *, zeta: float, update: bool = True,
     steps = int(np.ceil(scheme.periods * scheme.samples_per_period))
     lo, hi = scheme.scale_limits
 
-    def phi(g):  # exact discretisation exp(A dt), from the eigen-decomposition of A
-        sv, W = eig_checked(g.closed_loop().A)
-        return np.real(W @ np.diag(np.exp(sv * dt)) @ np.linalg.inv(W))
+    def phi(g):  # exact discretisation expm(A dt) of the closed loop with the gains in force
+        return transition_matrix(g.closed_loop().A, dt)
 
     Phi = phi(gs)
     x = np.asarray(x0, float).copy()

@@ -145,3 +145,63 @@ def test_kappa_from_poles_survives_a_nearly_free_joint():
     assert pk.kappa >= -1e-12 * scale and pk.strain_share.max() > 0.4
     g = recipes.vs_gains("pped_a", "VS1", 90.0)
     assert g.P[0, 0] == 0.0 and g.D[0, 0] == 0.0
+
+
+# -- the named readings (issue 21, item 1) -------------------------------------------------------
+def two_dof(w=(2.0, 10.0), z=(0.2, 0.01), angle=0.6):
+    """M = I, K = R diag(w^2) R^T, C = R diag(2 z w) R^T: classically damped, with known poles
+    -z_i w_i +- i w_i sqrt(1 - z_i^2); the first mode (w_1) is the more damped one."""
+    from mmlib.closedloop import state_matrix
+
+    c, s = np.cos(angle), np.sin(angle)
+    R = np.array([[c, -s], [s, c]])
+    w, z = np.asarray(w), np.asarray(z)
+    M, K, C = np.eye(2), R @ np.diag(w**2) @ R.T, R @ np.diag(2 * z * w) @ R.T
+    return state_matrix(M, K, C), M, K, R
+
+
+def test_two_dof_readings_are_the_known_poles():
+    A, M, K, R = two_dof()
+    fm = kappa.reading(A, M, K, "first_mode")
+    assert_rel_close(fm.kappa, 2 * 0.2 * 2.0, 1e-12, "first-mode kappa = 2 zeta_1 w_1")
+    assert_rel_close(fm.pole.imag, 2.0 * np.sqrt(1 - 0.2**2), 1e-12, "its damped frequency")
+    sl = kappa.reading(A, M, K, "slowest_strain")
+    assert_rel_close(sl.kappa, 2 * 0.01 * 10.0, 1e-12, "slowest strain kappa = 2 zeta_2 w_2")
+    # a release on the first mode shape: the strain energy decays at the first-mode kappa
+    x0 = np.concatenate([0.01 * R[:, 0], [0.0, 0.0]])
+    th = kappa.reading(A, M, K, "time_history", x0=x0, t=np.linspace(0.0, 30.0, 3000))
+    assert_rel_close(th.kappa, fm.kappa, 1e-3, "time-history kappa")
+
+
+def test_every_reading_reaches_its_computation():
+    from mmlib import performance, study
+
+    A, M, K, R = two_dof()
+    assert set(kappa.READINGS) == {"first_mode", "slowest_strain", "time_history"}
+    x0 = np.concatenate([0.01 * R[:, 0] + 0.001 * R[:, 1], [0.0, 0.0]])
+    t = np.linspace(0.0, 30.0, 3000)
+    for name in kappa.READINGS:
+        if name == "time_history":
+            V = simulate.strain_energy(simulate.free_response(A, x0, t)[:, :2], K)
+            ref = kappa.fit_decay(t, V, t_start=2.0, method="envelope")
+            r = kappa.reading(A, M, K, name, x0=x0, t=t, t_start=2.0, method="envelope")
+            assert (r.kappa, r.stderr, r.method) == (ref.kappa, ref.stderr, "envelope")
+        else:
+            ref = kappa.kappa_from_poles(A, M, K, dominant=name)
+            r = kappa.reading(A, M, K, name)
+            assert (r.kappa, r.pole, r.dominant) == (ref.kappa, ref.pole, name)
+    # the studies' columns are the named readings, described by their texts
+    assert set(performance.KAPPA_COLUMNS.values()) == set(kappa.READINGS)
+    assert study.KAPPA_READINGS == {c: kappa.READINGS[n]
+                                    for c, n in performance.KAPPA_COLUMNS.items()}
+    assert list(study.KAPPA_READINGS) == ["kappa_per_s", "kappa_slowest_per_s", "kappa_fit_per_s"]
+
+
+def test_reading_refuses_bad_requests():
+    A, M, K, _ = two_dof()
+    with pytest.raises(ValueError, match="name must be one of"):
+        kappa.reading(A, M, K, "least_damped")
+    with pytest.raises(ValueError, match="give x0 and t"):
+        kappa.reading(A, M, K, "time_history")
+    with pytest.raises(ValueError, match="of the poles"):
+        kappa.reading(A, M, K, "first_mode", t=np.linspace(0, 1, 10))

@@ -66,7 +66,8 @@ def test_bad_input():
 
 # -- release metrics (issue 21: the budget every comparison states) ------------------------------
 def test_release_peak_torque_is_bounds_pd_peak_torque():
-    """The same peak from the expm response as from bounds' eigen-decomposition (another path)."""
+    """The same peak from free_response's step-by-step expm response as from bounds' (blocked
+    powers of expm(A dt), simulate.peak_torque)."""
     from mmlib import bounds, recipes
 
     g = recipes.ols_gains("im", 30.0, 60.0, 0.0)
@@ -118,3 +119,99 @@ def test_release_peaks_sample_for_the_fastest_pole():
     for name in ("peak_torque_Nm", "peak_excursion_rad", "peak_rate_rad_per_s"):
         a, b = getattr(r, name), getattr(ref, name)
         assert b * (1 - 3.1e-3) <= a <= b * (1 + 1e-9), name  # 40 points per fastest cycle
+
+
+# -- the one response routine: transition matrix and peak torque (issue 21, item 1) -------------
+def _joint(w, z, J=1.0):
+    """J q'' + D q' + P q = 0 with P = J w^2, D = 2 z w J: the closed loop of one joint."""
+    m = LinearModel(["q"], np.array([[J]]), np.zeros((1, 1)))
+    P, D = J * w**2, 2 * z * w * J
+    return gains.closed_loop(m.M, m.K, np.array([[P]]), np.array([[D]]), [0]).A, P, D
+
+
+def test_transition_matrix_is_the_closed_form_step():
+    w, z, dt = 3.0, 0.1, 0.37
+    A, _, _ = _joint(w, z)
+    wd, sg = w * np.sqrt(1 - z**2), z * w
+    e, c, s = np.exp(-sg * dt), np.cos(wd * dt), np.sin(wd * dt)
+    Phi = e * np.array([[c + sg / wd * s, s / wd], [-w**2 / wd * s, c - sg / wd * s]])
+    assert_abs_close(simulate.transition_matrix(A, dt), Phi, 1e-15, "expm(A dt)")
+    with pytest.raises(ValueError, match="dt"):
+        simulate.transition_matrix(A, -1.0)
+
+
+def test_peak_torque_of_a_released_damped_joint_is_the_closed_form():
+    """q'' + 2 zeta w q' + w^2 q = 0 from q0: tau = P q + D q' = q0 w^2 e^(-sigma t)
+    (cos wd t - sigma/wd sin wd t), |tau| largest at t = 0 (P q0) and, after it, at the
+    extremum t1 = (pi - 2 atan(sigma/wd)) / wd; the damper's own torque D q' peaks at
+    t* = atan2(wd, sigma) / wd with D q0 w e^(-sigma t*)."""
+    w, z, q0 = 4.0, 0.15, 0.02
+    A, P, D = _joint(w, z)
+    wd, sg = w * np.sqrt(1 - z**2), z * w
+    t = np.linspace(0.0, 10.0, 4001)
+    assert simulate.peak_torque(A, [[P, D]], [q0, 0.0], t) == pytest.approx(P * q0, rel=1e-13)
+    t1 = (np.pi - 2 * np.arctan(sg / wd)) / wd
+    tt = t1 + np.linspace(0.0, 10.0, 4001)  # a window that starts at the extremum
+    assert_rel_close(simulate.peak_torque(A, [[P, D]], [q0, 0.0], tt),
+                     q0 * w**2 * np.exp(-sg * t1), 1e-12, "peak after t1")
+    ts = np.arctan2(wd, sg) / wd
+    t = np.linspace(0.0, 25 * ts, 2501)  # t* is sample 100
+    assert_rel_close(simulate.peak_torque(A, [[0.0, D]], [q0, 0.0], t),
+                     D * q0 * w * np.exp(-sg * ts), 1e-12, "damper torque peak")
+    # non-uniform samples (free_response at every sample) give the same peak
+    tn = np.sort(np.concatenate([t[::13], [ts]]))
+    assert_rel_close(simulate.peak_torque(A, [[0.0, D]], [q0, 0.0], tn),
+                     D * q0 * w * np.exp(-sg * ts), 1e-12, "non-uniform samples")
+
+
+def test_peak_torque_is_the_eigen_formula_on_a_random_stable_system():
+    """The removed eigen-decomposition path (W diag(exp(s t)) W^-1 x0) on a random stable
+    6 x 6 system, 4000 samples: the same peak to 1e-10."""
+    rng = np.random.default_rng(21)
+    blocks = []
+    for sg, wd in zip(rng.uniform(0.05, 2.0, 3), rng.uniform(0.5, 30.0, 3)):
+        blocks.append(np.array([[-sg, wd], [-wd, -sg]]))
+    L = np.zeros((6, 6))
+    for i, b in enumerate(blocks):
+        L[2 * i:2 * i + 2, 2 * i:2 * i + 2] = b
+    T = rng.standard_normal((6, 6)) + 3 * np.eye(6)
+    A = T @ L @ np.linalg.inv(T)
+    G = rng.standard_normal((2, 6))
+    x0 = rng.standard_normal(6)
+    t = np.linspace(0.0, 12.0, 4000)
+    s, W = np.linalg.eig(A)
+    c = np.linalg.solve(W, x0.astype(complex))
+    ref = float(np.abs(G @ np.real(W @ (c[:, None] * np.exp(np.outer(s, t))))).max())
+    assert_rel_close(simulate.peak_torque(A, G, x0, t), ref, 1e-10, "peak torque")
+    # and the blocked powers are free_response's step-by-step response
+    X = simulate.free_response(A, x0, t)
+    assert_rel_close(simulate.peak_torque(A, G, x0, t), np.abs(X @ G.T).max(), 1e-12, "stepping")
+
+
+def test_peak_torque_of_defective_systems():
+    """Where an eigen-decomposition fails (defective A), expm does not: a joint without gain
+    (double zero pole) and a critically damped joint (double pole at -w)."""
+    A = np.array([[0.0, 1.0], [0.0, 0.0]])  # q'' = 0: q = q0 + v0 t
+    t = np.linspace(0.0, 2.0, 201)
+    assert simulate.peak_torque(A, [[1.0, 0.0]], [0.0, 1.0], t) == pytest.approx(2.0, rel=1e-14)
+    w, q0 = 5.0, 0.01
+    A, P, D = _joint(w, 1.0)  # q = q0 (1 + w t) e^(-w t), q' = -q0 w^2 t e^(-w t)
+    t = np.linspace(0.0, 40.0 / w, 4001)  # 1/w is sample 100
+    assert_rel_close(simulate.peak_torque(A, [[0.0, D]], [q0, 0.0], t),
+                     D * q0 * w / np.e, 1e-12, "critically damped joint")
+
+
+def test_peak_torque_of_an_unstable_loop_is_infinite():
+    A = np.array([[0.0, 1.0], [-4.0, 0.1]])  # negative damping
+    assert simulate.peak_torque(A, [[1.0, 0.0]], [1.0, 0.0], np.linspace(0, 1, 11)) == np.inf
+    with pytest.raises(ValueError, match="columns"):
+        simulate.peak_torque(A, [[1.0, 0.0, 0.0]], [1.0, 0.0], np.linspace(0, 1, 11))
+
+
+
+def test_peak_torque_of_an_overflowing_response_is_infinite_not_a_number():
+    """Both poles at -1 (stable), but the transient 1e300 t e^-t times a gain of 1e10 exceeds
+    floating point: no finite peak (inf, over any budget), never NaN or a number read from it."""
+    A = np.array([[-1.0, 1e300], [0.0, -1.0]])
+    pk = simulate.peak_torque(A, [[1e10, 0.0]], [0.0, 1.0], np.linspace(0.0, 5.0, 51))
+    assert pk == np.inf

@@ -150,8 +150,8 @@ def test_cli_json_and_text_carry_the_same_picks(tmp_path, capsys):
 
 
 def test_release_metrics_are_those_of_the_fitted_release():
-    """Peak torque of the study's release = bounds.pd_peak_torque on the same window (another
-    code path: eigen-decomposition instead of expm)."""
+    """Peak torque of the study's release = bounds.pd_peak_torque on the same window (the same
+    expm response, sampled 200 000 times instead of 40 points per cycle of the fastest pole)."""
     from mmlib import bounds
 
     d = mp.load(mp.thesis_file("ols"))

@@ -33,7 +33,6 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 
 import numpy as np
-import scipy.linalg as sla
 
 from ..kappa import kappa_from_poles
 from ..closedloop import state_matrix

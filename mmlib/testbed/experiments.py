@@ -39,11 +39,10 @@ Van Vliet (1997), §2.4.1, §2.5, §3.4.2, §6.1, Table 6.1, Figure 6.2.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, asdict, field
+from dataclasses import dataclass, field
 
 import numpy as np
 import pandas as pd
-from scipy.linalg import expm
 
 from .. import grids
 from ..experiment import KAPPA_WINDOW
@@ -52,6 +51,7 @@ from ..kappa import fit_decay
 from ..models import SARA_JOINTS, FlexibleLink
 from ..strain import gauge_strain_energy
 from ..recipes import IM_REDUCTION, IM_ZETA, laura_sara_gains
+from ..simulate import free_response
 from ..thesis import IMPACT_CONFIGS
 from .instruments import Instruments, discretise, quantise, rate_filter_taps
 from .truth import GAUGES, TruthParameters, truth_model
@@ -664,14 +664,10 @@ def strain_energy_check(theta_L2: float, theta_S1: float, theta_S2: float, metho
     Kl = plant.stiffness_with_gains({"L1": LAURA_GAINS[0], "L2": LAURA_GAINS[1]})
     A = state_matrix(plant.M, Kl, plant.C, P=g["P"], D=g["D"], B=B[:, 2:5], E=E[2:5])
     dt = 1.0 / rate_hz
-    Phi = expm(A * dt)
     steps = int(round(duration * rate_hz)) + 1
-    X = np.empty((steps, 2 * n))
-    X[0] = np.concatenate([q0, np.zeros(n)])
-    for k in range(1, steps):
-        X[k] = Phi @ X[k - 1]
-    q = X[:, :n]
     t = np.arange(steps) * dt
+    X = free_response(A, np.concatenate([q0, np.zeros(n)]), t)  # the one response routine
+    q = X[:, :n]
     Kl = plant.info["K_links"]
     V_truth = 0.5 * np.einsum("ti,ij,tj->t", q, Kl, q)
     eps = q @ plant.G.T  # microstrain, S1-S4
