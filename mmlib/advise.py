@@ -11,7 +11,8 @@ gains") with the thesis's own tools, over a grid of the micro joint angles:
   (eq. 3.32 or eq. 3.33-3.39, tuned to the locked frequencies, §3.4.2) and
   P-PED (§3.3.2-3.3.4: Guyan reduction of the macro-manipulator and the micro
   base onto the base, principal directions, Appendix B optimum, the virtual
-  manipulator of eq. 3.8-3.11);
+  manipulator of eq. 3.8-3.11), designed by the registry's functions
+  (:mod:`mmlib.gainmethods`), the same the recipes of :mod:`mmlib.recipes` use;
 * the eigenvalue κ of each method (the closed-loop pole carrying the locked
   first mode, eq. 4.17-4.18, :func:`mmlib.kappa.kappa_from_poles`);
 * the three prediction maps (CM, ADM, MIM, §4.1-4.3);
@@ -49,9 +50,7 @@ import numpy as np
 import pandas as pd
 
 from . import bounds, gainmethods, grids, kappa, maps
-from .gains import (GainSet, closed_loop, im_gains_diagonal, im_gains_full,
-                    im_tuning_frequencies, pped_design, pped_design_axially_rigid,
-                    virtual_jacobian, virtual_link_lengths)
+from .gains import GainSet, closed_loop, virtual_jacobian, virtual_link_lengths
 from .manipulator import Description
 from .modal import guyan_model, modes
 from .progress import Progress
@@ -183,7 +182,7 @@ def check_methods(desc: Description, methods: Sequence[str]) -> tuple:
     out = tuple(methods)
     for m in out:
         gainmethods.get(m)  # raises naming the registry's methods
-        if m in VARIANTS and not desc.axially_rigid:
+        if gainmethods.get(m).base == "axially_rigid" and not desc.axially_rigid:
             raise ValueError(f"{desc.file}: method {m!r}: P-PED variants A and B are for an "
                              "axially rigid link (§3.3.4); use 'pped' (variant 'both')")
     return out
@@ -216,6 +215,12 @@ def design_gains(desc: Description, method: str, micro_deg: Mapping[str, float] 
                  full=None, locked=None, fixed: _Fixed | None = None) -> GainSet:
     """Gains of ``method`` at a micro configuration, with the model they act on.
 
+    Builds the models (and, for P-PED, the reduced base and the virtual
+    manipulator's Jacobian) and designs with the registry's function of the
+    method, ``mmlib.gainmethods.get(method).design``
+    (:func:`mmlib.gainmethods.design_im`, :func:`mmlib.gainmethods.design_pped`),
+    the same functions the recipes of :mod:`mmlib.recipes` use.
+
     Parameters
     ----------
     desc : Description
@@ -226,9 +231,10 @@ def design_gains(desc: Description, method: str, micro_deg: Mapping[str, float] 
         (eq. 3.32); both reduce the frequencies by ``im_reduction`` (§3.4.2).
         ``"pped"``: base model (macro plus micro base body) Guyan-reduced onto
         the base, decoupled, Appendix B per direction (variant ``"both"``, or
-        ``"A"`` / ``"B"`` behind an axially rigid link), eq. 3.24 and 3.20
-        through the virtual manipulator (eq. 3.8-3.11).  ``"pped_a"`` /
-        ``"pped_b"``: P-PED with that variant (:data:`VARIANTS`).
+        the description's ``"A"`` / ``"B"`` behind an axially rigid link),
+        eq. 3.24 and 3.20 through the virtual manipulator (eq. 3.8-3.11).
+        ``"pped_a"`` / ``"pped_b"``: P-PED with the registry's variant of that
+        name (:data:`VARIANTS`).
     micro_deg : mapping, optional
         Micro joint angles by name (deg).
     full, locked, fixed
@@ -251,35 +257,29 @@ def design_gains(desc: Description, method: str, micro_deg: Mapping[str, float] 
     """
     d = desc.design
     check_methods(desc, [method])
+    meth = gainmethods.get(method)
     full = desc.model(micro_deg) if full is None else full
     q = desc.micro_coordinates
-    if method == "im":
+    if meth.family == "im":
         locked = desc.model(micro_deg, micro="locked") if locked is None else locked
-        if d.im_matrices == "diagonal":
-            w = im_tuning_frequencies(locked, 2, reduction=d.im_reduction)
-            act = q[:2]
-            idx = full.index(act)
-            P, D = im_gains_diagonal(full.M[np.ix_(idx, idx)], w[0], w[1], d.im_zeta)
-            return GainSet("im", act, P, D, q[2:], dict(omega_tuned=w), model=full)
-        w = im_tuning_frequencies(locked, 1, reduction=d.im_reduction)
-        idx = full.index(q)
-        P, D = im_gains_full(full.M[np.ix_(idx, idx)], w[0], d.im_zeta)
-        return GainSet("im", list(q), P, D, [], dict(omega_tuned=w), model=full)
+        return meth.design(full, locked, q, matrices=d.im_matrices, zeta=d.im_zeta,
+                           reduction=d.im_reduction)
     f = fixed_quantities(desc) if fixed is None or fixed.base_M is None else fixed
     J = virtual_jacobian(f.Lv, desc.micro_angles(micro_deg), base_angle=f.base_angle_deg,
                          degrees=True)
-    diag = d.pped_matrices == "diagonal"
-    if desc.axially_rigid:
-        des = pped_design_axially_rigid(f.base_M, f.base_K, f.m_r, J, y_index=f.y_index,
-                                        variant=VARIANTS.get(method, d.pped_variant),
-                                        diagonal=diag)
-    else:
-        des = pped_design(f.base_M, f.base_K, f.m_r, J, variant="both", diagonal=diag)
-    return GainSet(method, list(q), des.P, des.D, [], dict(design=des), model=full)
+    # the method's own variant (pped_a: A, pped_b: B; pped: both); behind an axially rigid
+    # link plain "pped" takes the description's [design.pped] variant
+    variant = (d.pped_variant if desc.axially_rigid and meth.base != "axially_rigid"
+               else meth.variant)
+    return meth.design(f.base_M, f.base_K, f.m_r, J, q, variant=variant,
+                       matrices=d.pped_matrices, axially_rigid=desc.axially_rigid,
+                       y_index=f.y_index, name=method, model=full)
 
 
 def configuration_kappa(gs: GainSet) -> dict:
     """Eigenvalue κ of one gain set (eq. 4.17-4.18), with its flag.
+
+    The reading ``"first_mode"`` of :data:`mmlib.kappa.READINGS`.
 
     Returns
     -------
@@ -292,7 +292,7 @@ def configuration_kappa(gs: GainSet) -> dict:
     cl = closed_loop(m.M, m.K, gs.P, gs.D, m.index(gs.joints))
     stable = cl.stable  # not unstable under the one tolerance of mmlib.closedloop
     try:
-        pk = kappa.kappa_from_poles(cl, m.M, m.K)
+        pk = kappa.reading(cl, m.M, m.K, "first_mode")
     except ValueError:
         return dict(kappa_per_s=np.nan, freq_hz=np.nan, zeta=np.nan, stable=stable,
                     flag="no_dominant_pole")
@@ -411,7 +411,7 @@ def advise(desc: Description, *, methods: Sequence[str] | None = None, step_deg:
         lm.append(dict(mode=k + 1, freq_hz=float(mr.freq_hz[k]),
                        **{f"shape_{c}": float(v) for c, v in zip(qb, shape)}))
 
-    fixed = fixed_quantities(desc, pped=any(m != "im" for m in methods))
+    fixed = fixed_quantities(desc, pped=any(gainmethods.get(m).family == "pped" for m in methods))
     krows, grows, mrows = [], [], []
     bar = Progress(f"advise {desc.name}", len(configs), stream=progress)
     for c in configs:
@@ -592,7 +592,6 @@ def decentralised_pd_bound(desc: Description, kappa_table: pd.DataFrame, picks: 
         if w not in ("best", "cm", "adm", "mim"):
             raise ValueError(f"at must name 'best', 'cm', 'adm' or 'mim', got {w!r}")
     gnames = [j.name for j in desc.grid_joints]
-    cols = [f"{n}_deg" for n in gnames]
     methods = list(dict.fromkeys(kappa_table.method)) if len(kappa_table) else []
     places: list[tuple[str, dict]] = []
     for w in at:

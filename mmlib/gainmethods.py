@@ -1,4 +1,5 @@
-"""One registry of the gain methods: their names, what each drives, and its options with defaults.
+"""One registry of the gain methods: their names, what each drives, its options with defaults,
+and the function that designs its gains.
 
 The thesis designs micro-manipulator joint gains two ways (Chapter 3): P-PED, the
 Appendix B optimum applied along the principal directions of the macro-manipulator's
@@ -8,32 +9,53 @@ manipulators of Chapter 5) P-PED has two variants, P-PED_A and P-PED_B (§3.3.4,
 §5.1.2).  Every name a table, a recipe, a description file's ``[design]`` or the
 command line uses for a method is a key of :data:`METHODS`:
 
-========  ==================  ======================================================
-name      label               where it applies
-========  ==================  ======================================================
-``pped``  P-PED               any base; both base translations (§3.3.4, the
-                              experiments); behind an axially rigid link a
-                              description's ``[design.pped] variant`` chooses A or B
-``pped_a``  P-PED_A           axially rigid link only (§3.3.4, Chapter 5)
-``pped_b``  P-PED_B           axially rigid link only (§3.3.4, Chapter 5)
-``im``    Impedance Matching  any manipulator (§3.4)
-========  ==================  ======================================================
+==========  ==================  ==================  ==========================================
+name        label               design              where it applies
+==========  ==================  ==================  ==========================================
+``pped``    P-PED               :func:`design_pped` any base; both base translations (§3.3.4,
+                                                    the experiments); behind an axially rigid
+                                                    link a description's ``[design.pped]
+                                                    variant`` chooses A or B
+``pped_a``  P-PED_A             :func:`design_pped` axially rigid link only (§3.3.4, Chapter 5)
+``pped_b``  P-PED_B             :func:`design_pped` axially rigid link only (§3.3.4, Chapter 5)
+``im``      Impedance Matching  :func:`design_im`   any manipulator (§3.4)
+==========  ==================  ==================  ==========================================
 
-The design functions are :mod:`mmlib.recipes` (the thesis's manipulators) and
-:func:`mmlib.advise.design_gains` (a described manipulator); both take their method
-names, the options' defaults and their checks from here.
+The design functions are here, one per method family, and are the only code that turns
+the built inputs (models, base matrices, the virtual manipulator's Jacobian) into a
+:class:`mmlib.gains.GainSet`: :func:`design_im` (eq. 3.31-3.39, eq. 5.3) and
+:func:`design_pped` (eq. 3.20-3.24, §3.3.4, eq. 5.2), reached as
+``get(name).design``.  The callers build the models and pass the options:
+:mod:`mmlib.recipes` for the thesis's manipulators (LAURA-SARA, OLS, VS) and
+:func:`mmlib.advise.design_gains` for a described manipulator; both take the method
+names, the options' defaults and the design from here, and dispatch on
+:attr:`GainMethod.family` / :attr:`GainMethod.variant`, not on name literals.
+
+Why here and not in a module of their own: the design functions need the eq.-level pieces
+of :mod:`mmlib.gains`, and :mod:`mmlib.gains` with everything it imports
+(:mod:`mmlib.msd`, :mod:`mmlib.closedloop`, :mod:`mmlib.modal`, :mod:`mmlib.checks`,
+:mod:`mmlib.structures`) imports none of this registry, :mod:`mmlib.recipes`,
+:mod:`mmlib.advise` or :mod:`mmlib.manipulator`; so the registry imports it directly and
+:mod:`mmlib.manipulator` (which reads the options' defaults here) gains no cycle.
 
 References
 ----------
-Van Vliet (1997), §3.3-3.4 (eq. 3.20-3.39), §5.1.2, §5.2.2, §6.2.
+Van Vliet (1997), §3.3-3.4 (eq. 3.20-3.39), §5.1.2 (eq. 5.2-5.3), §5.2.2, §6.2.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, Callable, Sequence
 
-__all__ = ["Option", "GainMethod", "METHODS", "DESIGN_METHODS", "get", "names", "label"]
+import numpy as np
+
+from .gains import (GainSet, im_gains_diagonal, im_gains_full, im_tuning_frequencies,
+                    pped_design, pped_design_axially_rigid, pped_design_principal)
+from .structures import LinearModel
+
+__all__ = ["Option", "GainMethod", "METHODS", "DESIGN_METHODS", "get", "names", "label",
+           "design_im", "design_pped"]
 
 
 @dataclass(frozen=True)
@@ -79,6 +101,12 @@ class GainMethod:
     options : tuple of Option
     reference : str
         Thesis sections and equations.
+    design : callable
+        The function that designs the method's gains from built inputs and returns a
+        :class:`mmlib.gains.GainSet`: :func:`design_pped` for the P-PED family (the
+        caller passes the method's :attr:`variant`, or a description's), :func:`design_im`
+        for Impedance Matching.  :mod:`mmlib.recipes` and :func:`mmlib.advise.design_gains`
+        call it as ``get(name).design(...)``.
     """
 
     name: str
@@ -89,6 +117,7 @@ class GainMethod:
     joints: str
     options: tuple
     reference: str
+    design: Callable[..., GainSet]
 
     def option(self, name: str) -> Option:
         """The option ``name`` (``KeyError`` naming the method's options otherwise)."""
@@ -108,11 +137,13 @@ _PPED_MATRICES = Option(
     "'full': the 3 x 3 (or 2 x 2) matrices of eq. 3.20 and 3.24 through the virtual "
     "manipulator; 'diagonal': their diagonal, the experiments' restriction (§3.3.4, §6.2.1)",
     ("full", "diagonal"))
+_IM_MATRICES = Option(
+    "matrices", "diagonal",
+    "'diagonal': two joints tuned to the first two locked frequencies, eq. 3.33-3.39, the "
+    "others locked; 'full': every joint tuned to the first, eq. 3.32 (§3.4.1-3.4.2)",
+    ("diagonal", "full"))
 _IM_OPTIONS = (
-    Option("matrices", "diagonal",
-           "'diagonal': two joints tuned to the first two locked frequencies, eq. 3.33-3.39, the "
-           "others locked; 'full': every joint tuned to the first, eq. 3.32 (§3.4.1-3.4.2)",
-           ("diagonal", "full")),
+    _IM_MATRICES,
     Option("zeta", 0.5, "damping ratio, 'a compromise value of zeta = 0.5' (§5.1.2, §6.2.2)"),
     Option("reduction", 0.0,
            "fraction the locked frequencies are reduced by before tuning: 0 in the simulations, "
@@ -121,6 +152,158 @@ _IM_OPTIONS = (
 )
 _PPED_JOINTS = "every micro joint, through the virtual manipulator (eq. 3.8-3.11)"
 
+
+# --------------------------------------------------------------------------
+# the design functions, one per family
+# --------------------------------------------------------------------------
+def _check_choice(what: str, value, choices: tuple) -> None:
+    if value not in choices:
+        raise ValueError(f"{what} must be one of {', '.join(map(repr, choices))}, got {value!r}")
+
+
+def design_im(full: LinearModel, locked: LinearModel, joints: Sequence[str], *, matrices: str,
+              zeta: float, reduction: float, M_rr: np.ndarray | None = None) -> GainSet:
+    """Impedance Matching gains on built models (§3.4.1-3.4.2).
+
+    The tuning frequencies are the first locked frequencies (``locked``, the
+    micro-manipulator locked at its nominal configuration, §3.4.1), reduced by
+    ``reduction`` (:func:`mmlib.gains.im_tuning_frequencies`, §3.4.2).
+
+    Parameters
+    ----------
+    full : LinearModel
+        The complete model of the configuration, micro-manipulator free; the gain set's
+        ``model`` and the source of the joints' mass block.
+    locked : LinearModel
+        The same configuration with the micro joints locked (dropped).
+    joints : sequence of str
+        The micro joint coordinates of ``full``, from the base outwards.
+    matrices : {"diagonal", "full"}
+        ``"diagonal"``: the first two joints tuned to the first two locked frequencies
+        (eq. 3.33-3.39, :func:`mmlib.gains.im_gains_diagonal`), the other joints locked.
+        ``"full"``: every joint tuned to the first locked frequency, ``P = M_rr omega^2``,
+        ``D = 2 zeta M_rr omega`` (eq. 3.32, :func:`mmlib.gains.im_gains_full`; on one
+        joint eq. 5.3, ``p = J_r omega_e^2``, ``d = 2 zeta J_r omega_e``).
+    zeta : float
+        Damping ratio (0.5, §5.1.2, §6.2.2).
+    reduction : float
+        Fraction the locked frequencies are reduced by (0 in the simulations, 0.07 in the
+        experiments, §3.4.2).
+    M_rr : ndarray, optional
+        Mass matrix of the tuned joints (the first two for ``"diagonal"``, all for
+        ``"full"``); default their block of ``full.M``.  The VS recipe gives ``[[J_r]]``
+        (eq. 5.3).
+
+    Returns
+    -------
+    GainSet
+        Method ``"im"``, ``info["omega_tuned"]`` the tuning frequencies (rad/s),
+        ``model`` ``full``.
+
+    Raises
+    ------
+    ValueError
+        For an unknown ``matrices``, or where diagonal IM has no real solution (eq. 3.37).
+
+    References
+    ----------
+    Van Vliet (1997), §3.4.1-3.4.2, eq. 3.31-3.39, eq. 5.3.
+    """
+    _check_choice("matrices", matrices, _IM_MATRICES.choices)
+    joints = list(joints)
+    if matrices == "diagonal":
+        w = im_tuning_frequencies(locked, 2, reduction=reduction)
+        act = joints[:2]
+        if M_rr is None:
+            idx = full.index(act)
+            M_rr = full.M[np.ix_(idx, idx)]
+        P, D = im_gains_diagonal(M_rr, w[0], w[1], zeta)
+        return GainSet("im", act, P, D, joints[2:], dict(omega_tuned=w), model=full)
+    w = im_tuning_frequencies(locked, 1, reduction=reduction)
+    if M_rr is None:
+        idx = full.index(joints)
+        M_rr = full.M[np.ix_(idx, idx)]
+    P, D = im_gains_full(M_rr, w[0], zeta)
+    return GainSet("im", joints, P, D, [], dict(omega_tuned=w), model=full)
+
+
+def design_pped(base_M: np.ndarray, base_K: np.ndarray, m_r: float, J: np.ndarray,
+                joints: Sequence[str], *, variant: str, matrices: str, axially_rigid: bool,
+                y_index: int = 0, decouple: bool = True, name: str = "pped",
+                model: LinearModel | None = None) -> GainSet:
+    """P-PED gains from the base matrices and the virtual manipulator (§3.3.2-3.3.4).
+
+    The Appendix B optimum per principal direction of the base (eq. 3.21-3.23),
+    transformed back to the base frame (eq. 3.24) and mapped to the joints through the
+    virtual manipulator, ``P = J^T K_r J``, ``D = J^T C_r J`` (eq. 3.20).
+
+    Parameters
+    ----------
+    base_M, base_K : ndarray
+        Base mass and stiffness at the micro base, Guyan-reduced onto the base
+        coordinates where the structure has mass (§3.3.4): ``[x, y, theta]`` (the
+        translations first), or ``[y, theta]`` behind an axially rigid link.
+    m_r : float
+        Total micro-manipulator mass (the virtual manipulator's tip mass).
+    J : ndarray, shape (2, n)
+        Virtual manipulator Jacobian in the base frame (eq. 3.8-3.11).
+    joints : sequence of str
+        The ``n`` micro joint coordinates the gains act on.
+    variant : {"both", "A", "B"}
+        ``"both"``: both base translations with their own stiffness (§3.3.4 last
+        paragraph, the experiments); behind an axially rigid link ``"A"`` (P-PED_A, the
+        rigid axial direction dropped) or ``"B"`` (P-PED_B, given the transverse
+        stiffness), §3.3.4, §5.1.2, eq. 5.2.
+    matrices : {"full", "diagonal"}
+        The full matrices of eq. 3.20 or their diagonal (§3.3.4, §6.2.1).
+    axially_rigid : bool
+        A base behind an axially rigid link (:func:`mmlib.gains.pped_design_axially_rigid`:
+        principal directions the link axis and ``y``, §5.1.1); otherwise the translational
+        block is decoupled (:func:`mmlib.gains.pped_design`).
+    y_index : int
+        Index of the transverse translation ``y`` in ``base_M`` (axially rigid only).
+    decouple : bool
+        Not axially rigid only.  ``True`` (default, §3.3.4): decouple the translational
+        block into principal directions first.  ``False``: take the base ``x`` and ``y``
+        as if they were principal, ``m_hat``, ``k_hat`` the first two diagonal entries of
+        ``base_M``, ``base_K`` (the "without first decoupling" gains of §6.2.1).
+    name : str
+        The gain set's method name (``"pped"``, ``"pped_a"``, ``"pped_b"``).
+    model : LinearModel, optional
+        The complete model of the configuration (micro-manipulator free) the gain set
+        carries.
+
+    Returns
+    -------
+    GainSet
+        ``info["design"]`` the :class:`mmlib.gains.PPEDDesign`; no joint locked.
+
+    Raises
+    ------
+    ValueError
+        For an unknown ``matrices``, ``decouple=False`` behind an axially rigid link, or
+        a variant the base does not allow (``"both"`` behind an axially rigid link).
+
+    References
+    ----------
+    Van Vliet (1997), §3.3.2-3.3.4, eq. 3.20-3.24, §5.1.2 (eq. 5.2), §6.2.1, Appendix B.
+    """
+    _check_choice("matrices", matrices, _PPED_MATRICES.choices)
+    diagonal = matrices == "diagonal"
+    if axially_rigid:
+        if not decouple:
+            raise ValueError("decouple=False is for a base with both translations; behind an "
+                             "axially rigid link the principal directions are given (§5.1.1)")
+        d = pped_design_axially_rigid(base_M, base_K, m_r, J, y_index=y_index, variant=variant,
+                                      diagonal=diagonal)
+    elif decouple:
+        d = pped_design(base_M, base_K, m_r, J, variant=variant, diagonal=diagonal)
+    else:
+        d = pped_design_principal(np.eye(2), np.diag(base_M)[:2], np.diag(base_K)[:2], m_r, J,
+                                  variant=variant, diagonal=diagonal)
+    return GainSet(name, list(joints), d.P, d.D, [], dict(design=d), model=model)
+
+
 #: The registry, in the order tables list the methods.
 METHODS: dict[str, GainMethod] = {m.name: m for m in (
     GainMethod("pped", "P-PED", "pped", "both", "any", _PPED_JOINTS,
@@ -128,14 +311,14 @@ METHODS: dict[str, GainMethod] = {m.name: m for m in (
                        "'both' base translations (§3.3.4, last paragraph; the experiments); "
                        "behind an axially rigid link 'A' or 'B' (then the variant's own name)",
                        ("both", "A", "B")), _PPED_MATRICES),
-               "§3.3.2-3.3.4, eq. 3.20-3.24, Appendix B"),
+               "§3.3.2-3.3.4, eq. 3.20-3.24, Appendix B", design_pped),
     GainMethod("pped_a", "P-PED_A", "pped", "A", "axially_rigid", _PPED_JOINTS,
-               (_PPED_MATRICES,), "§3.3.4, §5.1.2, eq. 5.2"),
+               (_PPED_MATRICES,), "§3.3.4, §5.1.2, eq. 5.2", design_pped),
     GainMethod("pped_b", "P-PED_B", "pped", "B", "axially_rigid", _PPED_JOINTS,
-               (_PPED_MATRICES,), "§3.3.4, §5.1.2, eq. 5.2"),
+               (_PPED_MATRICES,), "§3.3.4, §5.1.2, eq. 5.2", design_pped),
     GainMethod("im", "Impedance Matching", "im", None, "any",
                "diagonal: the first two micro joints (the others locked); full: every micro joint",
-               _IM_OPTIONS, "§3.4.1-3.4.2, eq. 3.31-3.39"),
+               _IM_OPTIONS, "§3.4.1-3.4.2, eq. 3.31-3.39, eq. 5.3", design_im),
 )}
 #: The names a description's ``[design] methods`` lists (the variant is an option there).
 DESIGN_METHODS = ("im", "pped")

@@ -1,7 +1,11 @@
 """Gain recipes for the thesis's manipulators: LAURA-SARA, OLS and VS1-VS4.
 
-Each recipe builds the model of one configuration once, designs the P-PED or
-Impedance Matching gains on it with the pieces of :mod:`mmlib.gains`, and
+Each recipe builds the model of one configuration once (and, for P-PED, the
+base model and the virtual manipulator), designs the P-PED or Impedance
+Matching gains on it with the registry's design function of the method
+(``mmlib.gainmethods.get(method).design``: :func:`mmlib.gainmethods.design_pped`,
+:func:`mmlib.gainmethods.design_im`, the same functions
+:func:`mmlib.advise.design_gains` uses for a described manipulator), and
 returns a :class:`mmlib.gains.GainSet` that carries that model
 (micro-manipulator free), so that its closed loop needs no rebuilt model.
 
@@ -34,10 +38,7 @@ import numpy as np
 import pandas as pd
 
 from . import gainmethods
-from .gains import (GainSet, im_gains_diagonal, im_gains_full, im_tuning_frequencies,
-                    pped_design, pped_design_axially_rigid, pped_design_principal,
-                    virtual_jacobian,
-                    virtual_link_lengths)
+from .gains import GainSet, virtual_jacobian, virtual_link_lengths
 from .maps import evaluate_grid
 from .modal import guyan_model
 from .models import (SARA_BASE, SARA_JOINTS, VS_SYSTEMS, LauraSaraParameters, OLSParameters,
@@ -99,24 +100,22 @@ def _sara_virtual(bodies) -> tuple[np.ndarray, float]:
     return Lv, float(sum(m))
 
 
-def _im_sara(full: LinearModel, *, diagonal: bool, zeta: float, reduction: float) -> GainSet:
+def _matrices(diagonal: bool) -> str:
+    """The registry's ``matrices`` option from a recipe's ``diagonal`` flag."""
+    return "diagonal" if diagonal else "full"
+
+
+def _im_sara(method: str, full: LinearModel, *, diagonal: bool, zeta: float,
+             reduction: float) -> GainSet:
     """IM gains for SARA on ``full`` (SARA free): diagonal (eq. 3.33-3.39) or full (eq. 3.32).
 
-    The tuning frequencies are those of ``full`` with SARA locked (§3.4.1);
-    locking a joint is dropping its coordinate (:meth:`LinearModel.drop`).
+    The registry's design (:func:`mmlib.gainmethods.design_im`); the tuning
+    frequencies are those of ``full`` with SARA locked (§3.4.1), locking a
+    joint being dropping its coordinate (:meth:`LinearModel.drop`).
     """
-    joints = SARA_JOINTS
-    locked = full.drop(joints)
-    if diagonal:
-        w = im_tuning_frequencies(locked, 2, reduction=reduction)
-        act = joints[:2]
-        idx = full.index(act)
-        P, D = im_gains_diagonal(full.M[np.ix_(idx, idx)], w[0], w[1], zeta)
-        return GainSet("im", act, P, D, [joints[2]], dict(omega_tuned=w), model=full)
-    w = im_tuning_frequencies(locked, 1, reduction=reduction)
-    idx = full.index(joints)
-    P, D = im_gains_full(full.M[np.ix_(idx, idx)], w[0], zeta)
-    return GainSet("im", list(joints), P, D, [], dict(omega_tuned=w), model=full)
+    return gainmethods.get(method).design(full, full.drop(SARA_JOINTS), SARA_JOINTS,
+                                          matrices=_matrices(diagonal), zeta=zeta,
+                                          reduction=reduction)
 
 
 def laura_sara_gains(method: str, theta_L2: float, theta_S1: float, theta_S2: float,
@@ -172,20 +171,19 @@ def laura_sara_gains(method: str, theta_L2: float, theta_S1: float, theta_S2: fl
     Van Vliet (1997), §3.3.4, §3.4.2, §6.2.1-6.2.2, eq. 6.1-6.4.
     """
     _check_method("laura_sara", method)
+    meth = gainmethods.get(method)
     p = params or LauraSaraParameters()
     full = laura_sara(theta_L2, theta_S1, theta_S2, theta_S3, params=p)
-    if method == "im":
-        return _im_sara(full, diagonal=diagonal, zeta=zeta, reduction=reduction)
+    if meth.family == "im":
+        return _im_sara(method, full, diagonal=diagonal, zeta=zeta, reduction=reduction)
     base = guyan_model(laura_sara(theta_L2, sara="base", params=p), SARA_BASE)
     Lv, m_r = _sara_virtual(p.bodies)
     J = virtual_jacobian(Lv, [theta_S1, theta_S2, theta_S3], degrees=True)
-    if decouple:
-        d = pped_design(base.M, base.K, m_r, J, variant="both", diagonal=diagonal)
-    else:
-        d = pped_design_principal(np.eye(2), np.diag(base.M)[:2], np.diag(base.K)[:2], m_r, J,
-                                  variant="both", diagonal=diagonal)
-    return GainSet("pped", list(SARA_JOINTS), d.P, d.D, [], dict(design=d, decoupled=decouple),
-                   model=full)
+    g = meth.design(base.M, base.K, m_r, J, SARA_JOINTS, variant=meth.variant,
+                    matrices=_matrices(diagonal), axially_rigid=False, decouple=decouple,
+                    name=method, model=full)
+    g.info["decoupled"] = decouple
+    return g
 
 
 def pped_stiff_share(g: GainSet) -> float:
@@ -250,17 +248,18 @@ def ols_gains(method: str, theta_S1: float, theta_S2: float, theta_S3: float = 0
     Van Vliet (1997), §5.2.1-5.2.2, §3.3.4, §3.4.2.
     """
     _check_method("ols", method)
+    meth = gainmethods.get(method)
     p = params or OLSParameters()
     angles = (theta_S1, theta_S2, theta_S3)
     full = ols(*angles, params=p)
-    if method == "im":
-        return _im_sara(full, diagonal=diagonal, zeta=zeta, reduction=reduction)
+    if meth.family == "im":
+        return _im_sara(method, full, diagonal=diagonal, zeta=zeta, reduction=reduction)
     base = ols(sara="base", params=p)
     Lv, m_r = _sara_virtual(p.bodies)
     J = virtual_jacobian(Lv, angles, degrees=True)
-    d = pped_design_axially_rigid(base.M, base.K, m_r, J, y_index=base.index("y_b")[0],
-                                  variant=method[-1].upper(), diagonal=diagonal)
-    return GainSet(method, list(SARA_JOINTS), d.P, d.D, [], dict(design=d), model=full)
+    return meth.design(base.M, base.K, m_r, J, SARA_JOINTS, variant=meth.variant,
+                       matrices=_matrices(diagonal), axially_rigid=True,
+                       y_index=base.index("y_b")[0], name=method, model=full)
 
 
 def ols_gain_sets(theta_S1: float, theta_S2: float, theta_S3: float = 0.0, *,
@@ -303,18 +302,19 @@ def ols_gain_sets(theta_S1: float, theta_S2: float, theta_S3: float = 0.0, *,
     full = ols(*angles, params=p)
     out = {}
     base = Lv = m_r = None
-    for meth in methods:
-        diag = diagonal.get(meth, True)
-        if meth == "im":
-            out[meth] = _im_sara(full, diagonal=diag, zeta=zeta, reduction=reduction)
+    for name in methods:
+        meth = gainmethods.get(name)
+        diag = diagonal.get(name, True)
+        if meth.family == "im":
+            out[name] = _im_sara(name, full, diagonal=diag, zeta=zeta, reduction=reduction)
             continue
         if base is None:
             base = ols(sara="base", params=p)
             Lv, m_r = _sara_virtual(p.bodies)
         J = virtual_jacobian(Lv, angles, degrees=True)
-        d = pped_design_axially_rigid(base.M, base.K, m_r, J, y_index=base.index("y_b")[0],
-                                      variant=meth[-1].upper(), diagonal=diag)
-        out[meth] = GainSet(meth, list(SARA_JOINTS), d.P, d.D, [], dict(design=d), model=full)
+        out[name] = meth.design(base.M, base.K, m_r, J, SARA_JOINTS, variant=meth.variant,
+                                matrices=_matrices(diag), axially_rigid=True,
+                                y_index=base.index("y_b")[0], name=name, model=full)
     return out
 
 
@@ -322,9 +322,11 @@ def vs_gains(method: str, system, theta_r: float, *, zeta: float = IM_ZETA) -> G
     """P-PED_A, P-PED_B or IM gains for a VS manipulator (eq. 5.1-5.3).
 
     P-PED: the Appendix B optimum for the transverse base direction mapped
-    through the one-link virtual manipulator (eq. 5.1-5.2).  IM:
-    ``p = J_r omega_e^2``, ``d = 2 zeta J_r omega_e`` with ``omega_e`` the
-    first frequency with the link locked (eq. 5.3).
+    through the one-link virtual manipulator (eq. 5.1-5.2,
+    :func:`mmlib.gainmethods.design_pped`).  IM: ``p = J_r omega_e^2``,
+    ``d = 2 zeta J_r omega_e`` with ``omega_e`` the first frequency with the
+    link locked (eq. 5.3): full IM on the one joint with ``M_rr = [[J_r]]``
+    (:func:`mmlib.gainmethods.design_im`, eq. 3.32).
 
     Parameters
     ----------
@@ -346,18 +348,19 @@ def vs_gains(method: str, system, theta_r: float, *, zeta: float = IM_ZETA) -> G
     Van Vliet (1997), §5.1.1-5.1.2, eq. 5.1-5.3, Table 5.1.
     """
     _check_method("vs", method)
+    meth = gainmethods.get(method)
     p = VS_SYSTEMS[system] if isinstance(system, str) else system
     full = vs_manipulator(p, theta_r)
-    if method == "im":
-        w = im_tuning_frequencies(full.drop(["theta_r"]), 1)[0]
-        P, D = im_gains_full(np.array([[p.J_r]]), w, zeta)
-        return GainSet("im", ["theta_r"], P, D, [], dict(omega_tuned=np.array([w])), model=full)
+    joints = ["theta_r"]
+    if meth.family == "im":  # full IM on the one joint with M_rr = [[J_r]] (eq. 5.3)
+        return meth.design(full, full.drop(joints), joints, matrices="full", zeta=zeta,
+                           reduction=0.0, M_rr=np.array([[p.J_r]]))
     base = vs_manipulator(p, base_only=True)
     Lv = virtual_link_lengths([p.m_r], [p.L_r / 2.0], [p.L_r])
     J = virtual_jacobian(Lv, [theta_r], degrees=True)
-    d = pped_design_axially_rigid(base.M, base.K, p.m_r, J, y_index=base.index("y_b")[0],
-                                  variant=method[-1].upper())
-    return GainSet(method, ["theta_r"], d.P, d.D, [], dict(design=d), model=full)
+    return meth.design(base.M, base.K, p.m_r, J, joints, variant=meth.variant, matrices="full",
+                       axially_rigid=True, y_index=base.index("y_b")[0], name=method,
+                       model=full)
 
 
 _RECIPES = {"laura_sara": laura_sara_gains, "ols": ols_gains, "vs": vs_gains}
