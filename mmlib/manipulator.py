@@ -249,6 +249,12 @@ class Link:
         ``EI_Nm2`` are given directly); kept so that a file with ``E_Pa`` and
         a section builds the floating-point-identical matrix of
         :mod:`mmlib.models`.
+    width_m, thickness_m, density_kg_m3, distal_rigid_given_m : float or None
+        The section, density and distal extension as the file writes them
+        (None where it does not).  The model does not use them (it builds
+        from the attributes above); :mod:`mmlib.models` builds its
+        ``FlexibleLink`` from them, bit for bit (``distal_rigid_m``, the rest
+        of ``length_m``, can differ from the written value in the last digit).
     """
 
     name: str
@@ -261,6 +267,10 @@ class Link:
     mass_per_length_kg_m: float
     axial_inertia: bool = True
     axially_rigid: bool = False
+    width_m: float | None = None
+    thickness_m: float | None = None
+    density_kg_m3: float | None = None
+    distal_rigid_given_m: float | None = None
 
     @property
     def EA_N(self) -> float:
@@ -651,6 +661,7 @@ def _link(t: _Table, name: str) -> Link:
     L = t.get("length_m", positive=True)
     flex = t.get("flexible_length_m", L, positive=True)
     prox = t.get("proximal_rigid_m", 0.0, nonneg=True)
+    dist = w = h = rho = None
     if t.has("distal_rigid_m"):
         dist = t.get("distal_rigid_m", nonneg=True)
         if abs(prox + flex + dist - L) > 1e-9 * max(1.0, L):
@@ -679,12 +690,14 @@ def _link(t: _Table, name: str) -> Link:
                    "mass_per_length_kg_m instead")
         if t.has("mass_per_length_kg_m"):
             t.fail("mass_per_length_kg_m", "give density_kg_m3 or mass_per_length_kg_m, not both")
-        mpl = t.get("density_kg_m3", nonneg=True) * A
+        rho = t.get("density_kg_m3", nonneg=True)
+        mpl = rho * A
     else:
         mpl = t.get("mass_per_length_kg_m", nonneg=True)
     return Link(name, L, flex, prox, E, A, I, mpl,
                 axial_inertia=t.get("axial_inertia", True, "bool"),
-                axially_rigid=t.get("axially_rigid", False, "bool"))
+                axially_rigid=t.get("axially_rigid", False, "bool"),
+                width_m=w, thickness_m=h, density_kg_m3=rho, distal_rigid_given_m=dist)
 
 
 def _parse(data: Mapping, file: str) -> Description:

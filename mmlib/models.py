@@ -8,6 +8,34 @@ frames, joints, bodies and links of Figure 2.6 is built by
 :func:`laura_sara_frames`, which the truth model of the virtual test bed
 (:mod:`mmlib.testbed.truth`) shares, with hooks for what it adds.
 
+Where the numbers live (one source):
+
+* The numbers of LAURA-SARA (Table 2.2 extensions, Table 2.4 bodies, §2.3.1
+  harmonic drives, §2.1 link section) and of OLS (§5.2.1) are typed once, in
+  the description files ``mmlib/manipulators/laura_sara.toml`` and
+  ``ols.toml``.  :func:`laura_sara_parameters` and :func:`ols_parameters`
+  read them through the user-facing loader (:func:`mmlib.manipulator.load`,
+  which validates them); the defaults of :class:`LauraSaraParameters`,
+  :class:`OLSParameters` and of :class:`FlexibleLink`'s section (LAURA
+  link 1) are those of the package's files, read once.  Edit a file and the
+  design model, the truth model of the test bed and the description-file
+  models all change together.
+* What the files do not hold stays here as a modelling option: ``P_rigid``
+  (1e9 Nm/rad standing for a rigid rotor, §2.3.1), ``gain_location``, the
+  Table 2.4 body names, and which Table 2.4 masses are zero (notes a, c).
+  Table 2.4's LAURA inertias are the harmonic drives' ``I_i, I_r, I_o`` of
+  the file, entered once there and shown twice here (as a body and as a
+  joint inertia).
+* LAURA-SARA and OLS are read from their TOML (above); the VS systems go the
+  other way.  Table 5.1 (:data:`VS_SYSTEMS`, §5.1.1) is typed once, here, and
+  VS1-VS4 are written to their TOML from it: the description files
+  ``vs1.toml`` ... ``vs4.toml`` are :func:`vs_description` of
+  :data:`VS_SYSTEMS`, written by :func:`write_vs_descriptions` (not by hand;
+  ``tests/test_models.py`` checks they match, ``tests/test_manipulator.py``
+  that they build :func:`vs_manipulator`).  This direction because
+  :class:`VSParameters` is not recoverable exactly from a file: ``R_b`` is in
+  it only through the base inertia ``m_b R_b^2 / 2``.
+
 Readings of the thesis that the code makes (each is an option):
 
 * Global frame: origin at the LAURA shoulder axis, X axis along the LAURA
@@ -36,11 +64,14 @@ Van Vliet (1997), §2.1, §2.3, Tables 2.2-2.4, eq. 2.1-2.4, eq. 3.25.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass, field, replace
-from typing import Callable, Literal
+from pathlib import Path
+from typing import Any, Callable, Literal
 
 import numpy as np
 
+from . import manipulator
 from .structures import Assembly, Frame, LinearModel, check_positive
 
 __all__ = [
@@ -48,6 +79,7 @@ __all__ = [
     "HarmonicDriveJoint",
     "FlexibleLink",
     "LauraSaraParameters",
+    "laura_sara_parameters",
     "LAURA_SARA_COORDINATES",
     "LAURA_COORDINATES",
     "SARA_BASE",
@@ -60,7 +92,10 @@ __all__ = [
     "VS_SYSTEMS",
     "VS_COORDINATES",
     "vs_manipulator",
+    "vs_description",
+    "write_vs_descriptions",
     "OLSParameters",
+    "ols_parameters",
     "OLS_COORDINATES",
     "ols",
 ]
@@ -78,6 +113,28 @@ SARA_BASE = ["x_S0", "y_S0", "theta_S0"]
 SARA_JOINTS = ["theta_S1", "theta_S2", "theta_S3"]
 #: Body frames 1-9 of Table 2.3 / Figure 2.6, as named by :func:`laura_sara_frames`.
 LAURA_SARA_FRAMES = ["L1r", "L1o", "L2i", "L2r", "L2o", "S0", "S1", "S2", "S3"]
+
+
+@functools.lru_cache(maxsize=None)
+def _thesis_fields(name: str) -> dict[str, Any]:
+    """Parameter fields read from the package's description file ``name`` (read once)."""
+    build = {"laura_sara": _laura_sara_fields, "ols": _ols_fields}[name]
+    return build(manipulator.load(manipulator.thesis_file(name)))
+
+
+def _thesis_default(name: str, key: str, attr: str | None = None):
+    """A dataclass field whose default is field ``key`` (or its ``attr``) of file ``name``."""
+    def factory():
+        v = _thesis_fields(name)[key]
+        if attr is not None:
+            return getattr(v, attr)
+        return dict(v) if isinstance(v, dict) else v  # a fresh dict per instance
+
+    return field(default_factory=factory)
+
+
+def _refuse(desc: manipulator.Description, what: str, msg: str):
+    raise ValueError(f"{desc.file}: {what}: mmlib.models {msg}")
 
 
 @dataclass(frozen=True)
@@ -146,6 +203,11 @@ class HarmonicDriveJoint:
 class FlexibleLink:
     """A LAURA flexible link: one beam element with rigid extensions.
 
+    The defaults of ``length``, ``E``, ``width``, ``thickness`` and
+    ``density`` are those of LAURA link 1 in ``manipulators/laura_sara.toml``
+    (the one source, see the module notes), so ``FlexibleLink("link", 0, 0)``
+    is LAURA's link section.
+
     Attributes
     ----------
     length : float
@@ -166,11 +228,11 @@ class FlexibleLink:
     name: str
     proximal_ext: float
     distal_ext: float
-    length: float = 0.500
-    E: float = 70.05e9
-    width: float = 0.050
-    thickness: float = 0.00635
-    density: float = 2700.0
+    length: float = _thesis_default("laura_sara", "link1", "length")
+    E: float = _thesis_default("laura_sara", "link1", "E")
+    width: float = _thesis_default("laura_sara", "link1", "width")
+    thickness: float = _thesis_default("laura_sara", "link1", "thickness")
+    density: float = _thesis_default("laura_sara", "link1", "density")
 
     def __post_init__(self):
         for f in ("length", "E", "width", "thickness"):
@@ -194,32 +256,26 @@ class FlexibleLink:
         return self.proximal_ext + self.length + self.distal_ext
 
 
-def _default_bodies() -> dict:
-    # Table 2.4; masses marked (a)/(b) are zero here (see module notes).
-    return {
-        "LAURA1_rotor": RigidBody("LAURA1_rotor", 0.0, 0.0, 1.17e-3, 0.0),
-        "LAURA1_output": RigidBody("LAURA1_output", 0.0, 0.0, 1.42e-1, 0.710),
-        "LAURA2_input": RigidBody("LAURA2_input", 0.0, 0.0, 8.13e-3, 0.0),
-        "LAURA2_rotor": RigidBody("LAURA2_rotor", 7.558, 0.0, 4.30e-4, 0.0),
-        "LAURA2_output": RigidBody("LAURA2_output", 0.0, 0.0, 6.52e-3, 0.820),
-        "SARA0": RigidBody("SARA0", 3.946, -0.0262, 3.85e-2, 0.0),
-        "SARA1": RigidBody("SARA1", 2.062, 0.0704, 1.03e-2, 0.128),
-        "SARA2": RigidBody("SARA2", 1.788, 0.0817, 7.88e-3, 0.128),
-        "SARA3": RigidBody("SARA3", 0.731, 0.0144, 8.01e-4, 0.0),
-    }
-
-
 @dataclass(frozen=True)
 class LauraSaraParameters:
     """All numbers of the LAURA-SARA design model (thesis Chapter 2).
 
-    Use :func:`dataclasses.replace` to change one and re-run, for example
-    ``replace(LauraSaraParameters(), link_density=2800.0)``.
+    The defaults of ``bodies``, ``shoulder``, ``elbow``, ``link1``,
+    ``link2`` and ``axial_inertia`` are read from
+    ``manipulators/laura_sara.toml`` (once; see the module notes and
+    :func:`laura_sara_parameters`); ``P_rigid`` and ``gain_location`` are
+    modelling options of this module.  Use :func:`dataclasses.replace` to
+    change one and re-run, for example ``replace(LauraSaraParameters(),
+    P_rigid=1e8)``, or :meth:`with_link_property`.
 
     Attributes
     ----------
     bodies : dict of RigidBody
-        Table 2.4.
+        Table 2.4: the LAURA inertias are the file's harmonic-drive
+        inertias, ``L`` of the LAURA outputs its link lengths, the LAURA2
+        masses its ``[[macro.body]]`` in frames ``L2i``, ``L2r``, ``L2o``
+        (the complete joint mass on the rotor, note b), SARA0-SARA3 its
+        ``[micro.base]`` and ``[[micro.joint]]``.
     shoulder, elbow : HarmonicDriveJoint
         §2.3.1 (N, k_g, P) with Table 2.4 inertias.
     link1, link2 : FlexibleLink
@@ -228,22 +284,21 @@ class LauraSaraParameters:
         Proportional gain standing for a rigid rotor-input connection (1e9
         Nm/rad, §2.3.1).
     axial_inertia : bool
-        Consistent axial mass of the links (default True).
+        Consistent axial mass of the links (the file's ``axial_inertia``,
+        the same for both links; True).
     gain_location : {"rotor", "output"}
         Where the proportional gain acts (eq. 2.3: between input and rotor,
         the default); ``"output"`` is the alternative reading that the
         printed Table 2.6 rules out (see notebook 02-Model).
     """
 
-    bodies: dict = field(default_factory=_default_bodies)
-    shoulder: HarmonicDriveJoint = HarmonicDriveJoint(
-        "LAURA1", N=51.0, k_g=18000.0, P_compliant=8000.0, I_i=0.0, I_r=1.17e-3, I_o=1.42e-1)
-    elbow: HarmonicDriveJoint = HarmonicDriveJoint(
-        "LAURA2", N=50.0, k_g=10000.0, P_compliant=4000.0, I_i=8.13e-3, I_r=4.30e-4, I_o=6.52e-3)
-    link1: FlexibleLink = FlexibleLink("link1", proximal_ext=0.115, distal_ext=0.095)
-    link2: FlexibleLink = FlexibleLink("link2", proximal_ext=0.120, distal_ext=0.200)
+    bodies: dict = _thesis_default("laura_sara", "bodies")
+    shoulder: HarmonicDriveJoint = _thesis_default("laura_sara", "shoulder")
+    elbow: HarmonicDriveJoint = _thesis_default("laura_sara", "elbow")
+    link1: FlexibleLink = _thesis_default("laura_sara", "link1")
+    link2: FlexibleLink = _thesis_default("laura_sara", "link2")
     P_rigid: float = 1e9
-    axial_inertia: bool = True
+    axial_inertia: bool = _thesis_default("laura_sara", "axial_inertia")
     gain_location: str = "rotor"
 
     def __post_init__(self):
@@ -259,6 +314,103 @@ class LauraSaraParameters:
         """Copy with the same change applied to both links (e.g. ``density=0``)."""
         return replace(self, link1=replace(self.link1, **changes),
                        link2=replace(self.link2, **changes))
+
+
+def _flexible_link(desc: manipulator.Description, link: manipulator.Link,
+                   name: str) -> FlexibleLink:
+    """A description file's link as a :class:`FlexibleLink`, the numbers as written."""
+    if None in (link.width_m, link.thickness_m, link.density_kg_m3):
+        _refuse(desc, f"[macro.chain '{link.name}']", "needs E_Pa, width_m, thickness_m and "
+                "density_kg_m3 (a FlexibleLink is a section, not EI_Nm2 and EA_N)")
+    distal = (link.distal_rigid_m if link.distal_rigid_given_m is None
+              else link.distal_rigid_given_m)
+    return FlexibleLink(name, proximal_ext=link.proximal_rigid_m, distal_ext=distal,
+                        length=link.flexible_length_m, E=link.E_Pa, width=link.width_m,
+                        thickness=link.thickness_m, density=link.density_kg_m3)
+
+
+def _sara_bodies(desc: manipulator.Description) -> dict[str, RigidBody]:
+    """SARA0-SARA3 of Table 2.4 from a file's ``[micro.base]`` and ``[[micro.joint]]``."""
+    b = desc.base
+    out = {"SARA0": RigidBody("SARA0", b.mass_kg, b.r_cg_m, b.I_cg_kgm2, b.joint_offset_m)}
+    for i, j in enumerate(desc.joints, 1):
+        out[f"SARA{i}"] = RigidBody(f"SARA{i}", j.mass_kg, j.r_cg_m, j.I_cg_kgm2, j.length_m)
+    return out
+
+
+def _laura_sara_fields(desc: manipulator.Description) -> dict[str, Any]:
+    """The fields of :class:`LauraSaraParameters` held by a LAURA-SARA description file."""
+    HD, Link = manipulator.HarmonicDrive, manipulator.Link
+    kinds = [type(e) for e in desc.chain]
+    if kinds != [HD, Link, HD, Link] or desc.coordinates() != LAURA_SARA_COORDINATES:
+        _refuse(desc, "[macro.chain]", "reads LAURA-SARA: harmonic drive L1, link, harmonic "
+                "drive L2, link, base S0 and joints S1-S3 (Table 2.3's coordinates), got "
+                f"{desc.coordinates()}")
+    if desc.reference_link != desc.chain[3].name:
+        _refuse(desc, "[manipulator] key 'reference_link'",
+                "puts the global X axis along link 2 (§2.3.3)")
+    L1, lk1, L2, lk2 = desc.chain
+    if lk1.axial_inertia != lk2.axial_inertia:
+        _refuse(desc, "[macro.chain] key 'axial_inertia'", "has one axial_inertia for both links")
+    mass = {fr: (0.0, 0.0) for fr in ("L2i", "L2r", "L2o")}
+    for body in desc.bodies:
+        if body.frame not in mass or mass[body.frame] != (0.0, 0.0):
+            _refuse(desc, f"[macro.body '{body.name}']", "holds one LAURA2 joint mass in each "
+                    "of frames L2i, L2r, L2o (Table 2.4 note b), nothing in "
+                    f"{body.frame!r} (or a second one)")
+        if body.I_cg_kgm2 != 0.0 or body.r_cg_lateral_m != 0.0:
+            _refuse(desc, f"[macro.body '{body.name}']", "takes the LAURA inertias from the "
+                    "harmonic drives: give I_cg_kgm2 there and no r_cg_lateral_m")
+        mass[body.frame] = (body.mass_kg, body.r_cg_m)
+
+    def joint(name, hd):
+        return HarmonicDriveJoint(name, N=hd.gear_ratio, k_g=hd.k_g_Nm_per_rad,
+                                  P_compliant=hd.P_Nm_per_rad, I_i=hd.I_input_kgm2,
+                                  I_r=hd.I_rotor_kgm2, I_o=hd.I_output_kgm2)
+
+    # Table 2.4 (frames 1-9); the LAURA1 masses are "not required" (note a): zero
+    bodies = {
+        "LAURA1_rotor": RigidBody("LAURA1_rotor", 0.0, 0.0, L1.I_rotor_kgm2, 0.0),
+        "LAURA1_output": RigidBody("LAURA1_output", 0.0, 0.0, L1.I_output_kgm2, lk1.length_m),
+        "LAURA2_input": RigidBody("LAURA2_input", *mass["L2i"], L2.I_input_kgm2, 0.0),
+        "LAURA2_rotor": RigidBody("LAURA2_rotor", *mass["L2r"], L2.I_rotor_kgm2, 0.0),
+        "LAURA2_output": RigidBody("LAURA2_output", *mass["L2o"], L2.I_output_kgm2,
+                                   lk2.length_m),
+    }
+    bodies.update(_sara_bodies(desc))
+    return dict(bodies=bodies, shoulder=joint("LAURA1", L1), elbow=joint("LAURA2", L2),
+                link1=_flexible_link(desc, lk1, "link1"), link2=_flexible_link(desc, lk2, "link2"),
+                axial_inertia=lk1.axial_inertia)
+
+
+def laura_sara_parameters(path: str | Path | None = None) -> LauraSaraParameters:
+    """LAURA-SARA parameters from a description file (default the package's, the thesis's).
+
+    Parameters
+    ----------
+    path : str or Path, optional
+        A LAURA-SARA description (the layout of ``manipulators/laura_sara.toml``:
+        harmonic drive ``L1``, link, harmonic drive ``L2``, link, base ``S0``,
+        joints ``S1``-``S3``).  Default that file, read once:
+        ``laura_sara_parameters() == LauraSaraParameters()``.
+
+    Returns
+    -------
+    LauraSaraParameters
+        Bodies (Table 2.4), joints (§2.3.1) and links (§2.1, Table 2.2) of the
+        file; ``P_rigid`` and ``gain_location`` the defaults.
+
+    Raises
+    ------
+    mmlib.manipulator.DescriptionError
+        If the file is not a valid description.
+    ValueError
+        If it is not laid out as LAURA-SARA, or holds what these parameters
+        cannot (a body outside the LAURA2 frames, a link given by ``EI_Nm2``).
+    """
+    if path is None:
+        return LauraSaraParameters()
+    return LauraSaraParameters(**_laura_sara_fields(manipulator.load(path)))
 
 
 Joints = Literal["rigid", "compliant"]
@@ -608,6 +760,144 @@ def vs_manipulator(system: str | VSParameters, theta_r: float = 0.0, *, locked: 
     return model
 
 
+def _toml_string(s: str) -> str:
+    """A TOML basic string (JSON's escapes are TOML's)."""
+    import json
+    return json.dumps(s, ensure_ascii=False)
+
+
+_VS_DESIGN = """\
+[design]                          # §5.1.2
+methods = ["pped", "im"]
+[design.im]
+matrices = "full"                 # eq. 5.3
+zeta = 0.5
+[design.pped]
+variant = "A"
+matrices = "full"
+"""
+
+
+def vs_description(p: VSParameters) -> str:
+    """Description-file text (:mod:`mmlib.manipulator`) of a VS manipulator (§5.1.1).
+
+    The package's ``manipulators/vs1.toml`` ... ``vs4.toml`` are this text for
+    :data:`VS_SYSTEMS` (Table 5.1), written by :func:`write_vs_descriptions`:
+    :data:`VS_SYSTEMS` is the one source of their numbers.  Every number is
+    computed from ``p`` as :func:`vs_manipulator` computes it (base disc inertia
+    ``0.5 m_b R_b^2``, rod ``m_r L_r^2 / 12`` about its centre ``L_r / 2``) and
+    written with ``repr(float)``, so it reads back exactly; ``joint_position``
+    gives ``joint_offset_m`` (``"centre"`` 0, ``"rim"`` ``R_b``) and
+    ``bending="strong"`` swaps ``width_m`` and ``thickness_m`` (the file's
+    ``I = width thickness^3 / 12``).  The ``[design]`` section is §5.1.2's.
+
+    Raises
+    ------
+    ValueError
+        If the file's schema cannot express ``p`` (the message names what).
+    """
+    if not isinstance(p, VSParameters):
+        raise TypeError(f"p must be VSParameters, not {type(p).__name__}")
+    if not p.name or not p.name.isprintable():
+        raise ValueError(f"VSParameters.name {p.name!r} cannot be written in a description "
+                         "file's header comment (needs printable characters)")
+    f = lambda x: repr(float(x))  # noqa: E731 -- exact round trip
+    thesis_system = VS_SYSTEMS.get(p.name) == p
+    b, h = (p.width, p.thickness) if p.bending == "weak" else (p.thickness, p.width)
+    I_b = 0.5 * p.m_b * p.R_b**2                       # as vs_manipulator
+    I_r = p.m_r * p.L_r**2 / 12.0
+    offset = 0.0 if p.joint_position == "centre" else p.R_b
+    where = ("at the base centre" if p.joint_position == "centre"
+             else "on the base rim (R_b along the flexible link)")
+    if thesis_system:
+        source = ("# Written by mmlib.models.write_vs_descriptions from mmlib.models.VS_SYSTEMS "
+                  "(Table 5.1): do not edit; change VS_SYSTEMS and re-run it.")
+        what, kind = "Table 5.1", "of Table 5.1"
+    else:
+        source = ("# Written by mmlib.models.vs_description from custom VSParameters "
+                  "(not a system of Table 5.1).")
+        what, kind = "custom VS manipulator (§5.1.1)", "like those of Table 5.1"
+    section = (f"{p.width * 100:g} cm x {p.thickness * 100:g} cm, E {p.E / 1e9:g} GPa, "
+               f"bending about the {p.bending} axis")
+
+    def kv(key: str, value: str, comment: str = "") -> str:
+        line = f"{key} = {value}"
+        return f"{line:<32}  # {comment}" if comment else line
+
+    lines = [
+        f"# {p.name}, a very simple manipulator {kind} (Van Vliet 1997, §5.1.1): a massless,",
+        f"# axially rigid flexible link ({section})",
+        f"# cantilevered at the ground, a {p.m_b:g} kg round base of radius {p.R_b:g} m "
+        "(disc inertia m R^2 / 2), and",
+        f"# one uniform rigid link of {p.m_r:g} kg and length L_r on a joint {where}.",
+        "# Coordinates: y_b, theta_b, theta_r.",
+        source,
+        "",
+        "[manipulator]",
+        kv("name", _toml_string(p.name)),
+        kv("description", _toml_string(f"{what}: L_e = {f(p.L_e)} m, L_r = {f(p.L_r)} m")),
+        "",
+        "[[macro.chain]]",
+        kv("type", '"link"'),
+        kv("name", '"link"'),
+        kv("length_m", f(p.L_e)),
+        kv("E_Pa", f(p.E)),
+        kv("width_m", f(b), "" if p.bending == "weak" else
+           "bending = 'strong': width and thickness swapped"),
+        kv("thickness_m", f(h)),
+        kv("mass_per_length_kg_m", "0.0", "massless (§5.1.1)"),
+        kv("axially_rigid", "true"),
+        "",
+        "[micro.base]",
+        kv("name", '"b"'),
+        kv("mass_kg", f(p.m_b)),
+        kv("r_cg_m", "0.0"),
+        kv("I_cg_kgm2", f(I_b), f"{p.m_b:g} kg x ({p.R_b:g} m)^2 / 2"),
+        kv("joint_offset_m", f(offset), "joint " + ("at the base centre" if offset == 0.0 else "on the base rim")
+           + " (VSParameters.joint_position)"),
+        "",
+        "[[micro.joint]]",
+        kv("name", '"r"'),
+        kv("length_m", f(p.L_r)),
+        kv("mass_kg", f(p.m_r)),
+        kv("r_cg_m", f(p.L_r / 2.0)),
+        kv("I_cg_kgm2", f(I_r), "m L_r^2 / 12 (uniform rod)"),
+        kv("range_deg", "[-180.0, 180.0]"),
+        "",
+    ]
+    text = "\n".join(lines) + "\n" + _VS_DESIGN
+    # what the schema holds must be what p says (else the file would describe another system)
+    d = manipulator.loads(text, f"{p.name} description")
+    link, base, joint = d.links[-1], d.base, d.joints[0]
+    for what_, got, want in [
+            ("L_e (length_m)", link.length_m, p.L_e), ("E (E_Pa)", link.E_Pa, p.E),
+            ("section area width * thickness (A_m2)", link.A_m2, p.width * p.thickness),
+            (f"I_area of {p.bending}-axis bending (I_m4)", link.I_m4, p.I_area),
+            ("m_b (mass_kg)", base.mass_kg, p.m_b), ("base I_cg", base.I_cg_kgm2, I_b),
+            ("joint_position (joint_offset_m)", base.joint_offset_m, offset),
+            ("L_r (length_m)", joint.length_m, p.L_r), ("m_r (mass_kg)", joint.mass_kg, p.m_r),
+            ("rod I_cg", joint.I_cg_kgm2, I_r)]:
+        if got != want:
+            raise ValueError(f"{p.name}: the description-file schema cannot express {what_}: "
+                             f"{want!r} reads back as {got!r}")
+    return text
+
+
+def write_vs_descriptions(directory: str | Path | None = None) -> list[Path]:
+    """Write ``vs1.toml`` ... ``vs4.toml`` from :data:`VS_SYSTEMS` (Table 5.1), atomically.
+
+    ``directory`` defaults to the package's ``manipulators`` folder
+    (:data:`mmlib.manipulator.MANIPULATORS_DIR`), whose committed files must be
+    exactly :func:`vs_description` of :data:`VS_SYSTEMS` (``tests/test_models.py``);
+    re-run this after changing :data:`VS_SYSTEMS`.  Returns the paths written.
+    """
+    from .io import write_text_atomic
+
+    folder = Path(manipulator.MANIPULATORS_DIR if directory is None else directory)
+    return [write_text_atomic(vs_description(p), folder / f"{name.lower()}.toml")
+            for name, p in VS_SYSTEMS.items()]
+
+
 #: OLS coordinates (§5.2.1).
 OLS_COORDINATES = ["y_b", "theta_b", "theta_S1", "theta_S2", "theta_S3"]
 
@@ -627,11 +917,51 @@ class OLSParameters:
         ground, axially rigid.
     bodies : dict of RigidBody
         SARA0-SARA3 of Table 2.4.
+
+    The defaults are read from ``manipulators/ols.toml`` (once; see the
+    module notes and :func:`ols_parameters`).
     """
 
-    link: FlexibleLink = FlexibleLink("OLS link", proximal_ext=0.115, distal_ext=0.200,
-                                      length=1.215)
-    bodies: dict = field(default_factory=_default_bodies)
+    link: FlexibleLink = _thesis_default("ols", "link")
+    bodies: dict = _thesis_default("ols", "bodies")
+
+
+def _ols_fields(desc: manipulator.Description) -> dict[str, Any]:
+    """The fields of :class:`OLSParameters` held by an OLS description file."""
+    if ([type(e) for e in desc.chain] != [manipulator.Link]
+            or desc.coordinates() != OLS_COORDINATES):
+        _refuse(desc, "[macro.chain]", "reads OLS: one axially rigid link, base b and joints "
+                f"S1-S3 (§5.2.1), got {desc.coordinates()}")
+    if desc.bodies:
+        _refuse(desc, f"[macro.body '{desc.bodies[0].name}']", "puts no body on the OLS link")
+    return dict(link=_flexible_link(desc, desc.chain[0], "OLS link"), bodies=_sara_bodies(desc))
+
+
+def ols_parameters(path: str | Path | None = None) -> OLSParameters:
+    """OLS parameters from a description file (default the package's, the thesis's).
+
+    Parameters
+    ----------
+    path : str or Path, optional
+        An OLS description (the layout of ``manipulators/ols.toml``: one
+        axially rigid link, base ``b``, joints ``S1``-``S3``).  Default that
+        file, read once: ``ols_parameters() == OLSParameters()``.
+
+    Returns
+    -------
+    OLSParameters
+        The link (§5.2.1, Table 2.2 extensions) and SARA0-SARA3 (Table 2.4).
+
+    Raises
+    ------
+    mmlib.manipulator.DescriptionError
+        If the file is not a valid description.
+    ValueError
+        If it is not laid out as OLS or holds a body on the link.
+    """
+    if path is None:
+        return OLSParameters()
+    return OLSParameters(**_ols_fields(manipulator.load(path)))
 
 
 def ols(theta_S1: float = 0.0, theta_S2: float = 0.0, theta_S3: float = 0.0, *,

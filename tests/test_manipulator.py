@@ -198,13 +198,21 @@ def test_vs_variants_rim_joint_strong_bending_axial_link():
     from dataclasses import replace
     base = models.VS_SYSTEMS["VS2"]
     text = mp.thesis_file("vs2").read_text()
-    rim = mp.loads(text.replace("joint_offset_m = 0.0", "joint_offset_m = 0.1"), "rim.toml")
+
+    def edit(*pairs):  # the file's text with each line edited (each edit must hit a line)
+        out = text
+        for old, new in pairs:
+            assert old in out, f"vs2.toml has no line {old!r}"
+            out = out.replace(old, new)
+        return out
+
+    rim = mp.loads(edit(("joint_offset_m = 0.0", "joint_offset_m = 0.1")), "rim.toml")
     _same(rim.model(dict(r=60.0)),
           models.vs_manipulator(replace(base, joint_position="rim"), 60.0))
-    strong = mp.loads(text.replace("width_m = 0.10", "width_m = 0.01")
-                      .replace("thickness_m = 0.01", "thickness_m = 0.10"), "strong.toml")
+    strong = mp.loads(edit(("width_m = 0.1\n", "width_m = 0.01\n"),
+                           ("thickness_m = 0.01\n", "thickness_m = 0.1\n")), "strong.toml")
     _same(strong.model(dict(r=60.0)),
           models.vs_manipulator(replace(base, bending="strong"), 60.0))
-    axial = mp.loads(text.replace("axially_rigid = true", "axially_rigid = false")
-                     .replace('variant = "A"', 'variant = "both"'), "axial.toml")
+    axial = mp.loads(edit(("axially_rigid = true", "axially_rigid = false"),
+                          ('variant = "A"', 'variant = "both"')), "axial.toml")
     _same(axial.model(dict(r=60.0)), models.vs_manipulator("VS2", 60.0, axially_rigid=False))
