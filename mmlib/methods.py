@@ -17,8 +17,14 @@ the same initial deflection, issue 14).
   torque direction is the micro-manipulator's inertial coupling to that mode
   (``M_re phi``), so that the reaction on the structure is a modal damping
   force.  The stiff PD alone needs more torque after the release than IM
-  (the micro-manipulator rides rigidly on the base), so the torque budget
-  applies to the elastic feedback (:data:`INERTIAL_BUDGET`).
+  (the micro-manipulator rides rigidly on the base), so inertial damping is
+  held to IM's *total* peak torque by scaling (:data:`INERTIAL_BUDGET`
+  ``"total"``): its elastic-feedback gain is the one whose elastic feedback
+  alone peaks at the budget, and the whole feedback, stiff PD included, is then
+  scaled by one factor until its total peak torque is the budget
+  (:func:`match_total_torque`).  ``"modal_feedback"``, the earlier reading,
+  holds only the elastic feedback to the budget (an unequal comparison: the
+  total is then a median 2.1 times IM's on OLS).
 * :func:`sharf_feedback` -- Sharf's method (Chapter 1): a desired damping
   wrench ``-c v_b`` on the macro-manipulator tip (the micro-manipulator
   base velocity), realised by micro-manipulator accelerations
@@ -29,7 +35,10 @@ the same initial deflection, issue 14).
   ``tau = M_rr q_r''_des`` (the base acceleration neglected, named option).
 * :func:`match_torque` -- the free gain of either method for a torque budget, the
   peak torque of the free response from :func:`peak_torque` (that of
-  :mod:`mmlib.simulate`, the one response routine: ``expm``, re-exported here).
+  :mod:`mmlib.simulate`, the one response routine: ``expm``, re-exported here),
+  with the release's peak joint excursion and rate
+  (:func:`mmlib.simulate.joint_peaks`) on the same samples;
+  :func:`match_total_torque` -- a whole feedback scaled to the budget.
 
 Every method returns a state-feedback matrix ``G`` (``tau_r = -G x``,
 ``x = [q, q']``) whose closed loop :func:`closed_loop_matrix` builds; κ is
@@ -51,22 +60,31 @@ import numpy as np
 from .kappa import kappa_from_poles
 from .closedloop import state_matrix, verdict
 from .modal import check_symmetric_pd, stiff_coordinates
-from .simulate import peak_torque
+from .simulate import joint_peaks, peak_torque
 from .structures import LinearModel
 
-__all__ = ["STIFF_FACTOR", "STIFF_ZETA", "INERTIAL_BUDGET", "SHARF_PD_FACTOR", "SHARF_PD_ZETA",
-           "inertial_damping_feedback", "sharf_feedback", "closed_loop_matrix",
-           "peak_torque", "MethodDesign", "match_torque"]
+__all__ = ["STIFF_FACTOR", "STIFF_ZETA", "INERTIAL_BUDGETS", "INERTIAL_BUDGET", "SHARF_PD_FACTOR",
+           "SHARF_PD_ZETA", "inertial_damping_feedback", "sharf_feedback", "closed_loop_matrix",
+           "peak_torque", "MethodDesign", "match_torque", "match_total_torque"]
 
 #: Inertial damping: the "traditional, stiff PD gains" (Chapter 1) place the joint
 #: frequency at this multiple of the locked first frequency ...
 STIFF_FACTOR = 3.0
 #: ... with this damping ratio.
 STIFF_ZETA = 0.7
-#: Which torque of inertial damping is held to IM's peak: ``"modal_feedback"`` -- the elastic
-#: state feedback added to the stiff PD (the stiff PD alone exceeds IM's peak torque after the
-#: release, so the total cannot be held to it); the total torque is reported beside it.
-INERTIAL_BUDGET = "modal_feedback"
+#: The readings of "inertial damping at IM's peak torque", by name.
+INERTIAL_BUDGETS = {
+    "total": "the whole joint torque over the release, stiff PD and elastic feedback, held to "
+             "IM's peak, as every other method's: the elastic-feedback gain of "
+             "'modal_feedback', then the whole feedback scaled by one factor until its total "
+             "peak torque is IM's",
+    "modal_feedback": "only the elastic state feedback added to the stiff PD held to IM's peak "
+                      "(the stiff PD alone exceeds it after the release); the total is "
+                      "reported beside it: an unequal budget, kept to show its effect",
+}
+#: Which torque of inertial damping is held to IM's peak (a key of :data:`INERTIAL_BUDGETS`):
+#: the total, like for like.
+INERTIAL_BUDGET = "total"
 #: Sharf's method: the joint PD that keeps the micro-manipulator near its nominal
 #: configuration is soft -- this fraction of the locked first frequency ...
 SHARF_PD_FACTOR = 0.3
@@ -167,6 +185,11 @@ class MethodDesign:
         (the bracket cannot reach it, or the closed loop loses stability
         first): flagged, the κ is then that of the gain reached.
     stable : bool
+    peak_excursion : float
+        Largest joint excursion ``|q_r|`` over the release (rad), on the same
+        samples as the torque (:func:`mmlib.simulate.joint_peaks`).
+    peak_rate : float
+        Largest joint rate ``|q_r'|`` (rad/s).
     """
 
     gain: float
@@ -174,6 +197,8 @@ class MethodDesign:
     peak_torque: float
     matched: bool
     stable: bool
+    peak_excursion: float = float("nan")
+    peak_rate: float = float("nan")
 
 
 def match_torque(model: LinearModel, joints: Sequence[str],
@@ -221,4 +246,57 @@ def match_torque(model: LinearModel, joints: Sequence[str],
         kap = kappa_from_poles(A, model.M, model.K).kappa
     except ValueError:
         kap = np.nan
-    return MethodDesign(float(g), float(kap), float(pk), matched, stable)
+    exc, rate = joint_peaks(A, x0, model.index(list(joints)), t)
+    return MethodDesign(float(g), float(kap), float(pk), matched, stable, exc, rate)
+
+
+def match_total_torque(model: LinearModel, joints: Sequence[str], G: np.ndarray,
+                       x0: np.ndarray, budget: float, *, t_end: float,
+                       scale_range: tuple[float, float] = (1e-3, 1e1), scan: int = 41,
+                       iterations: int = 20, samples: int = 800) -> MethodDesign:
+    """The largest factor ``s`` whose feedback ``s G`` has total peak joint torque ``budget``.
+
+    Every joint's torque, the whole feedback scaled by one factor (the reading ``"total"``
+    of :data:`INERTIAL_BUDGETS`).  The peak torque of ``s G`` need not grow with ``s``
+    (a full state feedback scaled down can lose stability: the stiff PD weakens under the
+    elastic feedback), so the bracket is found by a scan down from the top of
+    ``scale_range`` (``scan`` factors, evenly spaced in ``log s``): the first factor whose
+    closed loop is not unstable and whose peak torque is within the budget, with the factor
+    above it over the budget; then bisection in ``log s`` between the two.  Not matched
+    (flagged) where no such crossing exists in the range.
+
+    Returns
+    -------
+    MethodDesign
+        ``gain`` is ``s``; torque, excursion and rate on ``samples`` points of
+        ``[0, t_end]``.
+    """
+    G = np.asarray(G, float)
+    t = np.linspace(0.0, t_end, samples)
+
+    def over(s):  # the torque of s G exceeds the budget (or has no finite peak)
+        A = closed_loop_matrix(model, joints, s * G)
+        return not peak_torque(A, s * G, x0, t) <= budget
+
+    logs = np.linspace(np.log(scale_range[1]), np.log(scale_range[0]), scan)
+    hi = lo = None
+    prev_over = over(np.exp(logs[0]))
+    for a, b in zip(logs[:-1], logs[1:]):
+        now_over = over(np.exp(b))
+        if prev_over and not now_over:
+            hi, lo = a, b
+            break
+        prev_over = now_over
+    if hi is None:  # no crossing: the top of the range (under budget) or the bottom (over)
+        s0 = np.exp(logs[0] if not over(np.exp(logs[0])) else logs[-1])
+    else:
+        for _ in range(iterations):
+            mid = 0.5 * (lo + hi)
+            if over(np.exp(mid)):
+                hi = mid
+            else:
+                lo = mid
+        s0 = np.exp(lo)
+    # the design at s0, with match_torque's flags and release metrics (a range of one factor)
+    return match_torque(model, joints, lambda s: s * G, x0, budget, t_end=t_end,
+                        gain_range=(s0, s0), iterations=0, samples=samples)

@@ -45,6 +45,7 @@ __all__ = [
     "release_metrics",
     "release_peaks",
     "peak_torque",
+    "joint_peaks",
 ]
 
 
@@ -458,3 +459,42 @@ def peak_torque(A: np.ndarray, G: np.ndarray, x0: np.ndarray, t) -> float:
     if not np.all(np.isfinite(tau)):  # overflow: no finite peak, beyond any budget
         return float("inf")
     return float(np.abs(tau).max())
+
+
+def joint_peaks(A: np.ndarray, x0: np.ndarray, joint_index: Sequence[int], t) -> tuple:
+    """Peak joint excursion ``|q_r|`` and rate ``|q_r'|`` of the free response on ``t``.
+
+    The two release metrics beside the peak torque (:func:`peak_torque`) for any joint
+    feedback (state feedback ``tau = -G x`` included, where :func:`release_metrics` needs
+    joint PD gains): the response ``expm(A t) x0`` (:func:`free_response`), its joint
+    rows ``q_r`` and ``q_r'``, largest over the joints and the samples.
+
+    Parameters
+    ----------
+    A : ndarray, shape (2n, 2n)
+        Closed-loop state matrix, ``x = [q, q']``.
+    x0 : ndarray, shape (2n,)
+    joint_index : sequence of int
+        Indices of the joint coordinates in ``q``.
+    t : array_like
+        Sample times (s).
+
+    Returns
+    -------
+    excursion_rad, rate_rad_per_s : float
+        ``inf`` for an unstable ``A`` (:func:`mmlib.closedloop.verdict`) or a response that
+        overflows, as :func:`peak_torque`.
+    """
+    A, x0 = _check_system(A, x0)
+    n = x0.size // 2
+    r = np.asarray(joint_index, int)
+    if r.size == 0 or r.min() < 0 or r.max() >= n:
+        raise ValueError(f"joint_index must index the {n} coordinates, got {list(r)}")
+    t = _times(t)
+    if verdict(np.linalg.eigvals(A)) == "unstable":
+        return float("inf"), float("inf")
+    with np.errstate(over="ignore", invalid="ignore"):
+        X = free_response(A, x0, t)
+    if not np.all(np.isfinite(X)):
+        return float("inf"), float("inf")
+    return float(np.abs(X[:, r]).max()), float(np.abs(X[:, n + r]).max())

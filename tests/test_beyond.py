@@ -200,3 +200,62 @@ def test_match_torque_meets_the_budget():
         m, g.joints, ["y_b", "theta_b"], x), x0, budget, t_end=30.0)
     assert d.matched and d.stable
     assert_rel_close(d.peak_torque, budget, 0.011, "peak torque")
+
+
+def test_inertial_damping_scaled_to_the_total_budget():
+    """The reading "total" of INERTIAL_BUDGETS: the whole feedback (stiff PD included) scaled by
+    one factor s so that the total peak joint torque is IM's; its excursion and rate are those
+    of the same release (independent check: the response's joint rows on the same samples)."""
+    from mmlib import methods
+
+    g, m, x0 = _ols_im()
+    budget = bounds.pd_peak_torque(m, g.joints, g.P, g.D, x0, t_end=30.0, samples=4000)
+    G0 = methods.inertial_damping_feedback(m, g.joints, 0.0)   # the stiff PD alone ...
+    t = np.linspace(0.0, 30.0, 4000)
+    A0 = methods.closed_loop_matrix(m, g.joints, G0)
+    assert methods.peak_torque(A0, G0, x0, t) > budget           # ... exceeds IM's budget
+    d = methods.match_total_torque(m, g.joints, G0, x0, budget, t_end=30.0, samples=4000)
+    assert d.matched and d.stable and 0.0 < d.gain < 1.0
+    assert_rel_close(d.peak_torque, budget, 0.011, "total peak torque")
+    A = methods.closed_loop_matrix(m, g.joints, d.gain * G0)
+    X = simulate.free_response(A, x0, t)
+    r = m.index(g.joints)
+    assert_rel_close(d.peak_excursion, np.abs(X[:, r]).max(), 1e-12, "peak excursion")
+    assert_rel_close(d.peak_rate, np.abs(X[:, [m.n + i for i in r]]).max(), 1e-12, "peak rate")
+
+
+def test_joint_peaks_of_a_released_undamped_joint():
+    """q'' = -w^2 q from q0: excursion q0, rate w q0 (closed form), sampled at the extrema."""
+    w, q0 = 3.0, 0.2
+    A = np.array([[0.0, 1.0], [-w * w, -1e-9]])
+    t = np.linspace(0.0, np.pi / w, 201)              # contains t = pi/(2w): the rate's peak
+    exc, rate = simulate.joint_peaks(A, [q0, 0.0], [0], t)
+    assert_rel_close(exc, q0, 1e-8, "excursion")
+    assert_rel_close(rate, w * q0, 1e-8, "rate")
+    assert simulate.joint_peaks(np.array([[0.0, 1.0], [-w * w, 0.1]]), [q0, 0.0], [0], t) == (
+        np.inf, np.inf)
+    with pytest.raises(ValueError, match="joint_index"):
+        simulate.joint_peaks(A, [q0, 0.0], [1], t)
+
+
+def test_committed_csd_methods_hold_every_method_to_ims_total_torque():
+    """Like for like, on the committed table (make check ties it to the code): every method with a
+    result is at IM's total peak joint torque of the same configuration within the 1 % the match
+    allows, excursion and rate are reported for it, and `common` marks exactly the
+    configurations where all three methods have a result."""
+    import pandas as pd
+
+    from mmlib import paths
+
+    cs = pd.read_csv(paths.TABLES / "csd_methods.csv")
+    ok = cs[cs.kappa_per_s.notna()]
+    assert set(ok.method) == {"im", "inertial", "sharf"}
+    ratio = ok.peak_torque_Nm / ok.torque_budget_Nm
+    assert ratio.between(0.99, 1.01).all(), ok[~ratio.between(0.99, 1.01)]
+    im = ok[ok.method == "im"]
+    assert (im.peak_torque_Nm == im.torque_budget_Nm).all()
+    assert (ok.peak_excursion_rad > 0).all() and (ok.peak_rate_rad_per_s > 0).all()
+    keys = ["system", "laura2_deg", "theta_s1_deg", "theta_s2_deg"]
+    full = cs.groupby(keys, dropna=False).kappa_per_s.transform(lambda k: k.notna().all())
+    assert (cs.common == full).all()
+    assert cs.common.any()

@@ -33,8 +33,10 @@ The online retuning (item 2b) is simulated on a coarser subset
 
 ``csd_methods``, ``csd_methods_r2``
     Inertial damping (after Lew and Trudnowski) and Sharf's method
-    (:mod:`mmlib.methods`) with IM's peak torque, beside IM, on OLS and
-    LAURA-SARA, and the r² of CM, ADM and MIM against each.
+    (:mod:`mmlib.methods`) at IM's total peak joint torque (every joint, the same
+    samples), with each release's peak joint excursion and rate, beside IM, on OLS and
+    LAURA-SARA (``common``: the configurations where every method has a result, over
+    which the means of the claims are taken), and the r² of CM, ADM and MIM against each.
 
 Scorecard group ``beyond`` (kind ``finding``).
 
@@ -125,10 +127,12 @@ def configuration_choice() -> pd.DataFrame:
 
 
 @register("csd_methods", description="Chapter 1 methods (inertial damping, Sharf's method) at "
-          "IM's peak torque beside IM, OLS and LAURA-SARA (eigenvalue kappa)")
+          "IM's total peak joint torque beside IM, with peak joint excursion and rate, OLS and "
+          "LAURA-SARA (eigenvalue kappa; common: every method has a result there)")
 def csd_methods() -> pd.DataFrame:
-    """``system, [laura2_deg,] theta_s1_deg, theta_s2_deg, method, kappa_per_s, gain,
-    peak_torque_Nm, torque_budget_Nm, matched, stable``."""
+    """``system, theta_s1_deg, theta_s2_deg, method, kappa_per_s, gain, scale,
+    peak_torque_Nm, torque_budget_Nm, peak_excursion_rad, peak_rate_rad_per_s, matched,
+    stable, laura2_deg, common``."""
     return csd_results().copy()
 
 
@@ -211,14 +215,20 @@ def beyond_claims() -> list[dict]:
                              note="bound maximising the slowest strain-carrying pole"))
     cs = csd_results()
     for sname in ("OLS", "LAURA-SARA"):
-        means = cs[cs.system == sname].groupby("method").kappa_per_s.mean()
+        sc = cs[cs.system == sname]
+        common = sc[sc.common]
+        means = common.groupby("method").kappa_per_s.mean()
+        n_common = len(common.drop_duplicates(["laura2_deg", "theta_s1_deg", "theta_s2_deg"]))
+        n_all = len(sc.drop_duplicates(["laura2_deg", "theta_s1_deg", "theta_s2_deg"]))
         for meth in ("inertial", "sharf"):
-            ok = cs[(cs.system == sname) & (cs.method == meth)]
-            out.append(claim(f"{sname}: mean kappa of {meth} at IM's peak torque / IM's",
-                             "Ch. 1, Ch. 7", "-", np.nan, float(means[meth] / means["im"]),
-                             kind="finding", note=f"design rule of mmlib.methods; budget met "
-                             f"and stable at {(ok.matched & ok.stable).mean():.0%} of the "
-                             "configurations (others withheld)"))
+            ok = sc[sc.method == meth]
+            out.append(claim(f"{sname}: mean kappa of {meth} at IM's total peak joint torque / "
+                             "IM's", "Ch. 1, Ch. 7", "-", np.nan,
+                             float(means[meth] / means["im"]), kind="finding",
+                             note=f"design rule of mmlib.methods; budget met and stable at "
+                             f"{(ok.matched & ok.stable).mean():.0%} of the configurations "
+                             f"(others withheld); means over the {n_common} of {n_all} "
+                             "configurations where every method has a result"))
     cr = csd_r2_results()
     for sname in ("OLS", "LAURA-SARA"):
         for meth in ("inertial", "sharf"):

@@ -872,6 +872,12 @@ MEASURED: dict[str, dict[str, tuple[float, float]]] = {
         "gain": (1.2e-16, 2.8e-17),
         "peak_torque_Nm": (0.0049, 1.1e-10),
         "torque_budget_Nm": (3.3e-11, 0.0),
+        # added 2026-12-18 with the total-torque budget, not yet measured on a second
+        # machine: set by the same bisection as peak_torque_Nm, so its measured difference
+        # is carried over to them
+        "scale": (0.0049, 1.1e-10),
+        "peak_excursion_rad": (0.0049, 1.1e-10),
+        "peak_rate_rad_per_s": (0.0049, 1.1e-10),
     },
     "csd_methods_r2": {
         "r2": (3e-10, 4.2e-13),
@@ -942,7 +948,7 @@ _SPEC: dict[str, str] = {
     'im_retuning': 'the online-retuning simulations and the fixed-point iteration',
     'damping_bound': "the bound is an optimiser's search (multi-start); at 2 of 990 rows it ends in another local optimum, 6 % apart (kappa_bound_per_s and the fractions of it)",
     'configuration_choice': 'picks and regret from eigenvalue kappa',
-    'csd_methods': 'peak torques of simulated releases (5e-3)',
+    'csd_methods': 'peak torques of simulated releases and the gains, scales, excursions and rates their bisection sets (5e-3)',
     'csd_methods_r2': 'r2 against eigenvalue kappa',
     'scorecard': "quotes every table: reproduced values carry their tables' differences (2.5e-3 relative: the calibration band); rel_diff is absolute (values near zero); verdicts and notes exact",
 }

@@ -2,7 +2,7 @@
 
 The ζ sweep and Den Hartog's tuning, IM retuning (fixed point, best scale, online), the
 decentralised-PD bound search with the LQR reference, the configuration each map picks, and
-the Chapter 1 methods at IM's peak torque; read by :mod:`mmlib.results.beyond`, where the
+the Chapter 1 methods at IM's total peak joint torque; read by :mod:`mmlib.results.beyond`, where the
 tables and the ``beyond`` scorecard group are described.
 
 References
@@ -92,6 +92,9 @@ CSD_OLS_STEP_DEG = 45.0
 
 
 CSD_LS_STEP_DEG = 90.0
+#: Samples of ``[0, t_end]`` on which IM's peak torque (the budget) and every method's are
+#: read, the same for all (10 periods of IM's first-mode pole: 400 per period).
+CSD_SAMPLES = 4000
 
 
 #: "Top 10 %" of :func:`configuration_choice`.
@@ -417,32 +420,55 @@ def _csd_cases():
 
 @cached
 def csd_results() -> pd.DataFrame:
-    """IM, inertial damping and Sharf's method at IM's peak torque (see :mod:`mmlib.methods`)."""
+    """IM, inertial damping and Sharf's method at IM's total peak joint torque.
+
+    One budget for every method: the largest joint torque (all joints) over the release
+    of IM, on :data:`CSD_SAMPLES` points of ``[0, t_end]``; each method's free gain (for
+    inertial damping, the factor of its whole feedback, :data:`mmlib.methods.INERTIAL_BUDGET`)
+    is matched to it on the same samples, and the peak joint excursion and rate of each
+    release are reported beside κ (:func:`mmlib.simulate.joint_peaks`).  ``common`` marks
+    the configurations where every method has a result (matched and stable): the set every
+    comparison of means is taken over.  See :mod:`mmlib.methods`.
+    """
     rows = []
     for system, cfg, im, base, q0 in _csd_cases():
         m = im.plant()
         x0 = simulate.base_deflection_state(m, base, q0, rigid=im.joints)
         k_im = sweeps.gain_sets_kappa([im]).iloc[0]
         t_end = 10.0 / max(k_im.freq_hz, 1e-3)
-        budget = bounds.pd_peak_torque(m, im.joints, im.P, im.D, x0, t_end=t_end)
+        t = np.linspace(0.0, t_end, CSD_SAMPLES)
+        budget = bounds.pd_peak_torque(m, im.joints, im.P, im.D, x0, t_end=t_end,
+                                       samples=CSD_SAMPLES)
+        exc, rate = simulate.joint_peaks(im.closed_loop().A, x0, m.index(im.joints), t)
         rows.append(dict(system=system, **cfg, method="im", kappa_per_s=k_im.kappa_per_s,
-                         gain=np.nan, peak_torque_Nm=budget, torque_budget_Nm=budget,
+                         gain=np.nan, scale=1.0, peak_torque_Nm=budget, torque_budget_Nm=budget,
+                         peak_excursion_rad=exc, peak_rate_rad_per_s=rate,
                          matched=True, stable=bool(k_im.stable)))
         j = im.joints
         F_in = (lambda x, m=m, j=j: methods.inertial_damping_feedback(m, j, x))
         F_sh = (lambda x, m=m, j=j, base=base: methods.sharf_feedback(m, j, base, x))
-        designs = {
-            "inertial": methods.match_torque(m, j, F_in, x0, budget, t_end=t_end,
-                                             budgeted=lambda x, F=F_in: F(x) - F(0.0)),
-            "sharf": methods.match_torque(m, j, F_sh, x0, budget, t_end=t_end),
-        }
-        for meth, d in designs.items():
-            rows.append(dict(system=system, **cfg, method=meth, kappa_per_s=d.kappa, gain=d.gain,
-                             peak_torque_Nm=d.peak_torque, torque_budget_Nm=budget,
-                             matched=d.matched, stable=d.stable))
+        # inertial damping's elastic-feedback gain: its elastic feedback alone at the budget
+        d_in = methods.match_torque(m, j, F_in, x0, budget, t_end=t_end, samples=CSD_SAMPLES,
+                                    budgeted=lambda x, F=F_in: F(x) - F(0.0))
+        gain_in, scale_in = d_in.gain, 1.0
+        if methods.INERTIAL_BUDGET == "total":  # then the whole feedback scaled to the budget
+            d_in = methods.match_total_torque(m, j, F_in(gain_in), x0, budget, t_end=t_end,
+                                              samples=CSD_SAMPLES)
+            scale_in = d_in.gain
+        d_sh = methods.match_torque(m, j, F_sh, x0, budget, t_end=t_end, samples=CSD_SAMPLES)
+        for meth, d, gain, scale in (("inertial", d_in, gain_in, scale_in),
+                                     ("sharf", d_sh, d_sh.gain, 1.0)):
+            rows.append(dict(system=system, **cfg, method=meth, kappa_per_s=d.kappa, gain=gain,
+                             scale=scale, peak_torque_Nm=d.peak_torque, torque_budget_Nm=budget,
+                             peak_excursion_rad=d.peak_excursion,
+                             peak_rate_rad_per_s=d.peak_rate, matched=d.matched,
+                             stable=d.stable))
     df = pd.DataFrame(rows)
     # a design that missed its torque budget or lost stability is not a result: withheld
     df.loc[~(df.matched & df.stable), "kappa_per_s"] = np.nan
+    keys = ["system", "laura2_deg", "theta_s1_deg", "theta_s2_deg"]
+    df["common"] = df.groupby(keys, dropna=False).kappa_per_s.transform(
+        lambda k: bool(k.notna().all()))
     return df
 
 
