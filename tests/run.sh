@@ -7,17 +7,19 @@
 # (the Makefile's default, TEST_JOBS) two streams share the machine's cores:
 #   stream A: the unit tests, then the light notebooks (every notebook not listed below);
 #   stream B: the notebooks that compute the most on a cold cache (HEAVY below).
-# The split is measured, not guessed: on a 2-core machine, unit tests 175 s and notebooks
-# 02, 03, 07, C 36 s make stream A; notebooks 04, 05, 06, 08, T 213 s make stream B (pytest
-# --durations, fresh clone, cold cache). A notebook added later falls into stream A, so none is
-# ever skipped. Stream B prints as it runs; stream A's output follows when both are done. The
+# The split is measured, not guessed (pytest --durations, fresh clone, cold cache, both streams
+# running on 2 cores): unit tests 203 s and notebooks 02, 07 about 40 s make stream A;
+# notebooks 03, C, 04, 05, 06, 08, T about 230 s make stream B, T last: it reads the calibration
+# family and the hold's spectral radii that stream A's tests have cached by then
+# (mmlib.testbed.budget). A notebook added later falls into stream A, so none is ever skipped. Stream B prints as it runs; stream A's output follows when both are done. The
 # exit status is non-zero if either stream failed, and the last line names the stream(s).
 set -uo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 PY=${1:?usage: tests/run.sh PYTHON JOBS}
 JOBS=${2:-2}
 NBVAL=(--nbval-lax --nbval-current-env --nbval-sanitize-with nbval_sanitize.cfg)
-HEAVY=(notebooks/04-Prediction-Maps.ipynb notebooks/05-Simulations.ipynb
+HEAVY=(notebooks/03-Active-Damping-Gains.ipynb notebooks/C-Guyan-Reduction.ipynb
+       notebooks/04-Prediction-Maps.ipynb notebooks/05-Simulations.ipynb
        notebooks/06-Experiments.ipynb notebooks/08-Beyond-the-Thesis.ipynb
        notebooks/T-Virtual-Test-Bed.ipynb)
 
@@ -50,10 +52,11 @@ nbval() {  # nbval on the given notebooks (nothing to do for none)
 }
 
 stream_a() {
-    local rc=0
+    local rc=0 t0=$SECONDS
     echo "$PY -m pytest tests"
     "$PY" -m pytest tests || rc=1
     nbval "${LIGHT[@]}" || rc=1
+    echo "stream A took $((SECONDS - t0)) s"
     return $rc
 }
 
@@ -77,7 +80,9 @@ echo "  B: ${HEAVY[*]:-no notebooks} (output as it runs)"
 stream_a > "$logs/a.txt" 2>&1 &
 child=$!
 rc_b=0
+t0=$SECONDS
 nbval "${HEAVY[@]}" || rc_b=1
+echo "stream B took $((SECONDS - t0)) s"
 rc_a=0
 wait "$child" || rc_a=1
 child=

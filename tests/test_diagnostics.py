@@ -31,10 +31,12 @@ def test_the_stiff_hold_keeps_a_6_db_gain_margin_in_the_discrete_loop():
     # gains doubled; one step more loses it, and so did test bed 1.2's zeta = 0.7 unscaled
     s = StiffPD()
     assert experiments.HOLD_GAIN_MARGIN == 2.0 and s.freq_hz == 5.0
-    assert dg.hold_spectral_radius(s, scale=experiments.HOLD_GAIN_MARGIN).max() < 1.0
-    assert dg.hold_spectral_radius(StiffPD(s.freq_hz, round(s.zeta + 0.01, 2)),
-                                   scale=experiments.HOLD_GAIN_MARGIN).max() > 1.0
-    old = dg.hold_spectral_radius(StiffPD(5.0, 0.7))
+    from mmlib.testbed import budget  # dg.hold_spectral_radius, computed once (notebook T too)
+
+    assert budget.hold_radius(s, experiments.HOLD_GAIN_MARGIN).max() < 1.0
+    assert budget.hold_radius(StiffPD(s.freq_hz, round(s.zeta + 0.01, 2)),
+                              experiments.HOLD_GAIN_MARGIN).max() > 1.0
+    old = budget.hold_radius(StiffPD(5.0, 0.7), 1.0)
     assert (old > 1.0).sum() >= 64  # most of the 128 configurations
 
 

@@ -7,7 +7,6 @@ import json
 import re
 import shutil
 import subprocess
-from pathlib import Path
 
 from dataclasses import replace
 
@@ -100,7 +99,9 @@ def test_lateral_offset_acts_at_second_order_when_the_elbow_is_straight():
 
 @pytest.fixture(scope="module")
 def fits():
-    return calibrate.fit_alternatives(TruthParameters())
+    from mmlib.testbed import budget
+
+    return budget.calibration_alternatives()  # fit_alternatives(TruthParameters()), computed once
 
 
 def test_offsets_are_needed_and_couplers_alone_fall_short(fits):

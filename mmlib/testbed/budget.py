@@ -49,7 +49,7 @@ from .experiments import strain_energy_check
 from .instruments import ENCODER_PPR, Instruments
 from .truth import TruthParameters
 
-__all__ = ["MATRICES", "BUDGET_ITEMS", "ADOPTED", "BUDGET_RECORD_ONLY", "BUDGET_JOBS",
+__all__ = ["calibration_alternatives", "hold_radius", "MATRICES", "BUDGET_ITEMS", "ADOPTED", "BUDGET_RECORD_ONLY", "BUDGET_JOBS",
            "full_matrix_stability_study", "budget_case", "pole_budget", "record_variant",
            "record_budget_specs", "record_budget", "record_summary", "calibration_band_study", "N_SPECIAL",
            "pped_special_study", "RECONSTRUCTION_CASES", "RECONSTRUCTION_T0_S",
@@ -266,9 +266,25 @@ def record_summary(g: pd.DataFrame, method: str) -> dict:
 
 
 @cached
+def calibration_alternatives() -> dict:
+    """The calibration family: :func:`mmlib.testbed.calibrate.fit_alternatives` from
+    ``TruthParameters()`` (label -> :class:`~mmlib.testbed.calibrate.FrequencyFit`), computed
+    once for ``calibration_band``, notebook T's table and the calibration tests."""
+    return calibrate.fit_alternatives()
+
+
+@cached
+def hold_radius(stiff: tb_experiments.StiffPD, scale: float) -> np.ndarray:
+    """:func:`mmlib.testbed.diagnostics.hold_spectral_radius` of the hold ``stiff`` with both
+    gains times ``scale``, on the 45 degree grid at both LAURA angles, computed once for notebook
+    T and the hold's tests."""
+    return dg.hold_spectral_radius(stiff, scale=scale)
+
+
+@cached
 def calibration_band_study() -> pd.DataFrame:
     """Per calibration: Table 2.5 residuals and the Chapter 6 IM κ and r2 of its continuous truth poles."""
-    fits = calibrate.fit_alternatives()
+    fits = calibration_alternatives()
     rows = []
     bar = Progress("calibration band", len(fits))
     for label, fit in fits.items():
