@@ -19,6 +19,7 @@ Van Vliet (1997), §6.1-6.2 (procedure, Figure 6.3), §4.4 (κ).
 
 from __future__ import annotations
 
+import json
 from dataclasses import dataclass, field
 from typing import Sequence
 
@@ -371,6 +372,10 @@ def kappa_table(records: Sequence | None = None, window: KappaWindow = KappaWind
     rows = []
     bar = Progress("kappa: records", len(paths), stream=progress, every=50)
     for p in paths:
+        if series is not None and not isinstance(p, Record) and _sidecar_series(p) not in (
+                None, series):
+            bar.step()  # another series: its data are not read (a sidecar that does not say
+            continue    # is read in full below and refused there, naming the field)
         rec = p if isinstance(p, Record) else read_record(p)
         cfg = _table_configuration(rec)
         bar.step()
@@ -387,6 +392,27 @@ def kappa_table(records: Sequence | None = None, window: KappaWindow = KappaWind
                          flag=f"refused: {r.reason}" if r.refused else r.flag, **sat,
                          saturated=bool(sat["sat_after_share"] > SATURATED_SHARE)))  # NaN: False
     return pd.DataFrame(rows)
+
+
+def _sidecar_series(path) -> str | None:
+    """The ``configuration.series`` of the sidecar of ``path`` (``"grid"`` when absent), read
+    without the record's data; None where the sidecar does not say it plainly (not readable
+    JSON, no ``configuration`` object, a series that is not a string)."""
+    from pathlib import Path
+
+    p = Path(path)
+    name = p.name
+    for suffix in (".csv.gz", ".json"):  # dir/NAME, dir/NAME.json or dir/NAME.csv.gz
+        name = name[:-len(suffix)] if name.endswith(suffix) else name
+    try:
+        meta = json.loads(p.with_name(name + ".json").read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, ValueError):
+        return None
+    cfg = meta.get("configuration") if isinstance(meta, dict) else None
+    if not isinstance(cfg, dict):
+        return None
+    v = cfg.get("series") or "grid"
+    return v if isinstance(v, str) else None
 
 
 def _table_configuration(rec: Record) -> dict:

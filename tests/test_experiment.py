@@ -247,3 +247,23 @@ def test_kappa_table_names_the_file_and_field_of_a_bad_configuration(tmp_path, f
     with pytest.raises(DataError, match=f"configuration.{field}") as e:
         kappa_table([side], progress=False)
     assert str(side) in str(e.value)
+
+
+def test_kappa_table_of_a_series_reads_no_other_records_data(tmp_path):
+    """series= selects on the sidecar before the data are read: another series' record is not
+    read (its damaged data do not stop the table), while a record of the series is read and
+    checked in full, and a sidecar whose series cannot be read is read in full and refused."""
+    from mmlib.data import DataError
+    from mmlib.experiment import kappa_table
+
+    special = "deploy_L2-015_pped-special_S1+015_S2-015"
+    other = _copy_record(special, tmp_path)
+    grid = _copy_record(REC0, tmp_path)
+    (tmp_path / (special + ".csv.gz")).write_bytes(b"not gzip")   # the special record's data
+    only = kappa_table([other, grid], series="grid", progress=False)
+    assert list(only.record) == [REC0]
+    with pytest.raises(DataError):                       # the damage is found when it is read
+        kappa_table([other], progress=False)
+    (tmp_path / (special + ".json")).write_text("{")     # a sidecar that does not say its series
+    with pytest.raises(DataError, match="sidecar"):
+        kappa_table([other], series="grid", progress=False)

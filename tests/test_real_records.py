@@ -428,9 +428,9 @@ def test_testbed_write_stops_on_signal(tmp_path, sig):
                          text=True, start_new_session=True,
                          env=dict(os.environ, PYTHONUNBUFFERED="1"))
     lines = []
-    for line in p.stdout:          # wait until a worker says it is simulating deployments
+    for line in p.stdout:          # wait until the workers are simulating deployments
         lines.append(line)
-        if "deployment: t =" in line or line.startswith("batch 1/"):
+        if line.startswith("batch 1/"):
             break
     workers = [int(x) for x in subprocess.run(["pgrep", "-P", str(p.pid)], capture_output=True,
                                               text=True).stdout.split()]
