@@ -259,3 +259,15 @@ def test_committed_csd_methods_hold_every_method_to_ims_total_torque():
     full = cs.groupby(keys, dropna=False).kappa_per_s.transform(lambda k: k.notna().all())
     assert (cs.common == full).all()
     assert cs.common.any()
+
+
+def test_csd_study_refuses_an_unknown_inertial_budget(monkeypatch):
+    """A misspelt reading of "inertial damping at IM's peak torque" is refused, not read as
+    the other one."""
+    from mmlib import methods
+    from mmlib.studies import beyond
+
+    monkeypatch.setattr(methods, "INERTIAL_BUDGET", "totl")
+    monkeypatch.setenv("MMLIB_CACHE", "0")
+    with pytest.raises(ValueError, match="INERTIAL_BUDGET must be one of"):
+        beyond.csd_results.__wrapped__()

@@ -430,6 +430,9 @@ def csd_results() -> pd.DataFrame:
     the configurations where every method has a result (matched and stable): the set every
     comparison of means is taken over.  See :mod:`mmlib.methods`.
     """
+    if methods.INERTIAL_BUDGET not in methods.INERTIAL_BUDGETS:  # a misspelt reading is refused
+        raise ValueError(f"mmlib.methods.INERTIAL_BUDGET must be one of "
+                         f"{tuple(methods.INERTIAL_BUDGETS)}, got {methods.INERTIAL_BUDGET!r}")
     rows = []
     for system, cfg, im, base, q0 in _csd_cases():
         m = im.plant()
