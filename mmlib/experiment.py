@@ -27,7 +27,8 @@ import numpy as np
 import pandas as pd
 
 from . import checks, kappa, thesis
-from .data import DataError, Record, event_time, list_records, read_record, require_kind
+from .data import (DataError, Record, event_time, list_records, read_record, require_kind,
+                   resolve_record)
 from .progress import Progress
 from .models import FlexibleLink
 from .strain import gauge_strain_energy
@@ -396,17 +397,12 @@ def kappa_table(records: Sequence | None = None, window: KappaWindow = KappaWind
 
 def _sidecar_series(path) -> str | None:
     """The ``configuration.series`` of the sidecar of ``path`` (``"grid"`` when absent), read
-    without the record's data; None where the sidecar does not say it plainly (not readable
-    JSON, no ``configuration`` object, a series that is not a string)."""
-    from pathlib import Path
-
-    p = Path(path)
-    name = p.name
-    for suffix in (".csv.gz", ".json"):  # dir/NAME, dir/NAME.json or dir/NAME.csv.gz
-        name = name[:-len(suffix)] if name.endswith(suffix) else name
+    without the record's data; None where the sidecar does not say it plainly (not found, not
+    readable JSON, no ``configuration`` object, a series that is not a string)."""
     try:
-        meta = json.loads(p.with_name(name + ".json").read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, ValueError):
+        _, json_path = resolve_record(path)
+        meta = json.loads(json_path.read_text(encoding="utf-8"))
+    except (DataError, OSError, UnicodeDecodeError, ValueError):
         return None
     cfg = meta.get("configuration") if isinstance(meta, dict) else None
     if not isinstance(cfg, dict):
