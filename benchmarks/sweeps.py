@@ -1,8 +1,10 @@
 """Benchmark: the batched eigenvalue κ of the OLS 5 deg grid, gains included.
 
 The OLS grid of §5.2 at 5 deg (72 x 72 = 5184 configurations) x 3 methods
-(P-PED_A, P-PED_B full, IM diagonal), each closed loop designed
-(:func:`mmlib.recipes.ols_gain_sets`) and its eigenvalue κ computed in stacks
+(P-PED_A, P-PED_B full, IM diagonal), the models and gains of the whole grid
+designed at once (:func:`mmlib.recipes.ols_gain_stacks`: the batched assembly
+:func:`mmlib.models.ols_batch` and the batched designs of
+:mod:`mmlib.gainmethods`) and the eigenvalue κ computed in stacks
 (:func:`mmlib.sweeps.ols_kappa_grid`).  The per-closed-loop baseline is
 :func:`mmlib.performance.ols_study` with ``time_history=False`` (one
 :func:`mmlib.recipes.ols_gains` and one :func:`mmlib.kappa.kappa_from_poles`
@@ -14,15 +16,17 @@ The floor (issue 24): the same stacked closed-loop state matrices decomposed by
 ``np.linalg.eig`` alone (with eigenvectors, which the κ of eq. 4.17 needs to
 find the pole carrying the locked mode; the time without vectors is printed
 too), timed in the same run.  A profile line splits the batched time into its
-parts: the gain designs (one model and one design per configuration, in
-Python), the stacking of the closed-loop matrices, and the batched κ (the
-decomposition and the pole choice).  The last line is
+parts: the gain designs (models and designs batched over the grid), the
+stacking of the closed-loop matrices, the batched κ (the decomposition and the
+pole choice) and the stability flag (:func:`mmlib.closedloop.not_unstable` of
+the poles that decomposition returns), and names what limits the ratio to the floor.
+The last line is
 
     ols_5deg_eigen_kappa_s=<x> per_loop_us=<y> speedup_vs_loop=<z> floor_s=<f> floor_ratio=<x/f>
 
 Run with ``.venv/bin/python benchmarks/sweeps.py`` (single-threaded BLAS is
 set here, as in the Makefile).  Targets: under 10 s on 2 cores (issue 14); floor_ratio at
-most 3 (issue 24: reached only once the gain designs are batched too).
+most 3 (issue 24, item 1: reached with the batched models and designs).
 """
 
 import os
@@ -35,6 +39,7 @@ import time  # noqa: E402
 import numpy as np  # noqa: E402
 
 from mmlib import gains, grids, kappa, performance as pf, recipes, sweeps  # noqa: E402
+from mmlib.closedloop import not_unstable  # noqa: E402
 
 GRID = grids.circle(5.0)
 METHODS = recipes.METHODS["ols"]
@@ -44,31 +49,25 @@ SAMPLE = 4  # the loop baseline runs on every 4th configuration (scaled to the g
 def _parts():
     """The batched path of :func:`mmlib.sweeps.ols_kappa_grid` in its parts, timed."""
     diag = {m: pf.OLS_MATRICES[m] == "diagonal" for m in METHODS}
+    a, c = np.repeat(GRID, len(GRID)), np.tile(GRID, len(GRID))
     t0 = time.perf_counter()
-    sets = []
-    for a in GRID:
-        for c in GRID:
-            gs = recipes.ols_gain_sets(a, c, 0.0, methods=METHODS, diagonal=diag)
-            sets += [gs[m] for m in METHODS]
+    sets = recipes.ols_gain_stacks(a, c, 0.0, methods=METHODS, diagonal=diag)
     t_design = time.perf_counter() - t0
     t0 = time.perf_counter()
-    plants = [g.plant() for g in sets]
-    groups = {}  # as mmlib.sweeps.gain_sets_kappa: one stack per plant layout and joints
-    for i, (g, m) in enumerate(zip(sets, plants)):
-        groups.setdefault((tuple(m.names), tuple(g.joints)), []).append(i)
     stacks = []
-    for members in groups.values():
-        idx = plants[members[0]].index(list(sets[members[0]].joints))
-        M = np.stack([plants[i].M for i in members])
-        K = np.stack([plants[i].K for i in members])
-        A = gains.closed_loop_matrices(M, K, np.stack([sets[i].P for i in members]),
-                                       np.stack([sets[i].D for i in members]), idx)
-        stacks.append((A, M, K))
+    for m in METHODS:  # as mmlib.sweeps.gain_stacks_kappa: one stack per method
+        g = sets[m]
+        pl = g.plant()
+        A = gains.closed_loop_matrices(pl.M, pl.K, g.P, g.D, pl.index(list(g.joints)))
+        stacks.append((A, pl.M, pl.K))
     t_stack = time.perf_counter() - t0
     t0 = time.perf_counter()
-    for A, M, K in stacks:
-        kappa.kappa_from_poles_batch(A, M, K, missing="nan")
+    bks = [kappa.kappa_from_poles_batch(A, M, K, missing="nan") for A, M, K in stacks]
     t_kappa = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    for bk in bks:
+        not_unstable(bk.poles)
+    t_stab = time.perf_counter() - t0
     t0 = time.perf_counter()
     for A, _, _ in stacks:
         np.linalg.eig(A)
@@ -78,11 +77,27 @@ def _parts():
         np.linalg.eigvals(A)
     t_vals = time.perf_counter() - t0
     shapes = ", ".join(f"{A.shape[0]} of {A.shape[1]}x{A.shape[2]}" for A, _, _ in stacks)
-    return dict(design=t_design, stack=t_stack, kappa=t_kappa, floor=t_floor,
-                eigvals=t_vals, shapes=shapes)
+    return dict(design=t_design, stack=t_stack, kappa=t_kappa, stability=t_stab,
+                floor=t_floor, eigvals=t_vals, shapes=shapes)
+
+
+def _limit(parts) -> str:
+    """What limits the batched time: the largest part beyond the floor's decomposition."""
+    beyond = dict(parts)
+    beyond["kappa"] = max(parts["kappa"] - parts["floor"], 0.0)
+    what = {"design": "the gain designs",
+            "stack": "the stacking of the closed-loop matrices",
+            "kappa": "the pole choice of kappa_from_poles_batch beyond eig (eigenvector "
+                     "checks, strain shares, overlaps)",
+            "stability": "the stability verdict on the poles"}
+    k = max(what, key=lambda x: beyond[x])
+    return f"{what[k]} ({beyond[k]:.2f} s beyond the floor)"
 
 
 def main():
+    # one configuration first: the one-off costs (reading the OLS description file,
+    # first calls into LAPACK) are not the grid's
+    sweeps.ols_kappa_grid(GRID[:1], GRID[:1], METHODS, progress=False)
     t0 = time.perf_counter()
     b = sweeps.ols_kappa_grid(GRID, GRID, METHODS, progress=False)
     t_b = time.perf_counter() - t0
@@ -105,11 +120,11 @@ def main():
     f = parts["floor"]
     print(f"floor: np.linalg.eig of the stacked closed-loop matrices ({parts['shapes']}) "
           f"{f:.2f} s ({parts['eigvals']:.2f} s without eigenvectors)")
-    total = parts["design"] + parts["stack"] + parts["kappa"]
+    keys = ("design", "stack", "kappa", "stability")
+    total = sum(parts[k] for k in keys)
     print("profile of the batched path (run again in parts): "
-          + ", ".join(f"{k} {parts[k]:.2f} s ({100 * parts[k] / total:.0f} %)"
-                      for k in ("design", "stack", "kappa"))
-          + f"; what limits it: the {'gain designs' if parts['design'] > parts['kappa'] else 'decomposition'}")
+          + ", ".join(f"{k} {parts[k]:.2f} s ({100 * parts[k] / total:.0f} %)" for k in keys)
+          + f"; what limits it: {_limit(parts)}")
     print(f"ols_5deg_eigen_kappa_s={t_b:.2f} per_loop_us={1e6 * t_b / n_loops:.0f} "
           f"speedup_vs_loop={t_l / t_b:.1f} floor_s={f:.2f} floor_ratio={t_b / f:.1f}")
 

@@ -25,7 +25,10 @@ The design functions are here, one per method family, and are the only code that
 the built inputs (models, base matrices, the virtual manipulator's Jacobian) into a
 :class:`mmlib.gains.GainSet`: :func:`design_im` (eq. 3.31-3.39, eq. 5.3) and
 :func:`design_pped` (eq. 3.20-3.24, §3.3.4, eq. 5.2), reached as
-``get(name).design``.  The callers build the models and pass the options:
+``get(name).design``, and their batched forms for a stack of configurations,
+:func:`design_im_batch` and :func:`design_pped_batch` (``get(name).design_batch``,
+returning a :class:`mmlib.gains.GainStack`), which share the formula code of the
+per-configuration designs.  The callers build the models and pass the options:
 :mod:`mmlib.recipes` for the thesis's manipulators (LAURA-SARA, OLS, VS) and
 :func:`mmlib.advise.design_gains` for a described manipulator; both take the method
 names, the options' defaults and the design from here, and dispatch on
@@ -50,12 +53,13 @@ from typing import Any, Callable, Sequence
 
 import numpy as np
 
-from .gains import (GainSet, im_gains_diagonal, im_gains_full, im_tuning_frequencies,
-                    pped_design, pped_design_axially_rigid, pped_design_principal)
+from .gains import (GainSet, GainStack, PPEDDesign, im_gains_diagonal, im_gains_full,
+                    im_tuning_frequencies, im_tuning_frequencies_batch, pped_design,
+                    pped_design_axially_rigid, pped_design_principal)
 from .structures import LinearModel
 
 __all__ = ["Option", "GainMethod", "METHODS", "DESIGN_METHODS", "get", "names", "label",
-           "design_im", "design_pped"]
+           "design_im", "design_pped", "design_im_batch", "design_pped_batch"]
 
 
 @dataclass(frozen=True)
@@ -107,6 +111,10 @@ class GainMethod:
         caller passes the method's :attr:`variant`, or a description's), :func:`design_im`
         for Impedance Matching.  :mod:`mmlib.recipes` and :func:`mmlib.advise.design_gains`
         call it as ``get(name).design(...)``.
+    design_batch : callable
+        The same design for a stack of configurations, returning a
+        :class:`mmlib.gains.GainStack`: :func:`design_pped_batch`, :func:`design_im_batch`
+        (:func:`mmlib.recipes.ols_gain_stacks` calls it as ``get(name).design_batch(...)``).
     """
 
     name: str
@@ -118,6 +126,7 @@ class GainMethod:
     options: tuple
     reference: str
     design: Callable[..., GainSet]
+    design_batch: Callable[..., GainStack] | None = None
 
     def option(self, name: str) -> Option:
         """The option ``name`` (``KeyError`` naming the method's options otherwise)."""
@@ -210,21 +219,73 @@ def design_im(full: LinearModel, locked: LinearModel, joints: Sequence[str], *, 
     Van Vliet (1997), §3.4.1-3.4.2, eq. 3.31-3.39, eq. 5.3.
     """
     _check_choice("matrices", matrices, _IM_MATRICES.choices)
+    w = im_tuning_frequencies(locked, 2 if matrices == "diagonal" else 1, reduction=reduction)
+    act, P, D, held = _im_gains(full, w, joints, matrices=matrices, zeta=zeta, M_rr=M_rr)
+    return GainSet("im", act, P, D, held, dict(omega_tuned=w), model=full)
+
+
+def _im_gains(full, w: np.ndarray, joints: Sequence[str], *, matrices: str, zeta: float,
+              M_rr: np.ndarray | None):
+    """IM gains from the tuning frequencies ``w`` (last axis): one configuration or a stack.
+
+    ``full`` is a model (:class:`LinearModel`) or a stack of them
+    (:class:`mmlib.models.ModelStack`) with ``w`` of shape ``(N, k)``.  Returns the
+    active joints, ``P``, ``D`` and the locked joints (eq. 3.32, 3.33-3.39).
+    """
     joints = list(joints)
-    if matrices == "diagonal":
-        w = im_tuning_frequencies(locked, 2, reduction=reduction)
-        act = joints[:2]
-        if M_rr is None:
-            idx = full.index(act)
-            M_rr = full.M[np.ix_(idx, idx)]
-        P, D = im_gains_diagonal(M_rr, w[0], w[1], zeta)
-        return GainSet("im", act, P, D, joints[2:], dict(omega_tuned=w), model=full)
-    w = im_tuning_frequencies(locked, 1, reduction=reduction)
+    act, held = (joints[:2], joints[2:]) if matrices == "diagonal" else (joints, [])
     if M_rr is None:
-        idx = full.index(joints)
-        M_rr = full.M[np.ix_(idx, idx)]
-    P, D = im_gains_full(M_rr, w[0], zeta)
-    return GainSet("im", joints, P, D, [], dict(omega_tuned=w), model=full)
+        idx = full.index(act)
+        M_rr = full.M[..., idx, :][..., idx]
+    M_rr = np.asarray(M_rr, float)
+    if w.ndim == 2 and M_rr.ndim == 2:  # one M_rr given for the stack (VS, eq. 5.3)
+        M_rr = np.broadcast_to(M_rr, (w.shape[0],) + M_rr.shape)
+    if matrices == "diagonal":
+        P, D = im_gains_diagonal(M_rr, w[..., 0], w[..., 1], zeta)
+    else:
+        P, D = im_gains_full(M_rr, w[..., 0], zeta)
+    return act, P, D, held
+
+
+def design_im_batch(full, locked, joints: Sequence[str], *, matrices: str, zeta: float,
+                    reduction: float, M_rr: np.ndarray | None = None) -> GainStack:
+    """:func:`design_im` for a stack of configurations at once (§3.4.1-3.4.2).
+
+    The tuning frequencies of every configuration in one batched eigenvalue
+    problem (:func:`mmlib.gains.im_tuning_frequencies_batch`), then the gains of
+    eq. 3.32 or eq. 3.33-3.39 element by element over the stack (the same
+    :func:`mmlib.gains.im_gains_full`, :func:`mmlib.gains.im_gains_diagonal` as
+    :func:`design_im`).
+
+    Parameters
+    ----------
+    full, locked : ModelStack
+        :class:`mmlib.models.ModelStack` of the configurations, micro-manipulator
+        free and locked (:meth:`mmlib.models.ModelStack.drop`).
+    joints, matrices, zeta, reduction, M_rr
+        As :func:`design_im`; ``M_rr`` one matrix for all or a stack.
+
+    Returns
+    -------
+    GainStack
+        Method ``"im"``, ``info["omega_tuned"]`` of shape ``(N, k)`` (rad/s),
+        ``model`` ``full``.
+
+    Raises
+    ------
+    ValueError
+        For an unknown ``matrices``, or where diagonal IM has no real solution
+        (eq. 3.37), naming the first such configuration.
+
+    References
+    ----------
+    Van Vliet (1997), §3.4.1-3.4.2, eq. 3.31-3.39, eq. 5.3.
+    """
+    _check_choice("matrices", matrices, _IM_MATRICES.choices)
+    w = im_tuning_frequencies_batch(locked, 2 if matrices == "diagonal" else 1,
+                                    reduction=reduction)
+    act, P, D, held = _im_gains(full, w, joints, matrices=matrices, zeta=zeta, M_rr=M_rr)
+    return GainStack("im", act, P, D, held, dict(omega_tuned=w), model=full)
 
 
 def design_pped(base_M: np.ndarray, base_K: np.ndarray, m_r: float, J: np.ndarray,
@@ -288,20 +349,71 @@ def design_pped(base_M: np.ndarray, base_K: np.ndarray, m_r: float, J: np.ndarra
     ----------
     Van Vliet (1997), §3.3.2-3.3.4, eq. 3.20-3.24, §5.1.2 (eq. 5.2), §6.2.1, Appendix B.
     """
+    d = _pped(base_M, base_K, m_r, J, variant=variant, matrices=matrices,
+              axially_rigid=axially_rigid, y_index=y_index, decouple=decouple)
+    return GainSet(name, list(joints), d.P, d.D, [], dict(design=d), model=model)
+
+
+def _pped(base_M, base_K, m_r, J, *, variant, matrices, axially_rigid, y_index,
+          decouple) -> PPEDDesign:
+    """The P-PED design of :func:`design_pped`; ``J`` of one configuration or a stack.
+
+    The principal directions and the Appendix B gains per direction depend on the
+    base only, so a stack of Jacobians (shape ``(N, 2, n)``) shares them and only
+    eq. 3.20 is evaluated per configuration (:func:`mmlib.gains.pped_joint_gains`).
+    """
     _check_choice("matrices", matrices, _PPED_MATRICES.choices)
     diagonal = matrices == "diagonal"
     if axially_rigid:
         if not decouple:
             raise ValueError("decouple=False is for a base with both translations; behind an "
                              "axially rigid link the principal directions are given (§5.1.1)")
-        d = pped_design_axially_rigid(base_M, base_K, m_r, J, y_index=y_index, variant=variant,
-                                      diagonal=diagonal)
-    elif decouple:
-        d = pped_design(base_M, base_K, m_r, J, variant=variant, diagonal=diagonal)
-    else:
-        d = pped_design_principal(np.eye(2), np.diag(base_M)[:2], np.diag(base_K)[:2], m_r, J,
-                                  variant=variant, diagonal=diagonal)
-    return GainSet(name, list(joints), d.P, d.D, [], dict(design=d), model=model)
+        return pped_design_axially_rigid(base_M, base_K, m_r, J, y_index=y_index,
+                                         variant=variant, diagonal=diagonal)
+    if decouple:
+        return pped_design(base_M, base_K, m_r, J, variant=variant, diagonal=diagonal)
+    return pped_design_principal(np.eye(2), np.diag(base_M)[:2], np.diag(base_K)[:2], m_r, J,
+                                 variant=variant, diagonal=diagonal)
+
+
+def design_pped_batch(base_M: np.ndarray, base_K: np.ndarray, m_r: float, J: np.ndarray,
+                      joints: Sequence[str], *, variant: str, matrices: str, axially_rigid: bool,
+                      y_index: int = 0, decouple: bool = True, name: str = "pped",
+                      model=None) -> GainStack:
+    """:func:`design_pped` for a stack of configurations at once (§3.3.2-3.3.4).
+
+    One base (its principal directions and the Appendix B optimum per direction,
+    eq. 3.21-3.24, computed once) and a stack of virtual-manipulator Jacobians:
+    ``P = J^T K_r J``, ``D = J^T C_r J`` (eq. 3.20) for every configuration in one
+    batched product (:func:`mmlib.gains.pped_joint_gains`, the function
+    :func:`design_pped` uses).
+
+    Parameters
+    ----------
+    base_M, base_K, m_r, joints, variant, matrices, axially_rigid, y_index, decouple, name
+        As :func:`design_pped`.
+    J : ndarray, shape (N, 2, n)
+        Virtual manipulator Jacobians (:func:`mmlib.gains.virtual_jacobian` of the
+        stacked angles, eq. 3.8-3.11).
+    model : ModelStack, optional
+        The complete models of the configurations (micro-manipulator free).
+
+    Returns
+    -------
+    GainStack
+        ``info["design"]`` the :class:`mmlib.gains.PPEDDesign` with stacked ``J_cm``,
+        ``P``, ``D``; no joint locked.
+
+    References
+    ----------
+    Van Vliet (1997), §3.3.2-3.3.4, eq. 3.20-3.24, §5.1.2 (eq. 5.2), §6.2.1, Appendix B.
+    """
+    J = np.asarray(J, float)
+    if J.ndim != 3:
+        raise ValueError(f"J must be a stack of shape (N, 2, n), got {J.shape}")
+    d = _pped(base_M, base_K, m_r, J, variant=variant, matrices=matrices,
+              axially_rigid=axially_rigid, y_index=y_index, decouple=decouple)
+    return GainStack(name, list(joints), d.P, d.D, [], dict(design=d), model=model)
 
 
 #: The registry, in the order tables list the methods.
@@ -311,14 +423,14 @@ METHODS: dict[str, GainMethod] = {m.name: m for m in (
                        "'both' base translations (§3.3.4, last paragraph; the experiments); "
                        "behind an axially rigid link 'A' or 'B' (then the variant's own name)",
                        ("both", "A", "B")), _PPED_MATRICES),
-               "§3.3.2-3.3.4, eq. 3.20-3.24, Appendix B", design_pped),
+               "§3.3.2-3.3.4, eq. 3.20-3.24, Appendix B", design_pped, design_pped_batch),
     GainMethod("pped_a", "P-PED_A", "pped", "A", "axially_rigid", _PPED_JOINTS,
-               (_PPED_MATRICES,), "§3.3.4, §5.1.2, eq. 5.2", design_pped),
+               (_PPED_MATRICES,), "§3.3.4, §5.1.2, eq. 5.2", design_pped, design_pped_batch),
     GainMethod("pped_b", "P-PED_B", "pped", "B", "axially_rigid", _PPED_JOINTS,
-               (_PPED_MATRICES,), "§3.3.4, §5.1.2, eq. 5.2", design_pped),
+               (_PPED_MATRICES,), "§3.3.4, §5.1.2, eq. 5.2", design_pped, design_pped_batch),
     GainMethod("im", "Impedance Matching", "im", None, "any",
                "diagonal: the first two micro joints (the others locked); full: every micro joint",
-               _IM_OPTIONS, "§3.4.1-3.4.2, eq. 3.31-3.39, eq. 5.3", design_im),
+               _IM_OPTIONS, "§3.4.1-3.4.2, eq. 3.31-3.39, eq. 5.3", design_im, design_im_batch),
 )}
 #: The names a description's ``[design] methods`` lists (the variant is an option there).
 DESIGN_METHODS = ("im", "pped")

@@ -19,7 +19,14 @@ are in :mod:`mmlib.recipes`):
   poles of ``M q'' + D' q' + (K + P') q = 0`` with joint gains on chosen
   coordinates;
 * :class:`GainSet` -- the gains of one manipulator configuration and method,
-  with the model they were designed on.
+  with the model they were designed on; :class:`GainStack` -- the same for a
+  stack of configurations (the batched designs of :mod:`mmlib.gainmethods`).
+
+:func:`im_gains_full`, :func:`im_gains_diagonal`, :func:`virtual_jacobian`,
+:func:`pped_joint_gains` (and so :func:`pped_design_principal`,
+:func:`pped_design_axially_rigid`) take one configuration or, with a leading
+axis, a stack of them: one formula for both.  :func:`im_tuning_frequencies_batch`
+is :func:`im_tuning_frequencies` for a stack.
 
 References
 ----------
@@ -52,7 +59,9 @@ __all__ = [
     "pped_design_principal",
     "pped_design_axially_rigid",
     "im_tuning_frequencies",
+    "im_tuning_frequencies_batch",
     "GainSet",
+    "GainStack",
     "ClosedLoop",
     "closed_loop",
     "closed_loop_matrices",
@@ -75,7 +84,37 @@ def im_objective(mu, zeta):
     return mu * zeta / (mu**2 * (mu**2 - 1.0) ** 2 + 4.0 * zeta**2)
 
 
-def im_gains_full(M_rr: np.ndarray, omega_e: float, zeta: float = 0.5):
+def _check_spd(name: str, A: np.ndarray) -> None:
+    """:func:`mmlib.modal.check_symmetric_pd` of one matrix, or of each of a stack (N, n, n)."""
+    A = np.asarray(A, dtype=float)
+    if A.ndim != 3:
+        check_symmetric_pd(name, A)
+        return
+    if A.shape[1] != A.shape[2]:
+        raise ValueError(f"{name} must be a stack of square matrices, got shape {A.shape}")
+    if not np.all(np.isfinite(A)):
+        raise ValueError(f"{name} contains non-finite entries")
+    scale = np.maximum(np.abs(A).max(axis=(1, 2)), 1e-300)
+    asym = np.abs(A - np.swapaxes(A, 1, 2)).max(axis=(1, 2))
+    w = np.linalg.eigvalsh(A).min(axis=1)  # the rules of check_symmetric_pd, per matrix
+    bad = np.flatnonzero((asym > 1e-9 * scale) | (w <= 1e-14 * scale))
+    if bad.size:
+        i = int(bad[0])
+        check_symmetric_pd(f"{name}[{i}]", A[i])  # raises, naming what is wrong
+
+
+def _check_positive_array(name: str, x) -> np.ndarray:
+    """:func:`mmlib.structures.check_positive` of a scalar, or of every entry of an array."""
+    x = np.asarray(x, float)
+    if x.ndim == 0:
+        return np.asarray(check_positive(name, float(x)))
+    bad = np.flatnonzero(~(np.isfinite(x) & (x > 0)))
+    if bad.size:
+        check_positive(f"{name}[{int(bad[0])}]", float(x.ravel()[bad[0]]))
+    return x
+
+
+def im_gains_full(M_rr: np.ndarray, omega_e, zeta: float = 0.5):
     """Full Impedance Matching gain matrices, eq. 3.32.
 
     ``P = M_rr omega_e^2``, ``D = 2 zeta M_rr omega_e``: every closed-loop
@@ -83,37 +122,52 @@ def im_gains_full(M_rr: np.ndarray, omega_e: float, zeta: float = 0.5):
 
     Parameters
     ----------
-    M_rr : ndarray, shape (n, n)
-        Micro-manipulator mass matrix block (symmetric positive definite).
-    omega_e : float
-        Tuned frequency (rad/s), normally the dominant (first) frequency.
+    M_rr : ndarray, shape (n, n) or (N, n, n)
+        Micro-manipulator mass matrix block (symmetric positive definite); a
+        leading axis stacks configurations.
+    omega_e : float or ndarray, shape (N,)
+        Tuned frequency (rad/s), normally the dominant (first) frequency; one
+        per configuration for a stack.
     zeta : float
         Damping ratio (default 0.5, §6.2.2).
 
     Returns
     -------
     P, D : ndarray
+        Shaped as ``M_rr``.
+
+    References
+    ----------
+    Van Vliet (1997), eq. 3.32, eq. 5.3.
     """
-    check_symmetric_pd("M_rr", M_rr)
-    w = check_positive("omega_e", omega_e)
-    z = check_positive("zeta", zeta)
+    _check_spd("M_rr", M_rr)
     M = np.asarray(M_rr, float)
+    w = _check_positive_array("omega_e", omega_e)
+    z = check_positive("zeta", zeta)
+    if M.ndim == 3:
+        w = np.broadcast_to(w, M.shape[:1])[:, None, None]
+    elif w.ndim:
+        raise ValueError("one M_rr takes one omega_e")
+    else:
+        w = float(w)
     return M * w**2, 2.0 * z * M * w
 
 
-def im_gains_diagonal(M_rr: np.ndarray, omega_1: float, omega_2: float, zeta: float = 0.5, *,
+def im_gains_diagonal(M_rr: np.ndarray, omega_1, omega_2, zeta: float = 0.5, *,
                       root: str = "rule_of_thumb"):
     """Diagonal two-joint Impedance Matching gains, eq. 3.33-3.39.
 
     Chooses ``p_1, p_2`` so that the two closed-loop frequencies of the
     micro-manipulator (base fixed, eq. 3.36) are ``omega_1`` and
-    ``omega_2``, then ``d_i = 2 zeta sqrt(m_ii p_i)`` (eq. 3.39).
+    ``omega_2``, then ``d_i = 2 zeta sqrt(m_ii p_i)`` (eq. 3.39).  For one
+    configuration or, with a leading axis, a stack of them at once (the
+    same formula, element by element).
 
     Parameters
     ----------
-    M_rr : ndarray, shape (2, 2)
+    M_rr : ndarray, shape (2, 2) or (N, 2, 2)
         Mass matrix of the two active joints.
-    omega_1, omega_2 : float
+    omega_1, omega_2 : float or ndarray, shape (N,)
         Tuned frequencies (rad/s), e.g. the first two LAURA-SARA frequencies
         with SARA locked, reduced by 7 % for the experiments (§3.4.2).
     zeta : float
@@ -129,51 +183,67 @@ def im_gains_diagonal(M_rr: np.ndarray, omega_1: float, omega_2: float, zeta: fl
 
     Returns
     -------
-    P, D : ndarray, shape (2, 2)
+    P, D : ndarray, shape (2, 2) or (N, 2, 2)
         Diagonal gain matrices.
 
     Raises
     ------
     ValueError
         If the requested pair has no real solution (negative discriminant of
-        eq. 3.37), naming the frequencies.
+        eq. 3.37), naming the frequencies (and, for a stack, the first
+        configuration without one).
 
     References
     ----------
     Van Vliet (1997), eq. 3.33-3.39.
     """
-    check_symmetric_pd("M_rr", M_rr)
+    _check_spd("M_rr", M_rr)
     M = np.asarray(M_rr, float)
-    if M.shape != (2, 2):
+    if M.shape[-2:] != (2, 2):
         raise ValueError(f"M_rr must be 2x2 for the diagonal IM solution, got {M.shape}")
-    w1 = check_positive("omega_1", omega_1)
-    w2 = check_positive("omega_2", omega_2)
+    stack = M.ndim == 3
+    w1 = _check_positive_array("omega_1", omega_1)
+    w2 = _check_positive_array("omega_2", omega_2)
+    if not stack and (w1.ndim or w2.ndim):
+        raise ValueError("one M_rr takes one omega_1 and one omega_2")
+    if stack:
+        w1, w2 = np.broadcast_to(w1, M.shape[:1]), np.broadcast_to(w2, M.shape[:1])
     z = check_positive("zeta", zeta)
+    if root not in ("rule_of_thumb", "printed", "other"):
+        raise ValueError(f"root must be 'rule_of_thumb', 'printed' or 'other', got {root!r}")
     N = np.linalg.inv(M)
-    n11, n22, n12 = N[0, 0], N[1, 1], N[0, 1]
+    n11, n22, n12 = N[..., 0, 0], N[..., 1, 1], N[..., 0, 1]
     l1, l2 = w1**2, w2**2
     det = n11 * n22 - n12**2
     disc = (l1 + l2) ** 2 - 4.0 * n11 * n22 * l1 * l2 / det
-    if disc < 0:
+    bad = np.flatnonzero(np.atleast_1d(disc < 0))
+    if bad.size:
+        i = int(bad[0])
+        at = f"configuration {i}: " if stack else ""
+        a, b, d = (float(np.atleast_1d(x)[i]) for x in (w1, w2, disc))
         raise ValueError(
-            f"no real diagonal IM gains place the frequencies at omega_1 = {w1:.4g} and "
-            f"omega_2 = {w2:.4g} rad/s: eq. 3.37 discriminant is {disc:.4g} < 0 "
-            f"(the ratio omega_2/omega_1 = {w2 / w1:.4g} is too close to 1 for this M_rr)")
+            f"{at}no real diagonal IM gains place the frequencies at omega_1 = {a:.4g} and "
+            f"omega_2 = {b:.4g} rad/s: eq. 3.37 discriminant is {d:.4g} < 0 "
+            f"(the ratio omega_2/omega_1 = {b / a:.4g} is too close to 1 for this M_rr)")
     r = np.sqrt(disc)
     printed = ((l1 + l2 - r) / (2 * n11), (l1 + l2 + r) / (2 * n22))
     other = ((l1 + l2 + r) / (2 * n11), (l1 + l2 - r) / (2 * n22))
+    m11, m22 = M[..., 0, 0], M[..., 1, 1]
     if root == "printed":
-        p = printed
+        use_printed = np.ones(np.shape(m11), bool)
     elif root == "other":
-        p = other
-    elif root == "rule_of_thumb":
-        big = 0 if M[0, 0] >= M[1, 1] else 1
-        small = 1 - big
-        p = printed if printed[big] / M[big, big] <= printed[small] / M[small, small] else other
-    else:
-        raise ValueError(f"root must be 'rule_of_thumb', 'printed' or 'other', got {root!r}")
-    P = np.diag(p)
-    D = np.diag([2 * z * np.sqrt(M[0, 0] * p[0]), 2 * z * np.sqrt(M[1, 1] * p[1])])
+        use_printed = np.zeros(np.shape(m11), bool)
+    else:  # the joint with the larger m_ii (joint 1 on a tie) gets the lower p_i / m_ii
+        u1, u2 = printed[0] / m11, printed[1] / m22
+        first = m11 >= m22
+        use_printed = np.where(first, u1, u2) <= np.where(first, u2, u1)
+    p = [np.where(use_printed, printed[k], other[k]) for k in (0, 1)]
+    d = [2 * z * np.sqrt(m11 * p[0]), 2 * z * np.sqrt(m22 * p[1])]
+    P = np.zeros(M.shape)
+    D = np.zeros(M.shape)
+    for k in (0, 1):
+        P[..., k, k] = p[k]
+        D[..., k, k] = d[k]
     return P, D
 
 
@@ -204,7 +274,7 @@ def virtual_link_lengths(masses: Sequence[float], r_cg: Sequence[float],
     return (m * r + outboard * L) / total
 
 
-def virtual_jacobian(Lv: Sequence[float], angles: Sequence[float], *, base_angle: float = 0.0,
+def virtual_jacobian(Lv: Sequence[float], angles, *, base_angle: float = 0.0,
                      degrees: bool = False) -> np.ndarray:
     """Virtual manipulator Jacobian ``J_cm`` (2 x n), eq. 3.11.
 
@@ -212,8 +282,9 @@ def virtual_jacobian(Lv: Sequence[float], angles: Sequence[float], *, base_angle
     ----------
     Lv : sequence of float
         Virtual link lengths (:func:`virtual_link_lengths`).
-    angles : sequence of float
-        Nominal relative joint angles.
+    angles : array_like, shape (n,) or (N, n)
+        Nominal relative joint angles; a leading axis stacks configurations
+        (then ``J_cm`` has shape ``(N, 2, n)``).
     base_angle : float
         Orientation of the first joint's zero direction in the frame in which
         ``J_cm`` is expressed (0 for the SARA base frame).
@@ -225,13 +296,13 @@ def virtual_jacobian(Lv: Sequence[float], angles: Sequence[float], *, base_angle
     Van Vliet (1997), eq. 3.11-3.14.
     """
     conv = np.pi / 180.0 if degrees else 1.0
-    th = base_angle * conv + np.cumsum(np.asarray(angles, float) * conv)
+    th = base_angle * conv + np.cumsum(np.asarray(angles, float) * conv, axis=-1)
     Lv = np.asarray(Lv, float)
     n = len(Lv)
-    J = np.zeros((2, n))
+    J = np.zeros(th.shape[:-1] + (2, n))
     for j in range(n):
-        J[0, j] = -np.sum(Lv[j:] * np.sin(th[j:]))
-        J[1, j] = np.sum(Lv[j:] * np.cos(th[j:]))
+        J[..., 0, j] = -np.sum(Lv[j:] * np.sin(th[..., j:]), axis=-1)
+        J[..., 1, j] = np.sum(Lv[j:] * np.cos(th[..., j:]), axis=-1)
     return J
 
 
@@ -241,25 +312,36 @@ def pped_joint_gains(J_cm: np.ndarray, K_r: np.ndarray, C_r: np.ndarray, *,
 
     Parameters
     ----------
-    J_cm : ndarray, shape (2, n)
-    K_r, C_r : ndarray, shape (2, 2)
+    J_cm : ndarray, shape (2, n) or (N, 2, n)
+        A leading axis stacks configurations (then ``P``, ``D`` are (N, n, n)).
+    K_r, C_r : ndarray, shape (2, 2) or (N, 2, 2)
         Cartesian spring and damper gains in the frame of ``J_cm`` (diagonal
         in the principal directions; transformed by eq. 3.24 otherwise).
     diagonal : bool
         Keep only the diagonal of ``P`` and ``D`` (§3.3.4, used in the
         experiments).
+
+    References
+    ----------
+    Van Vliet (1997), eq. 3.20, §3.3.4.
     """
     J = np.asarray(J_cm, float)
     K_r = np.asarray(K_r, float)
     C_r = np.asarray(C_r, float)
-    P = J.T @ K_r @ J
-    D = J.T @ C_r @ J
+    Jt = np.swapaxes(J, -1, -2)
+    P = Jt @ K_r @ J
+    D = Jt @ C_r @ J
     # entries that are round-off of an exact zero (cos^2(90 deg) ~ 4e-33) become zero, so
-    # that a joint without gain is exactly free
+    # that a joint without gain is exactly free (the scale per configuration)
+    jmax = np.maximum(np.abs(J).max(axis=(-2, -1)), 1e-300)
     for X, G in ((P, K_r), (D, C_r)):
-        X[np.abs(X) < 1e-13 * np.abs(G).max() * max(np.abs(J).max(), 1e-300) ** 2] = 0.0
+        tol = 1e-13 * np.abs(G).max(axis=(-2, -1)) * jmax ** 2
+        X[np.abs(X) < np.asarray(tol)[..., None, None]] = 0.0
     if diagonal:
-        P, D = np.diag(np.diag(P)), np.diag(np.diag(D))
+        k = np.arange(P.shape[-1])
+        Pd, Dd = np.zeros(P.shape), np.zeros(D.shape)
+        Pd[..., k, k], Dd[..., k, k] = P[..., k, k], D[..., k, k]
+        P, D = Pd, Dd
     return P, D
 
 
@@ -556,6 +638,54 @@ def im_tuning_frequencies(locked_model, n: int = 2, *, reduction: float = 0.0) -
     return w * (1.0 - reduction)
 
 
+def im_tuning_frequencies_batch(locked, n: int = 2, *, reduction: float = 0.0) -> np.ndarray:
+    """:func:`im_tuning_frequencies` for a stack of locked models at once (§3.4.1-3.4.2).
+
+    The first ``n`` frequencies of ``K v = w^2 M v`` per configuration, by one
+    batched Cholesky reduction (``L^-1 K L^-T``, ``M = L L^T``) and one batched
+    symmetric eigenvalue problem instead of :func:`mmlib.modal.modes` per
+    configuration; the same numbers to rounding (``tests/test_batched.py``).
+
+    Parameters
+    ----------
+    locked : ModelStack or LinearModel
+        Anything with ``M`` and ``K`` of shape ``(N, m, m)`` (or ``(m, m)``): the
+        micro-manipulator joints dropped (:meth:`mmlib.models.ModelStack.drop`).
+    n : int
+    reduction : float
+        Fraction in [0, 1).
+
+    Returns
+    -------
+    ndarray, shape (N, n)
+        Rad/s.
+
+    Raises
+    ------
+    ValueError
+        If some ``M`` is not positive definite, naming the first.
+
+    References
+    ----------
+    Van Vliet (1997), §3.4.1-3.4.2.
+    """
+    if not (0.0 <= reduction < 1.0):
+        raise ValueError(f"reduction must be in [0, 1), got {reduction!r}")
+    M = np.asarray(locked.M, float)
+    M = M[None] if M.ndim == 2 else M
+    K = np.broadcast_to(np.asarray(locked.K, float), M.shape)
+    try:
+        L = np.linalg.cholesky(M)
+    except np.linalg.LinAlgError:
+        _check_spd("M", M)  # names the first matrix that is not positive definite
+        raise
+    Li = np.linalg.inv(L)
+    w2 = np.linalg.eigvalsh(Li @ K @ np.swapaxes(Li, 1, 2))
+    # rigid-body (zero-stiffness) modes come out as round-off of either sign (as modes)
+    w = 2 * np.pi * (np.sqrt(np.clip(w2, 0, None)) / (2 * np.pi))[:, :n]
+    return w * (1.0 - reduction)
+
+
 # --------------------------------------------------------------------------
 # the gains of one configuration
 # --------------------------------------------------------------------------
@@ -618,6 +748,66 @@ class GainSet:
         m = self.plant(model)
         return closed_loop(m.M, m.K, self.P, self.D, m.index(self.joints),
                            require_stable=require_stable)
+
+
+@dataclass
+class GainStack:
+    """Joint gains of one method at ``N`` configurations: a stack of :class:`GainSet`.
+
+    Built by the batched designs (:func:`mmlib.gainmethods.design_im_batch`,
+    :func:`mmlib.gainmethods.design_pped_batch`) for sweeps over configurations;
+    the same gains as the :class:`GainSet` of each configuration.
+
+    Attributes
+    ----------
+    method : str
+    joints : list of str
+        Coordinates the gains act on (the same in every configuration).
+    P, D : ndarray, shape (N, r, r)
+        Proportional and derivative gains per configuration.
+    locked : list of str
+        Micro-manipulator coordinates held at their nominal value (dropped in
+        the closed loop), as :attr:`GainSet.locked`.
+    info : dict
+        Intermediate quantities, stacked (``omega_tuned`` of shape (N, k), a
+        :class:`PPEDDesign` with stacked ``J_cm``, ``P``, ``D``).
+    model : ModelStack, optional
+        The models the gains were designed for (:class:`mmlib.models.ModelStack`),
+        micro-manipulator free.
+    """
+
+    method: str
+    joints: list
+    P: np.ndarray
+    D: np.ndarray
+    locked: list
+    info: dict
+    model: object = field(default=None, repr=False, compare=False)
+
+    def __len__(self) -> int:
+        return self.P.shape[0]
+
+    def plant(self, model=None):
+        """The models the gains act on (default :attr:`model`), ``locked`` dropped."""
+        m = self.model if model is None else model
+        if m is None:
+            raise ValueError("this GainStack carries no model: pass the model stack with its "
+                             "micro-manipulator free")
+        return m.drop(self.locked) if self.locked else m
+
+    def gain_set(self, i: int) -> GainSet:
+        """Configuration ``i`` as a :class:`GainSet` (its model without frames)."""
+        info = {}
+        for k, v in self.info.items():
+            if isinstance(v, PPEDDesign):
+                v = PPEDDesign(v.Z, v.m_hat, v.k_hat, v.k_r_hat, v.c_r_hat, v.K_r, v.C_r,
+                               v.J_cm[i], v.P[i], v.D[i])
+            elif isinstance(v, np.ndarray) and v.ndim and v.shape[0] == len(self):
+                v = v[i]
+            info[k] = v
+        model = None if self.model is None else self.model.model(i)
+        return GainSet(self.method, list(self.joints), self.P[i], self.D[i], list(self.locked),
+                       info, model=model)
 
 
 def closed_loop_matrices(M: np.ndarray, K: np.ndarray, P: np.ndarray, D: np.ndarray,

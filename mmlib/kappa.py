@@ -308,13 +308,22 @@ def fit_decay(t, V, *, t_start: float | None = None, t_end: float | None = None,
             kap, W = p[0] / T, p[1] / T
             return basis(kap, W) @ p[2:] - y
 
+        def jac(p):
+            # the exact derivatives of resid: d/dp0 = -tau f / T and d/dp1 = tau
+            # e (c cos - b sin) / T, f the decaying part; d/d(a, b, c, d) = the basis
+            kap, W = p[0] / T, p[1] / T
+            B = basis(kap, W)
+            f = B[:, :3] @ p[2:5]
+            dW = tau * (p[4] * B[:, 1] - p[3] * B[:, 2])
+            return np.column_stack([-tau * f / T, dW / T, B])
+
         # kappa >= 0 and Omega within 30 % of the spectral estimate keep the
         # fit on the oscillation that the window shows
         lb = np.full(p0.size, -np.inf)
         ub = np.full(p0.size, np.inf)
         lb[0], lb[1], ub[1] = 0.0, 0.7 * Omega * T, 1.3 * Omega * T
         p0[0] = np.clip(p0[0], 0.0, None)
-        sol = least_squares(resid, p0, bounds=(lb, ub), method="trf", x_scale="jac")
+        sol = least_squares(resid, p0, jac=jac, bounds=(lb, ub), method="trf", x_scale="jac")
         J = sol.jac
         r = sol.fun
         dof = max(y.size - p0.size, 1)
@@ -501,12 +510,16 @@ class BatchKappa:
         ``2 sigma`` of the dominant pole (1/s).
     pole : ndarray of complex
     freq_hz, zeta : ndarray
+    poles : ndarray of complex, shape (N, 2n)
+        Every pole of each closed loop (the decomposition the κ came from), for a
+        stability verdict (:func:`mmlib.closedloop.verdict`) without a second one.
     """
 
     kappa: np.ndarray
     pole: np.ndarray
     freq_hz: np.ndarray
     zeta: np.ndarray
+    poles: np.ndarray
 
 
 def kappa_from_poles_batch(A, M, K, *, dominant: str = "first_mode", e_idx=None, mode: int = 0,
@@ -606,7 +619,7 @@ def kappa_from_poles_batch(A, M, K, *, dominant: str = "first_mode", e_idx=None,
         k = np.argmin(np.where(ok, s.imag, np.inf), axis=1)
     sk = s[np.arange(N), k]
     sk[bad] = np.nan
-    return BatchKappa(2 * (-sk.real), sk, sk.imag / (2 * np.pi), -sk.real / np.abs(sk))
+    return BatchKappa(2 * (-sk.real), sk, sk.imag / (2 * np.pi), -sk.real / np.abs(sk), s)
 
 
 # --------------------------------------------------------------------------

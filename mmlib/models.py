@@ -98,6 +98,8 @@ __all__ = [
     "ols_parameters",
     "OLS_COORDINATES",
     "ols",
+    "ModelStack",
+    "ols_batch",
 ]
 
 #: The 13 coordinates of Table 2.3, in order.
@@ -987,14 +989,7 @@ def ols(theta_S1: float = 0.0, theta_S2: float = 0.0, theta_S3: float = 0.0, *,
     conv = np.pi / 180.0 if degrees else 1.0
     t1, t2, t3 = (float(a) * conv for a in (theta_S1, theta_S2, theta_S3))
     b = p.bodies
-    fl = p.link
-    asm = Assembly(["x_b"] + OLS_COORDINATES)
-    g = asm.ground_frame("ground")
-    S0 = asm.free_frame("S0", (fl.total_length, 0.0), 0.0, "x_b", "y_b", "theta_b")
-    asm.add_beam("link", g, S0, length=fl.length, E=fl.E, A=fl.A, I=fl.I,
-                 mass_per_length=fl.density * fl.A, proximal_ext=fl.proximal_ext,
-                 distal_ext=fl.distal_ext)
-    asm.add_body(S0, b["SARA0"].mass, b["SARA0"].r_cg, b["SARA0"].I_cg)
+    asm, S0 = _ols_base_assembly(p)
     S1 = asm.child_frame("S1", S0, (b["SARA0"].L, 0.0), rel_angle=t1, theta_rel="theta_S1")
     S2 = asm.child_frame("S2", S1, (b["SARA1"].L, 0.0), rel_angle=t2, theta_rel="theta_S2")
     S3 = asm.child_frame("S3", S2, (b["SARA2"].L, 0.0), rel_angle=t3, theta_rel="theta_S3")
@@ -1005,3 +1000,198 @@ def ols(theta_S1: float = 0.0, theta_S2: float = 0.0, theta_S3: float = 0.0, *,
     if sara != "full":
         model = model.drop(SARA_JOINTS)
     return model
+
+
+def _ols_base_assembly(p: OLSParameters) -> tuple[Assembly, Frame]:
+    """The angle-independent part of :func:`ols`: the link and the SARA0 body (§5.2.1).
+
+    Coordinates ``[x_b] + OLS_COORDINATES``; returns the assembly and the SARA
+    base frame ``S0`` the arm hangs on.
+    """
+    b = p.bodies
+    fl = p.link
+    asm = Assembly(["x_b"] + OLS_COORDINATES)
+    g = asm.ground_frame("ground")
+    S0 = asm.free_frame("S0", (fl.total_length, 0.0), 0.0, "x_b", "y_b", "theta_b")
+    asm.add_beam("link", g, S0, length=fl.length, E=fl.E, A=fl.A, I=fl.I,
+                 mass_per_length=fl.density * fl.A, proximal_ext=fl.proximal_ext,
+                 distal_ext=fl.distal_ext)
+    asm.add_body(S0, b["SARA0"].mass, b["SARA0"].r_cg, b["SARA0"].I_cg)
+    return asm, S0
+
+
+@dataclass
+class ModelStack:
+    """Linearised models of one manipulator at ``N`` configurations: stacked ``M``, ``K``.
+
+    The batched counterpart of :class:`mmlib.structures.LinearModel` (same
+    coordinates in every configuration), for sweeps over configurations
+    (:func:`ols_batch`).  No frames are kept.
+
+    Attributes
+    ----------
+    names : list of str
+        Coordinate names.
+    M, K : ndarray, shape (N, n, n)
+        Symmetric mass and stiffness per configuration (``K`` may be a
+        read-only broadcast view where it does not depend on the configuration).
+    info : dict
+        Build options (e.g. ``theta_S_deg`` of shape ``(N, 3)``).
+    """
+
+    names: list[str]
+    M: np.ndarray
+    K: np.ndarray
+    info: dict = field(default_factory=dict)
+
+    @property
+    def n(self) -> int:
+        """Number of coordinates."""
+        return len(self.names)
+
+    def __len__(self) -> int:
+        return self.M.shape[0]
+
+    def index(self, names) -> list[int]:
+        """Indices of the named coordinates (as :meth:`LinearModel.index`)."""
+        if isinstance(names, str):
+            names = [names]
+        out = []
+        for nm in names:
+            if nm not in self.names:
+                raise KeyError(f"coordinate {nm!r} not in model; have {self.names}")
+            out.append(self.names.index(nm))
+        return out
+
+    def drop(self, names) -> "ModelStack":
+        """The stack with the named coordinates locked (as :meth:`LinearModel.drop`)."""
+        drop = set(self.index(list(names)))
+        keep = [i for i in range(self.n) if i not in drop]
+        return ModelStack([self.names[i] for i in keep], self.M[:, keep][:, :, keep],
+                          self.K[:, keep][:, :, keep],
+                          dict(self.info, dropped=list(self.info.get("dropped", []))
+                               + list(names)))
+
+    def model(self, i: int) -> LinearModel:
+        """Configuration ``i`` as a :class:`LinearModel` (no frames)."""
+        return LinearModel(list(self.names), self.M[i].copy(), self.K[i].copy(), {},
+                           dict(self.info, index=int(i)))
+
+
+def _rigid_body_mass_batch(mass: float, rx: np.ndarray, ry: np.ndarray,
+                           I_cg: float) -> np.ndarray:
+    """:func:`mmlib.structures.rigid_body_mass` for a stack of ``r = (rx, ry)``: (N, 3, 3)."""
+    A = np.zeros(rx.shape + (3, 3))
+    A[:, 0, 0] = A[:, 1, 1] = mass
+    A[:, 0, 2] = A[:, 2, 0] = -mass * ry
+    A[:, 1, 2] = A[:, 2, 1] = mass * rx
+    A[:, 2, 2] = I_cg + mass * (rx * rx + ry * ry)
+    return A
+
+
+def _arm_mass_batch(asm: Assembly, parent: Frame, links, angles: np.ndarray) -> np.ndarray:
+    """``asm.M`` plus a serial arm of rigid bodies on ``parent``, for a stack of joint angles.
+
+    :meth:`Assembly.child_frame` (relative joint angles, origin at ``L`` along
+    the parent's x axis) and :meth:`Assembly.add_body` (centre of mass at
+    ``r_cg`` along the frame's x axis), vectorised over the configurations:
+    the frame maps ``T`` (eq. 2.4 small displacements) and the body matrices
+    are stacks, ``M += T^T A T`` in one ``matmul``.
+
+    Parameters
+    ----------
+    asm : Assembly
+        For the coordinate rows of the joint angles.
+    parent : Frame
+        The frame the first joint sits on (angle-independent).
+    links : sequence of (offset, joint coordinate, RigidBody)
+        From the base outwards: the joint's offset along its parent's x axis
+        (m), its coordinate and the body it carries.
+    angles : ndarray, shape (N, len(links))
+        Nominal relative joint angles (rad).
+
+    Returns
+    -------
+    ndarray, shape (N, n, n)
+        ``asm.M`` with the arm's contributions added body by body, in the order
+        of :func:`ols` (not symmetrised).
+    """
+    N = angles.shape[0]
+    T = np.array(np.broadcast_to(parent.T, (N,) + parent.T.shape))
+    ang = np.full(N, float(parent.angle))
+    M = np.array(np.broadcast_to(asm.M, (N, asm.n, asm.n)))
+    for j, (offset, coord, body) in enumerate(links):
+        c, s = np.cos(ang), np.sin(ang)
+        rx, ry = c * offset, s * offset  # the joint's origin from the parent's (Frame.point)
+        child = T.copy()
+        child[:, 0] = T[:, 0] - ry[:, None] * T[:, 2]
+        child[:, 1] = T[:, 1] + rx[:, None] * T[:, 2]
+        child[:, 2] = T[:, 2] + asm.row(coord)
+        ang = ang + angles[:, j]
+        d0, d1 = np.cos(ang), np.sin(ang)
+        A = _rigid_body_mass_batch(body.mass, body.r_cg * d0, body.r_cg * d1, body.I_cg)
+        M += np.swapaxes(child, 1, 2) @ A @ child
+        T = child
+    return M
+
+
+def ols_batch(theta_S1, theta_S2, theta_S3=0.0, *, sara: Sara = "full",
+              params: OLSParameters | None = None, degrees: bool = True) -> ModelStack:
+    """:func:`ols` at many configurations at once: stacked ``M``, ``K`` (§5.2.1).
+
+    The angle-independent part -- the cantilevered link (one beam element,
+    axially rigid) and the SARA0 body -- is assembled once
+    (:func:`_ols_base_assembly`, the code :func:`ols` uses); the SARA1-SARA3
+    bodies, the only angle-dependent terms, are added for every configuration
+    at once with numpy over the stack.  ``K`` does not depend on the angles.
+    The same numbers as :func:`ols` configuration by configuration
+    (``tests/test_batched.py``, 1e-10 relative).
+
+    Parameters
+    ----------
+    theta_S1, theta_S2, theta_S3 : float or array_like
+        Nominal SARA joint angles, broadcast to one 1-D stack of ``N``.
+    sara : {"full", "locked", "base"}
+        As in :func:`ols`.
+    params : OLSParameters, optional
+    degrees : bool
+
+    Returns
+    -------
+    ModelStack
+        Coordinates as :func:`ols` (``OLS_COORDINATES``, fewer when SARA is
+        locked or reduced to its base); ``info["theta_S"]`` the angles as given
+        (shape ``(N, 3)``, in degrees if ``info["degrees"]``) and
+        ``info["theta_S_deg"]`` in degrees.
+
+    References
+    ----------
+    Van Vliet (1997), §5.2.1, Figure 5.7.
+    """
+    p = params or OLSParameters()
+    if sara not in ("full", "locked", "base"):
+        raise ValueError(f"sara must be 'full', 'locked' or 'base', got {sara!r}")
+    conv = np.pi / 180.0 if degrees else 1.0
+    a = np.broadcast_arrays(*(np.atleast_1d(np.asarray(x, float)) for x in
+                              (theta_S1, theta_S2, theta_S3)))
+    given = np.stack([x.ravel() for x in a], axis=1)
+    angles = given * conv
+    if not np.all(np.isfinite(angles)):
+        raise ValueError("the SARA joint angles must be finite")
+    N = angles.shape[0]
+    b = p.bodies
+    asm, S0 = _ols_base_assembly(p)
+    if sara in ("full", "locked"):
+        links = [(b["SARA0"].L, "theta_S1", b["SARA1"]), (b["SARA1"].L, "theta_S2", b["SARA2"]),
+                 (b["SARA2"].L, "theta_S3", b["SARA3"])]
+        M = _arm_mass_batch(asm, S0, links, angles)
+    else:
+        M = np.broadcast_to(asm.M, (N, asm.n, asm.n))
+    M = 0.5 * (M + np.swapaxes(M, 1, 2))  # as Assembly.model
+    K = 0.5 * (asm.K + asm.K.T)
+    keep = [i for i, nm in enumerate(asm.names) if nm != "x_b"
+            and (sara == "full" or nm not in SARA_JOINTS)]
+    K = np.broadcast_to(K[np.ix_(keep, keep)], (N, len(keep), len(keep)))
+    return ModelStack([asm.names[i] for i in keep], np.ascontiguousarray(M[:, keep][:, :, keep]),
+                      K, dict(theta_S=given, degrees=degrees, theta_S_deg=np.degrees(angles),
+                              sara=sara))

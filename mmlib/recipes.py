@@ -12,7 +12,9 @@ returns a :class:`mmlib.gains.GainSet` that carries that model
 * :func:`laura_sara_gains` -- LAURA-SARA as the experimenters computed the
   gains (§6.2.1-6.2.2);
 * :func:`ols_gains` -- the OLS manipulator of the Chapter 5 simulations
-  (§5.2.2);
+  (§5.2.2); :func:`ols_gain_sets` several methods on one model,
+  :func:`ols_gain_stacks` the same for a stack of configurations at once
+  (batched models and designs, for the sweeps of :mod:`mmlib.sweeps`);
 * :func:`vs_gains` -- the VS manipulators, eq. 5.1-5.3 (§5.1.2);
 * :func:`gains_for` -- one entry point for all three, checked against
   :data:`METHODS`;
@@ -38,11 +40,11 @@ import numpy as np
 import pandas as pd
 
 from . import gainmethods
-from .gains import GainSet, virtual_jacobian, virtual_link_lengths
+from .gains import GainSet, GainStack, virtual_jacobian, virtual_link_lengths
 from .maps import evaluate_grid
 from .modal import guyan_model
 from .models import (SARA_BASE, SARA_JOINTS, VS_SYSTEMS, LauraSaraParameters, OLSParameters,
-                     laura_sara, ols, vs_manipulator)
+                     laura_sara, ols, ols_batch, vs_manipulator)
 from .structures import LinearModel
 
 __all__ = [
@@ -53,6 +55,7 @@ __all__ = [
     "pped_stiff_share",
     "ols_gains",
     "ols_gain_sets",
+    "ols_gain_stacks",
     "vs_gains",
     "gains_for",
     "im_diagonal_gains",
@@ -106,16 +109,19 @@ def _matrices(diagonal: bool) -> str:
 
 
 def _im_sara(method: str, full: LinearModel, *, diagonal: bool, zeta: float,
-             reduction: float) -> GainSet:
+             reduction: float, batch: bool = False) -> GainSet | GainStack:
     """IM gains for SARA on ``full`` (SARA free): diagonal (eq. 3.33-3.39) or full (eq. 3.32).
 
     The registry's design (:func:`mmlib.gainmethods.design_im`); the tuning
     frequencies are those of ``full`` with SARA locked (§3.4.1), locking a
-    joint being dropping its coordinate (:meth:`LinearModel.drop`).
+    joint being dropping its coordinate (:meth:`LinearModel.drop`).  With
+    ``batch``, ``full`` is a :class:`mmlib.models.ModelStack` and the design the
+    batched one (:func:`mmlib.gainmethods.design_im_batch`, a :class:`GainStack`).
     """
-    return gainmethods.get(method).design(full, full.drop(SARA_JOINTS), SARA_JOINTS,
-                                          matrices=_matrices(diagonal), zeta=zeta,
-                                          reduction=reduction)
+    meth = gainmethods.get(method)
+    design = meth.design_batch if batch else meth.design
+    return design(full, full.drop(SARA_JOINTS), SARA_JOINTS, matrices=_matrices(diagonal),
+                  zeta=zeta, reduction=reduction)
 
 
 def laura_sara_gains(method: str, theta_L2: float, theta_S1: float, theta_S2: float,
@@ -315,6 +321,63 @@ def ols_gain_sets(theta_S1: float, theta_S2: float, theta_S3: float = 0.0, *,
         out[name] = meth.design(base.M, base.K, m_r, J, SARA_JOINTS, variant=meth.variant,
                                 matrices=_matrices(diag), axially_rigid=True,
                                 y_index=base.index("y_b")[0], name=name, model=full)
+    return out
+
+
+def ols_gain_stacks(theta_S1, theta_S2, theta_S3=0.0, *,
+                    methods: Sequence[str] = METHODS["ols"], diagonal: dict | None = None,
+                    zeta: float = IM_ZETA, reduction: float = 0.0,
+                    params: OLSParameters | None = None) -> dict:
+    """:func:`ols_gain_sets` for a stack of configurations at once (§5.2).
+
+    The OLS models of all configurations in one batched assembly
+    (:func:`mmlib.models.ols_batch`), the base model and the virtual
+    manipulator once, the virtual Jacobians of all configurations at once
+    (:func:`mmlib.gains.virtual_jacobian` of the stacked angles) and each
+    method's batched design (``gainmethods.get(name).design_batch``:
+    :func:`mmlib.gainmethods.design_pped_batch`,
+    :func:`mmlib.gainmethods.design_im_batch`).  The same gains as
+    :func:`ols_gain_sets` configuration by configuration
+    (``tests/test_batched.py``).
+
+    Parameters
+    ----------
+    theta_S1, theta_S2, theta_S3 : float or array_like
+        Nominal SARA joint angles (deg), broadcast to one stack of ``N``.
+    methods, diagonal, zeta, reduction, params
+        As :func:`ols_gain_sets`.
+
+    Returns
+    -------
+    dict
+        ``method -> GainStack`` (each of ``N`` configurations, with ``model``
+        the :class:`mmlib.models.ModelStack`).
+
+    References
+    ----------
+    Van Vliet (1997), §5.2.1-5.2.2, §3.3.4, §3.4.2.
+    """
+    for meth in methods:
+        _check_method("ols", meth)
+    diagonal = {} if diagonal is None else diagonal
+    p = params or OLSParameters()
+    full = ols_batch(theta_S1, theta_S2, theta_S3, params=p)
+    out: dict[str, GainStack] = {}
+    base = J = m_r = None
+    for name in methods:
+        meth = gainmethods.get(name)
+        diag = diagonal.get(name, True)
+        if meth.family == "im":
+            out[name] = _im_sara(name, full, diagonal=diag, zeta=zeta, reduction=reduction,
+                                 batch=True)
+            continue
+        if base is None:
+            base = ols(sara="base", params=p)
+            Lv, m_r = _sara_virtual(p.bodies)
+            J = virtual_jacobian(Lv, full.info["theta_S"], degrees=True)
+        out[name] = meth.design_batch(base.M, base.K, m_r, J, SARA_JOINTS, variant=meth.variant,
+                                      matrices=_matrices(diag), axially_rigid=True,
+                                      y_index=base.index("y_b")[0], name=name, model=full)
     return out
 
 

@@ -10,8 +10,11 @@ kept).  The κ definition is that of :func:`mmlib.kappa.kappa_from_poles`
 equals the loop κ.
 
 * :func:`gain_sets_kappa` -- κ of any list of :class:`mmlib.gains.GainSet`;
+* :func:`gain_stacks_kappa` -- κ of gains designed in stacks
+  (:class:`mmlib.gains.GainStack`);
 * :func:`ols_kappa_grid` -- the OLS study of §5.2 (eigenvalue κ only) on any
-  grid, gains included (:func:`mmlib.recipes.ols_gain_sets`).
+  grid, gains included, models and designs batched over the grid
+  (:func:`mmlib.recipes.ols_gain_stacks`).
 
 References
 ----------
@@ -27,11 +30,27 @@ import pandas as pd
 
 from . import recipes
 from .closedloop import not_unstable
-from .gains import GainSet, closed_loop_matrices
+from .gains import GainSet, GainStack, closed_loop_matrices
 from .kappa import kappa_from_poles_batch
 from .progress import Progress
 
-__all__ = ["gain_sets_kappa", "ols_kappa_grid"]
+__all__ = ["gain_sets_kappa", "gain_stacks_kappa", "ols_kappa_grid"]
+
+
+def _kappa_stack(M, K, P, D, idx, *, dominant: str, chunk: int, missing: str):
+    """κ, frequency, ζ and the stability flag of stacked closed loops, in chunks of ``chunk``."""
+    N = P.shape[0]
+    M = np.broadcast_to(M, (N,) + M.shape[-2:])
+    K = np.broadcast_to(K, (N,) + K.shape[-2:])
+    kap, frq, zet = np.full(N, np.nan), np.full(N, np.nan), np.full(N, np.nan)
+    stab = np.zeros(N, bool)
+    for lo in range(0, N, chunk):
+        sel = slice(lo, lo + chunk)
+        A = closed_loop_matrices(M[sel], K[sel], P[sel], D[sel], idx)
+        bk = kappa_from_poles_batch(A, M[sel], K[sel], dominant=dominant, missing=missing)
+        kap[sel], frq[sel], zet[sel] = bk.kappa, bk.freq_hz, bk.zeta
+        stab[sel] = not_unstable(bk.poles)
+    return kap, frq, zet, stab
 
 
 def gain_sets_kappa(gain_sets: Sequence[GainSet], *, dominant: str = "first_mode",
@@ -71,17 +90,47 @@ def gain_sets_kappa(gain_sets: Sequence[GainSet], *, dominant: str = "first_mode
     stab = np.zeros(n_all, bool)
     for (names, joints), members in groups.items():
         idx = plants[members[0]].index(list(joints))
-        for lo in range(0, len(members), chunk):
-            sel = members[lo:lo + chunk]
-            M = np.stack([plants[i].M for i in sel])
-            K = np.stack([plants[i].K for i in sel])
-            P = np.stack([gain_sets[i].P for i in sel])
-            D = np.stack([gain_sets[i].D for i in sel])
-            A = closed_loop_matrices(M, K, P, D, idx)
-            bk = kappa_from_poles_batch(A, M, K, dominant=dominant, missing=missing)
-            kap[sel], frq[sel], zet[sel] = bk.kappa, bk.freq_hz, bk.zeta
-            stab[sel] = not_unstable(np.linalg.eigvals(A))
+        M = np.stack([plants[i].M for i in members])
+        K = np.stack([plants[i].K for i in members])
+        P = np.stack([gain_sets[i].P for i in members])
+        D = np.stack([gain_sets[i].D for i in members])
+        kap[members], frq[members], zet[members], stab[members] = _kappa_stack(
+            M, K, P, D, idx, dominant=dominant, chunk=chunk, missing=missing)
     return pd.DataFrame(dict(kappa_per_s=kap, freq_hz=frq, zeta=zet, stable=stab))
+
+
+def gain_stacks_kappa(stacks: Sequence[GainStack], *, dominant: str = "first_mode",
+                      chunk: int = 2048, missing: str = "raise") -> list[pd.DataFrame]:
+    """Eigenvalue κ of stacks of gain sets (:class:`mmlib.gains.GainStack`), decomposed in stacks.
+
+    :func:`gain_sets_kappa` for gains designed in stacks
+    (:func:`mmlib.recipes.ols_gain_stacks`): each stack's plant
+    (:meth:`mmlib.gains.GainStack.plant`, its ``M`` and ``K`` already stacked)
+    and gains give the closed loops directly, no per-configuration model.
+
+    Parameters
+    ----------
+    stacks : sequence of GainStack
+        Each carrying its :class:`mmlib.models.ModelStack`.
+    dominant, chunk, missing
+        As :func:`gain_sets_kappa`.
+
+    Returns
+    -------
+    list of DataFrame
+        One per stack, one row per configuration, columns as :func:`gain_sets_kappa`.
+
+    References
+    ----------
+    Van Vliet (1997), §3.4.1, §4.4 (eq. 4.17-4.18).
+    """
+    out = []
+    for g in stacks:
+        m = g.plant()
+        kap, frq, zet, stab = _kappa_stack(m.M, m.K, g.P, g.D, m.index(list(g.joints)),
+                                           dominant=dominant, chunk=chunk, missing=missing)
+        out.append(pd.DataFrame(dict(kappa_per_s=kap, freq_hz=frq, zeta=zet, stable=stab)))
+    return out
 
 
 def ols_kappa_grid(theta_s1_deg: Sequence[float], theta_s2_deg: Sequence[float],
@@ -91,9 +140,10 @@ def ols_kappa_grid(theta_s1_deg: Sequence[float], theta_s2_deg: Sequence[float],
     """Eigenvalue κ of OLS over a ``(theta_S1, theta_S2)`` grid, ``theta_S3 = 0`` (§5.2).
 
     The eigenvalue κ of :func:`mmlib.performance.ols_study` (``time_history=False``):
-    the same gains (:func:`mmlib.recipes.ols_gain_sets`, one model per
-    configuration) and the same κ, decomposed in stacks
-    (:func:`gain_sets_kappa`).
+    the same gains, designed for the whole grid at once
+    (:func:`mmlib.recipes.ols_gain_stacks`: batched models and designs, the
+    numbers of :func:`mmlib.recipes.ols_gain_sets`), and the same κ,
+    decomposed in stacks (:func:`gain_stacks_kappa`).
 
     Parameters
     ----------
@@ -106,13 +156,14 @@ def ols_kappa_grid(theta_s1_deg: Sequence[float], theta_s2_deg: Sequence[float],
     zeta, reduction : float
         IM damping ratio and frequency reduction.
     progress : file-like or False, optional
-        Terminal progress (:class:`mmlib.progress.Progress`).
+        Terminal progress (:class:`mmlib.progress.Progress`), one step per method.
 
     Returns
     -------
     DataFrame
         ``theta_s1_deg, theta_s2_deg, method, matrices, kappa_per_s, freq_hz,
-        zeta, stable``.
+        zeta, stable``: configurations in grid order (``theta_s1_deg`` outer),
+        the methods of each configuration in the order given.
     """
     if matrices is None:
         matrices = {"pped_a": "full", "pped_b": "full", "im": "diagonal"}
@@ -120,18 +171,24 @@ def ols_kappa_grid(theta_s1_deg: Sequence[float], theta_s2_deg: Sequence[float],
         if matrices.get(meth) not in ("full", "diagonal"):
             raise ValueError(f"matrices for {meth!r} must be 'full' or 'diagonal', "
                              f"got {matrices.get(meth)!r}")
+    methods = list(methods)
     diag = {m: matrices[m] == "diagonal" for m in methods}
-    jobs = [(float(a), float(b)) for a in theta_s1_deg for b in theta_s2_deg]
-    bar = Progress("OLS batched", len(jobs), stream=progress)
-    sets, rows = [], []
-    for a, b in jobs:
-        gs = recipes.ols_gain_sets(a, b, 0.0, methods=methods, diagonal=diag, zeta=zeta,
-                                   reduction=reduction)
-        for meth in methods:
-            sets.append(gs[meth])
-            rows.append(dict(theta_s1_deg=a, theta_s2_deg=b, method=meth,
-                             matrices=matrices[meth]))
+    s1 = np.asarray(theta_s1_deg, float).ravel()
+    s2 = np.asarray(theta_s2_deg, float).ravel()
+    a = np.repeat(s1, len(s2))
+    b = np.tile(s2, len(s1))
+    bar = Progress("OLS batched", len(methods), stream=progress)
+    stacks = recipes.ols_gain_stacks(a, b, 0.0, methods=methods, diagonal=diag, zeta=zeta,
+                                     reduction=reduction)
+    n_m = len(methods)
+    cols = {c: np.empty(len(a) * n_m, t) for c, t in
+            (("kappa_per_s", float), ("freq_hz", float), ("zeta", float), ("stable", bool))}
+    for j, meth in enumerate(methods):
+        k = gain_stacks_kappa([stacks[meth]])[0]
+        for c in cols:
+            cols[c][j::n_m] = k[c].to_numpy()
         bar.step()
-    out = pd.DataFrame(rows)
-    k = gain_sets_kappa(sets)
-    return pd.concat([out, k], axis=1)
+    out = pd.DataFrame(dict(theta_s1_deg=np.repeat(a, n_m), theta_s2_deg=np.repeat(b, n_m),
+                            method=methods * len(a),
+                            matrices=[matrices[m] for m in methods] * len(a)))
+    return pd.concat([out, pd.DataFrame(cols)], axis=1)

@@ -37,6 +37,31 @@ def test_fit_recovers_truth_on_noisy_decays(noise, rtol):
         assert abs(r.kappa - 0.5) <= 3.5 * r.stderr, (seed, r.kappa, r.stderr)
 
 
+@pytest.mark.parametrize("offset", [False, True])
+def test_fit_standard_error_is_the_numerical_jacobians(offset):
+    # fit_decay's least squares uses the exact derivatives of eq. 4.18's model; the standard
+    # error they give equals the one from a central-difference Jacobian of the same model,
+    # taken here at the fitted parameters (an independent derivative, in kappa and omega)
+    t, V = synthetic(2, noise=0.02)
+    r = kappa.fit_decay(t, V, offset=offset)
+    p = r.params
+    x0 = np.array([r.kappa, 2 * r.omega, p["a"], p["b"], p["c"]] + ([p["d"]] if offset else []))
+
+    def model(x):
+        e = np.exp(-x[0] * t)
+        f = e * (x[2] + x[3] * np.cos(x[1] * t) + x[4] * np.sin(x[1] * t))
+        return f + (x[5] if offset else 0.0)
+
+    h = 1e-6 * np.maximum(np.abs(x0), 1e-3)
+    J = np.column_stack([(model(x0 + h[i] * np.eye(x0.size)[i])
+                          - model(x0 - h[i] * np.eye(x0.size)[i])) / (2 * h[i])
+                         for i in range(x0.size)])
+    res = model(x0) - V
+    s2 = res @ res / (t.size - x0.size)
+    se = np.sqrt(s2 * np.linalg.inv(J.T @ J)[0, 0])
+    assert_rel_close(r.stderr, se, 1e-5, "kappa standard error")
+
+
 def test_fit_with_offset_on_displacement_noise():
     # noise on the displacement, V = q^2: a positive noise floor; fit it as an offset
     for seed in SEEDS:
