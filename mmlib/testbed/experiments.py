@@ -471,7 +471,7 @@ def simulate(specs: list[Spec], *, params: TruthParameters | None = None,
     n_rec = (k_last - k_first) // dec + 1
 
     # initial state (at rest)
-    x = np.zeros((nb, 2 * n))
+    x0 = np.zeros((nb, 2 * n))
     if not impact:
         dev0 = []
         for s in specs:
@@ -488,9 +488,9 @@ def simulate(specs: list[Spec], *, params: TruthParameters | None = None,
                 e = plant.E[2 + i]
                 Kc = Kc + g["stiff_P"][i, i] * np.outer(plant.B[:, 2 + i], e)
             rhs = plant.B[:, :2] @ (np.array(LAURA_GAINS) * dev0[b])
-            x[b, :n] = np.linalg.solve(Kc, rhs)
+            x0[b, :n] = np.linalg.solve(Kc, rhs)
             if perturb[b] is not None:
-                x[b, :n] = _jitter(x[b, :n], jit_rng[b], perturb[b].rel)
+                x0[b, :n] = _jitter(x0[b, :n], jit_rng[b], perturb[b].rel)
             P_all.append(g)
         stiffP = np.stack([g["stiff_P"] for g in P_all])
         stiffD = np.stack([g["stiff_D"] for g in P_all])
@@ -498,15 +498,12 @@ def simulate(specs: list[Spec], *, params: TruthParameters | None = None,
         dampD = np.stack([g["D"] for g in P_all])
         taps = rate_filter_taps(inst)
         ntap = taps.size
-        fd_buf = np.zeros((nb, 3, ntap))
-        # prev encoder reading: that of the initial state
-        y0 = np.einsum("bij,bj->bi", np.stack([o[1] for o in outs]), x)
-        prev_S = quantise(nominal[:, 2:] + y0[:, 2:5], quantum[2:])
-    y = np.einsum("bij,bj->bi", np.stack([o[1] for o in outs]), x)
+    y0 = np.einsum("bij,bj->bi", np.stack([o[1] for o in outs]), x0)  # outputs at rest
+    n_x = 2 * n
+    n_y = y0.shape[1]
     PL = np.array(LAURA_GAINS)
     limL = np.array(LAURA_TORQUE_LIMITS)
     limS = np.array(tp.sara_torque_limits)
-    w = np.zeros((nb, n_act + 1))
 
     # storage
     gauge_sum = np.zeros((nb, 4))
@@ -514,50 +511,114 @@ def simulate(specs: list[Spec], *, params: TruthParameters | None = None,
     rec_enc = np.zeros((nb, n_rec, n_enc))
     rec_tau = np.zeros((nb, n_rec, n_act))
     next_report = 5.0
-    xw = np.zeros((nb, 2 * n + n_act + 1))
+
+    # The loop works in buffers and views made here: every numpy call writes with out=
+    # (issue 24: at small batches the cost per call, not the arithmetic, is the time),
+    # and the constants are stored per record (full (nb, .) arrays: numpy then runs one
+    # loop over the batch instead of one per record).  Each call does the floating-point
+    # operation of the formula in its comment, in the same order, so that the records
+    # are bit-identical to those formulae.
+    if n_act != n_enc:  # pragma: no cover - every plant of the test bed has both
+        raise ValueError(f"simulate: {n_act} actuators for {n_enc} encoders")
+
+    def per_record(a):
+        return np.ascontiguousarray(np.broadcast_to(a, (nb, n_enc)))
+
+    q_b = per_record(quantum)
+    # LAURA's gains; 1 in SARA's columns, which the PD law overwrites
+    PL_b = per_record(np.concatenate([PL, np.ones(n_enc - 2)]))
+    xw = np.zeros((nb, n_x + n_act + 1))  # the plant's input [x, w] of one period
+    x = xw[:, :n_x]
+    w = xw[:, n_x:]  # torques (n_act), then the impact force
+    w_tau = w[:, :n_act]
+    tau = np.zeros((nb, n_act))  # the torques before the limits (then in w_tau)
+    x[:] = x0
+    z = np.zeros((nb, n_x + n_y))  # the plant's output [x, y] one period later
+    z_x, y = z[:, :n_x], z[:, n_x:]
+    y[:] = y0
+    y_enc, y_gauge = y[:, :n_enc], y[:, n_enc:]
+    in_xw, out_z = xw[:, :, None], z[:, :, None]
+    # this step's encoder reading and the last one (swapped every step)
+    enc, enc_prev = np.zeros((nb, n_enc)), np.zeros((nb, n_enc))
+    thS, thS_prev = enc[:, 2:5], enc_prev[:, 2:5]  # SARA's (deployments)
+    err = np.empty((nb, n_enc))  # reference - reading
+    if impact:
+        ref = nominal  # LAURA holds the nominal angles
+        lim = limL
+        # the pulse over the timeline, t = k dt (the values pulse.force gives per step)
+        force = pulse.force(np.arange(k0, k0 + n_steps) * dt)
+        w_force = w[:, n_act]
+    else:
+        ref = nominal.copy()  # [LAURA (ramped), SARA]
+        refL, nomL = ref[:, :2], nominal[:, :2]
+        lim = np.concatenate([limL, limS])  # the actuators are L1, L2, S1, S2, S3
+        ramp_done = False
+        # the reading before the first step (the loop swaps it into enc_prev): at rest
+        enc[:, 2:5] = quantise(nominal[:, 2:] + y0[:, 2:5], quantum[2:])
+        errS = err[:, 2:5]
+        tauS = tau[:, 2:5]
+        tauD = np.empty((nb, 3))
+        rate = np.empty((nb, 3))
+        # the rate filter's history, newest first: fd[:, :, pos:pos + ntap]; each step
+        # writes one column (pos - 1), and every fd_len - ntap steps the newest ntap - 1
+        # columns are copied to the end (a ring that needs no shift per step)
+        fd_len = 4 * ntap
+        fd = np.zeros((nb, 3, fd_len))
+        fd_col = [fd[:, :, i] for i in range(fd_len - ntap + 1)]
+        fd_win = [fd[:, :, i:i + ntap] for i in range(fd_len - ntap + 1)]
+        pos = fd_len - ntap + 1
+    lim, nlim = per_record(lim), per_record(-lim)
     for step in range(n_steps):
         k = k0 + step
         t = k * dt
-        enc = quantise(nominal + y[:, :n_enc], quantum)
-        # LAURA: proportional control of the rotor angle relative to the input
-        if impact:
-            refL = nominal[:, :2]
-        else:
-            frac = min(max((t - DEPLOY_TIMES[0]) / (DEPLOY_TIMES[1] - DEPLOY_TIMES[0]), 0.0),
-                       1.0)
-            refL = nominal[:, :2] + dev0 * (1.0 - frac)
-        tauL = PL * (refL - enc[:, :2])
-        if tp.torque_limits:
-            tauL = np.clip(tauL, -limL, limL)
-        w[:, :2] = tauL
+        enc, enc_prev = enc_prev, enc
+        thS, thS_prev = thS_prev, thS
+        np.add(nominal, y_enc, out=enc)
+        quantise(enc, q_b, out=enc)  # quantise(nominal + y[:, :n_enc], quantum)
         if not impact:
-            thS = enc[:, 2:5]
-            fd_buf[:, :, 1:] = fd_buf[:, :, :-1]
-            fd_buf[:, :, 0] = (thS - prev_S) / dt
-            prev_S = thS
-            rate = fd_buf @ taps
+            if not ramp_done:  # LAURA's reference: refL = nominal[:, :2] + dev0 * (1 - frac)
+                frac = min(max((t - DEPLOY_TIMES[0]) / (DEPLOY_TIMES[1] - DEPLOY_TIMES[0]),
+                               0.0), 1.0)
+                np.multiply(dev0, 1.0 - frac, out=refL)
+                np.add(nomL, refL, out=refL)
+                ramp_done = frac == 1.0
+        np.subtract(ref, enc, out=err)
+        # LAURA: proportional control of the rotor angle relative to the input
+        np.multiply(PL_b, err, out=tau)  # tau[:, :2] = PL * (refL - enc[:, :2])
+        if not impact:
+            # SARA: PD on the angle and its filtered backward difference
+            if pos == 0:
+                fd[:, :, fd_len - ntap + 1:] = fd[:, :, :ntap - 1]
+                pos = fd_len - ntap
+            else:
+                pos -= 1
+            new = fd_col[pos]
+            np.subtract(thS, thS_prev, out=new)
+            np.divide(new, dt, out=new)  # (thS - prev_S) / dt
+            np.matmul(fd_win[pos], taps, out=rate)  # rate = fd_buf @ taps
             Pm, Dm = (stiffP, stiffD) if t < DEPLOY_TIMES[2] else (dampP, dampD)
-            err = nominal[:, 2:] - thS
-            tauS = (np.einsum("bij,bj->bi", Pm, err) - np.einsum("bij,bj->bi", Dm, rate))
-            if tp.torque_limits:
-                tauS = np.clip(tauS, -limS, limS)
-            w[:, 2:5] = tauS
+            # tauS = Pm (nominal[:, 2:] - thS) - Dm rate
+            np.einsum("bij,bj->bi", Pm, errS, out=tauS)
+            np.einsum("bij,bj->bi", Dm, rate, out=tauD)
+            np.subtract(tauS, tauD, out=tauS)
         else:
-            w[:, n_act] = pulse.force(np.array([t]))[0]
+            w_force[:] = force[step]
+        if tp.torque_limits:  # w[:, :n_act] = np.clip(tau, -lim, lim)
+            np.maximum(tau, nlim, out=tau)
+            np.minimum(tau, lim, out=w_tau)
+        else:
+            w_tau[...] = tau
         # record: the 100 Hz sample at t_j averages the 40 gauge samples ending at t_j
-        gauge_sum += y[:, n_enc:]
+        np.add(gauge_sum, y_gauge, out=gauge_sum)
         if k >= k_first and (k - k_first) % dec == 0:
             j = (k - k_first) // dec
-            rec_gauge[:, j] = gauge_sum / dec
+            np.divide(gauge_sum, dec, out=rec_gauge[:, j])
             rec_enc[:, j] = enc
-            rec_tau[:, j] = w[:, :n_act]
+            rec_tau[:, j] = w_tau
             gauge_sum[:] = 0.0
-        # advance the plant one control period
-        xw[:, :2 * n] = x
-        xw[:, 2 * n:] = w
-        z = np.matmul(Phi_big, xw[:, :, None])[:, :, 0]
-        x = z[:, :2 * n]
-        y = z[:, 2 * n:]
+        # advance the plant one control period: [x, y] = Phi_big [x, w]
+        np.matmul(Phi_big, in_xw, out=out_z)
+        x[:] = z_x
         if progress is not None and t >= next_report:
             progress(f"  {kind}: t = {t:5.1f} s of {t_last:.1f} s ({nb} records)")
             next_report += 5.0

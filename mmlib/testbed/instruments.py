@@ -101,9 +101,18 @@ class Instruments:
         return asdict(self)
 
 
-def quantise(angle: np.ndarray, quantum: np.ndarray) -> np.ndarray:
-    """Encoder reading: ``angle`` rounded to a multiple of ``quantum`` (rad)."""
-    return np.round(angle / quantum) * quantum
+def quantise(angle: np.ndarray, quantum: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+    """Encoder reading: ``angle`` rounded to a multiple of ``quantum`` (rad).
+
+    With ``out`` (which may be ``angle``) the reading is written there, with the same
+    operations (``np.rint`` is ``np.round`` to 0 decimals): the loop of
+    :func:`mmlib.testbed.experiments.simulate` allocates nothing per step.
+    """
+    if out is None:
+        return np.round(angle / quantum) * quantum
+    np.divide(angle, quantum, out=out)
+    np.rint(out, out=out)
+    return np.multiply(out, quantum, out=out)
 
 
 def rate_filter_taps(inst: Instruments) -> np.ndarray:
