@@ -413,10 +413,28 @@ def test_kappa_refuses_records_that_do_not_decay(tmp_path, capsys, signal):
     _one_line_error(err, "not decaying")
 
 
+def _descendants(pid: int) -> list[int]:
+    """Every process below ``pid`` (its children, theirs, ...), by ``pgrep -P``."""
+    out = []
+    for c in subprocess.run(["pgrep", "-P", str(pid)], capture_output=True,
+                            text=True).stdout.split():
+        out += [int(c)] + _descendants(int(c))
+    return out
+
+
+def _running(pid: int) -> bool:
+    try:
+        return "zombie" not in Path(f"/proc/{pid}/status").read_text()
+    except FileNotFoundError:
+        return False
+
+
 @pytest.mark.parametrize("sig", ["SIGINT", "SIGTERM"])
 def test_testbed_write_stops_on_signal(tmp_path, sig):
-    """SIGINT / SIGTERM to the process group of ``testbed --write --jobs 2``: exit 130 / 143,
-    workers gone, no staging folder, the target untouched (here a scratch target)."""
+    """SIGINT / SIGTERM to the process group of ``testbed --write --jobs 2`` while both
+    workers simulate: exit 130 / 143, no traceback, the workers and every other process of
+    the run gone, no staging folder, the target untouched (here a scratch target)."""
+    import re
     import signal
     import time
 
@@ -427,19 +445,28 @@ def test_testbed_write_stops_on_signal(tmp_path, sig):
                           "--out", str(target)], stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                          text=True, start_new_session=True,
                          env=dict(os.environ, PYTHONUNBUFFERED="1"))
-    lines = []
-    for line in p.stdout:          # wait until the workers are simulating deployments
+    lines, simulating = [], set()
+    for line in p.stdout:    # each worker says when it starts simulating a batch
         lines.append(line)
-        if line.startswith("batch 1/"):
+        m = re.match(r"\s+simulating \d+ \w+ records in process (\d+)$", line)
+        if m:
+            simulating.add(int(m.group(1)))
+        if len(simulating) == 2:
             break
-    workers = [int(x) for x in subprocess.run(["pgrep", "-P", str(p.pid)], capture_output=True,
-                                              text=True).stdout.split()]
+    assert len(simulating) == 2, "".join(lines)
+    t0 = time.monotonic()
+    while not simulating <= set(procs := _descendants(p.pid)) and time.monotonic() - t0 < 10:
+        time.sleep(0.1)      # the workers are processes of the run
+    assert simulating <= set(procs), (simulating, procs)
     os.killpg(p.pid, getattr(signal, sig))
     rest, _ = p.communicate(timeout=120)
-    assert p.returncode == {"SIGINT": 130, "SIGTERM": 143}[sig], "".join(lines) + rest
-    assert "untouched" in rest and "Traceback" not in rest
+    out = "".join(lines) + rest
+    assert p.returncode == {"SIGINT": 130, "SIGTERM": 143}[sig], out
+    assert "untouched" in rest and "Traceback" not in out, out
+    assert "Exception in thread" not in out and "UserWarning" not in out, out
     assert sorted(q.name for q in tmp_path.iterdir()) == ["raw"]      # no .raw-new-*
     assert [q.name for q in target.iterdir()] == ["keep.txt"]
-    time.sleep(1)
-    for w in workers:
-        assert not Path(f"/proc/{w}").exists() or "zombie" in Path(f"/proc/{w}/status").read_text()
+    t0 = time.monotonic()
+    while any(_running(q) for q in procs) and time.monotonic() - t0 < 5:
+        time.sleep(0.05)
+    assert not [q for q in procs if _running(q)], "processes of the run still running"

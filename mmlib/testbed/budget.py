@@ -23,9 +23,9 @@ Van Vliet (1997), §2.4.4, §3.3.4, §3.4.1-3.4.2, §6.2.1-6.2.2, Chapter 7.
 
 from __future__ import annotations
 
+import contextlib
 import os
 import tempfile
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import replace
 
 import numpy as np
@@ -37,6 +37,7 @@ from ..cache import cached
 from ..closedloop import discrete_verdict, verdict
 from ..data import read_record
 from ..models import SARA_JOINTS, laura_sara
+from ..parallel import pmap
 from ..progress import Progress
 from ..recipes import laura_sara_gains, pped_stiff_share
 from ..stats import r2
@@ -190,7 +191,8 @@ def record_variant(item: str) -> tuple[TruthParameters, Instruments]:
     return tp, inst
 
 
-#: Worker processes of the record budget (its eight simulations are independent).
+#: Worker processes of the record budget (its eight simulations are independent;
+#: :func:`mmlib.parallel.pmap`).
 BUDGET_JOBS = min(2, os.cpu_count() or 1)
 
 
@@ -236,15 +238,9 @@ def record_budget() -> pd.DataFrame:
     tasks = [(it, tL2, m) for it in BUDGET_RECORD_ONLY for tL2 in ch6.LAURA2_DEG
              for m in ("pped", "im")]
     bar = Progress("loss budget: simulated records", len(tasks))
-    if BUDGET_JOBS > 1:
-        with ProcessPoolExecutor(max_workers=BUDGET_JOBS) as pool:
-            for part in pool.map(_budget_task, tasks):  # in task order: deterministic
-                rows += part
-                bar.step()
-    else:
-        for t in tasks:
-            rows += _budget_task(t)
-            bar.step()
+    with contextlib.closing(pmap(_budget_task, tasks, jobs=BUDGET_JOBS, progress=bar)) as parts:
+        for part in parts:  # in task order: deterministic
+            rows += part
     return pd.DataFrame(rows)
 
 

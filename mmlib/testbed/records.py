@@ -22,13 +22,14 @@ Van Vliet (1997), §2.4.1, §2.5.2, §6.1.
 
 from __future__ import annotations
 
+import contextlib
 import gzip
 import io
 import os
 import shutil
+import sys
 import tempfile
 import time
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -38,6 +39,7 @@ import pandas as pd
 from .. import data as data_mod
 from ..data import DataError, sha256_file  # the test bed may use the analysis side, never the reverse
 from ..io import write_bytes_atomic, write_json_atomic, write_text_atomic
+from ..parallel import pmap
 from ..recipes import IM_REDUCTION, IM_ZETA
 from .campaign import all_specs
 from .compare import compare_records
@@ -306,8 +308,9 @@ class Terminated(KeyboardInterrupt):
 def terminate_on_sigterm() -> None:
     """SIGTERM raises :class:`Terminated`, SIGINT ``KeyboardInterrupt`` (main thread only).
 
-    Both unwind through the ``except BaseException`` cleanups of :func:`generate`
-    (workers terminated) and :func:`regenerate` (staging folder removed).
+    Both unwind through :func:`generate` (:func:`mmlib.parallel.pmap` kills the
+    workers) and the ``except BaseException`` cleanup of :func:`regenerate`
+    (staging folder removed).
     """
     import signal
     import threading
@@ -322,39 +325,6 @@ def terminate_on_sigterm() -> None:
     # a process started in the background of a script inherits SIGINT ignored: restore
     # Python's Ctrl-C (KeyboardInterrupt) so that SIGINT to the process group stops the run
     signal.signal(signal.SIGINT, signal.default_int_handler)
-
-
-def _worker_init(parent_pid: int) -> None:
-    """Worker start-up: leave Ctrl-C to the parent, and exit if the parent dies.
-
-    SIGINT reaches the whole process group; the parent alone handles it (it
-    stops the workers and removes the staging folder).  A watchdog thread ends
-    the worker when it is re-parented (parent killed with SIGKILL), so no
-    orphan keeps simulating.
-    """
-    import signal
-    import threading
-
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    signal.signal(signal.SIGTERM, signal.SIG_DFL)
-
-    def _watch():
-        while True:
-            if os.getppid() != parent_pid:
-                os._exit(1)
-            time.sleep(0.5)
-
-    threading.Thread(target=_watch, daemon=True).start()
-
-
-def _stop_pool(ex: ProcessPoolExecutor) -> None:
-    """Terminate the workers of a pool now (not after their current batch)."""
-    procs = list(getattr(ex, "_processes", {}).values())
-    for p in procs:
-        p.terminate()
-    ex.shutdown(wait=False, cancel_futures=True)
-    for p in procs:
-        p.join(timeout=5)
 
 
 def _remove_stale_staging(parent: Path, say) -> None:
@@ -384,15 +354,28 @@ def default_settings() -> dict:
 
 
 def _generate_group(args) -> list[str]:
-    specs, root, verbose = args
+    specs, root, stream = args
     st = default_settings()
-    prog = print if verbose else None
+    if stream is None:
+        prog = None
+    else:  # a worker process prints to the parent's stream (stdout, or stderr with --json)
+        def prog(msg):
+            print(msg, file=getattr(sys, stream), flush=True)
+        prog(f"  simulating {len(specs)} {specs[0].kind} records in process {os.getpid()}")
     recs = simulate(specs, progress=prog, **st)
     out = []
     for r in recs:
         c, j = write_record(root, r, **st)
         out += [str(c), str(j)]
     return out
+
+
+def _stdout_name() -> str:
+    """``"stderr"`` when :data:`sys.stdout` writes to file descriptor 2 (redirected)."""
+    try:
+        return "stderr" if sys.stdout.fileno() == 2 else "stdout"
+    except (AttributeError, OSError, ValueError):  # a captured stream
+        return "stdout"
 
 
 def select(pattern: str | None = None) -> list[Spec]:
@@ -408,35 +391,30 @@ def generate(root: str | os.PathLike, specs: list[Spec] | None = None, *, jobs: 
     """Simulate ``specs`` (default: all) and write their records under ``root``.
 
     Deployments are simulated in groups of one LAURA angle, method and series (up to 64
-    records per batched loop), spread over ``jobs`` processes.
+    records per batched loop), spread over ``jobs`` processes by
+    :func:`mmlib.parallel.pmap` (or over a Dask cluster inside
+    ``joblib.parallel_config(backend="dask")``); the records do not depend on where
+    they were simulated.
     """
     specs = all_specs() if specs is None else specs
     groups = {}
     for s in specs:
         key = (s.kind, s.theta_L2 if s.kind == "deployment" else 0, s.method, s.series)
         groups.setdefault(key, []).append(s)
-    tasks = [(g, str(root), progress is not None) for g in groups.values()]
+    stream = None if progress is None else _stdout_name()
+    tasks = [(g, str(root), stream) for g in groups.values()]
     written = []
     t0 = time.time()
     say = progress or (lambda *_: None)
     say(f"test bed {TESTBED_VERSION}: {len(specs)} records in {len(tasks)} batches, "
         f"{jobs} process(es)")
-    if jobs > 1 and len(tasks) > 1:
-        ex = ProcessPoolExecutor(max_workers=jobs, initializer=_worker_init,
-                                 initargs=(os.getpid(),))
-        try:
-            for i, files in enumerate(ex.map(_generate_group, tasks), 1):
-                written += [Path(f) for f in files]
-                say(f"batch {i}/{len(tasks)} done ({len(files) // 2} records, "
-                    f"{time.time() - t0:.0f} s)")
-        except BaseException:  # Ctrl-C, SIGTERM (Terminated) or a worker's error
-            _stop_pool(ex)
-            raise
-        ex.shutdown()
-    else:
-        for i, t in enumerate(tasks, 1):
-            written += [Path(f) for f in _generate_group(t)]
-            say(f"batch {i}/{len(tasks)} done ({time.time() - t0:.0f} s)")
+    # pmap: results in task order; an exception here (Ctrl-C, SIGTERM's Terminated, a
+    # worker's error) closes it, which kills the workers before it propagates
+    with contextlib.closing(pmap(_generate_group, tasks, jobs=jobs)) as results:
+        for i, files in enumerate(results, 1):
+            written += [Path(f) for f in files]
+            say(f"batch {i}/{len(tasks)} done ({len(files) // 2} records, "
+                f"{time.time() - t0:.0f} s)")
     return written
 
 

@@ -26,6 +26,7 @@ Van Vliet (1997), §2.5.2 (the instruments whose quantisation amplifies rounding
 
 from __future__ import annotations
 
+import contextlib
 import tempfile
 from pathlib import Path
 
@@ -39,6 +40,7 @@ from .compare import (MARGIN, REGIMES, TOLERANCES, analysis_results, record_diff
                       regime)
 from .experiments import Perturbation, Spec, simulate
 from .records import FLOAT_FORMATS, default_settings, write_record
+from ..parallel import pmap
 from ..progress import Progress
 from ..testing import round_up
 
@@ -161,8 +163,9 @@ def sensitivity_ensemble(specs: list[Spec] | None = None, *, members: int = ENSE
         jitter (0 leaves it out), on every ``gain_error_every``-th deployment.
     gain_error_every : int
     jobs : int
-        Worker processes (the deployments are split between them; each record's
-        arithmetic does not depend on its batch).
+        Worker processes (the deployments are split between them by
+        :func:`mmlib.parallel.pmap`; each record's arithmetic does not depend on its
+        batch).
     progress : file-like, None or False
         Where :class:`mmlib.progress.Progress` prints a line per tenth of the
         simulated batches (None: the terminal); default False, silent.
@@ -176,8 +179,6 @@ def sensitivity_ensemble(specs: list[Spec] | None = None, *, members: int = ENSE
         or its analysis result), ``difference`` (largest absolute difference, in
         ``unit``), and ``flag_changed`` (deployments' κ flag).
     """
-    from concurrent.futures import ProcessPoolExecutor
-
     specs = ensemble_specs() if specs is None else list(specs)
     st = default_settings()
     rows = []
@@ -200,15 +201,9 @@ def sensitivity_ensemble(specs: list[Spec] | None = None, *, members: int = ENSE
                   for a, b in zip(cut[:-1], cut[1:])]
         bar = Progress(f"sensitivity ensemble: {kind} batches", len(chunks), stream=progress)
         recs = []
-        if n > 1:
-            with ProcessPoolExecutor(max_workers=n) as pool:
-                for part in pool.map(_simulate_chunk, chunks):
-                    recs += part
-                    bar.step()
-        else:
-            for c in chunks:
-                recs += _simulate_chunk(c)
-                bar.step()
+        with contextlib.closing(pmap(_simulate_chunk, chunks, jobs=n, progress=bar)) as parts:
+            for part in parts:  # in chunk order: deterministic
+                recs += part
         with tempfile.TemporaryDirectory(prefix="mmlib-ensemble-") as tmp:
             # one folder per run: the same record id is written several times
             read = []
