@@ -343,14 +343,18 @@ def experiment_kappa(rec: Record, window: KappaWindow = KappaWindow()) -> Experi
     return ExperimentKappa(f.kappa, f.stderr, f.r2, f.freq_hz, flag, "", zero, from_record)
 
 
-def kappa_table(records: Sequence | None = None, window: KappaWindow = KappaWindow(), *,
+def kappa_table(records: Sequence | None = None,
+                window: KappaWindow | Sequence[KappaWindow] = KappaWindow(), *,
                 series: str | None = None, progress=None) -> pd.DataFrame:
     """κ of many deployment records (default: all under ``data/raw/deployment``).
 
     Parameters
     ----------
     records : sequence of path or Record, optional
-    window : KappaWindow
+    window : KappaWindow or sequence of KappaWindow
+        The fit window.  Several windows (a window-sensitivity study, §6.2) are fitted
+        on each record as it is read, so the records are read once: the table then has
+        one row per record and window, the window's start in ``window_t_start_s``.
     series : str, optional
         Only the records of this series (the sidecar's ``configuration.series``,
         ``"grid"`` when absent), e.g. ``"grid"`` for the §6.1 grid; default all.
@@ -370,6 +374,8 @@ def kappa_table(records: Sequence | None = None, window: KappaWindow = KappaWind
         ``"undecoupled"``); a record without the field counts as ``"grid"``.
     """
     paths = list_records("deployment") if records is None else list(records)
+    several = not isinstance(window, KappaWindow)
+    windows = list(window) if several else [window]
     rows = []
     bar = Progress("kappa: records", len(paths), stream=progress, every=50)
     for p in paths:
@@ -382,16 +388,19 @@ def kappa_table(records: Sequence | None = None, window: KappaWindow = KappaWind
         bar.step()
         if series is not None and cfg["series"] != series:
             continue
-        r = experiment_kappa(rec, window)
         sat = saturation_share(rec)
-        rows.append(dict(record=rec.meta["record_id"], laura2_deg=float(cfg["theta_L2_deg"]),
-                         theta_s1_deg=float(cfg["theta_S1_deg"]),
-                         theta_s2_deg=float(cfg["theta_S2_deg"]), method=cfg["method"],
-                         series=cfg["series"],
-                         kappa_per_s=r.kappa, kappa_stderr=r.stderr, fit_r2=r.r2,
-                         freq_hz=r.freq_hz,
-                         flag=f"refused: {r.reason}" if r.refused else r.flag, **sat,
-                         saturated=bool(sat["sat_after_share"] > SATURATED_SHARE)))  # NaN: False
+        for w in windows:
+            r = experiment_kappa(rec, w)
+            rows.append(dict(record=rec.meta["record_id"],
+                             **({"window_t_start_s": w.t_start} if several else {}),
+                             laura2_deg=float(cfg["theta_L2_deg"]),
+                             theta_s1_deg=float(cfg["theta_S1_deg"]),
+                             theta_s2_deg=float(cfg["theta_S2_deg"]), method=cfg["method"],
+                             series=cfg["series"],
+                             kappa_per_s=r.kappa, kappa_stderr=r.stderr, fit_r2=r.r2,
+                             freq_hz=r.freq_hz,
+                             flag=f"refused: {r.reason}" if r.refused else r.flag, **sat,
+                             saturated=bool(sat["sat_after_share"] > SATURATED_SHARE)))  # NaN: False
     return pd.DataFrame(rows)
 
 

@@ -112,16 +112,23 @@ def _blocked_response(Phi: np.ndarray, x0: np.ndarray, k: int,
                       C: np.ndarray | None = None) -> np.ndarray:
     """``C Phi^j x0`` for ``j = 0 .. k-1`` (``C`` default the identity), in blocks.
 
-    The powers ``Phi^j`` of one block (``j < min(k, 256)``, each the previous one times
-    ``Phi``) are formed once; each block applies them at once to the state at its
-    start, which one product with ``Phi^block`` advances to the next block.
+    The powers ``Phi^j`` of one block (``j < min(k, 256)``) are formed once, by doubling
+    (``Phi^(h + j) = Phi^h Phi^j`` for ``j < h``, ``h = 1, 2, 4, ...``: eight stacked
+    products for a block of 256 instead of 255 single ones); each block applies them
+    at once to the state at its start, which one product with ``Phi^block`` advances
+    to the next block.
     """
     m = Phi.shape[0]
     block = int(min(_BLOCK, k))
     powers = np.empty((block, m, m))
     powers[0] = np.eye(m)
-    for j in range(1, block):
-        powers[j] = Phi @ powers[j - 1]
+    filled, Ph = 1, Phi  # Ph = Phi^filled
+    while filled < block:
+        n = min(filled, block - filled)
+        powers[filled:filled + n] = Ph @ powers[:n]
+        filled += n
+        if filled < block:
+            Ph = Ph @ Ph
     step = Phi @ powers[-1]
     if C is not None:
         powers = np.asarray(C, float) @ powers

@@ -366,14 +366,15 @@ class LinearModel:
         translations (an axially rigid link, §5.1.1).
         """
         drop = set(self.index(list(names)))
-        keep = [i for i in range(self.n) if i not in drop]
+        keep = np.array([i for i in range(self.n) if i not in drop], dtype=np.intp)
         frames = {
-            k: Frame(f.name, f.origin, f.angle, f.T[:, keep]) for k, f in self.frames.items()
+            k: Frame(f.name, f.origin, f.angle, f.T.take(keep, axis=1))
+            for k, f in self.frames.items()
         }
         return LinearModel(
             [self.names[i] for i in keep],
-            self.M[np.ix_(keep, keep)].copy(),
-            self.K[np.ix_(keep, keep)].copy(),
+            self.M.take(keep, axis=0).take(keep, axis=1),
+            self.K.take(keep, axis=0).take(keep, axis=1),
             frames,
             dict(self.info, dropped=list(self.info.get("dropped", [])) + list(names)),
         )

@@ -211,6 +211,25 @@ def test_kappa_table_reads_the_series_and_a_record_without_it_is_grid(tmp_path):
     assert list(only.record) == [REC0]
 
 
+def test_kappa_table_of_several_windows_is_one_table_per_window(tmp_path):
+    # several windows are fitted on each record as it is read: the rows of each window are
+    # what a table of that window alone holds
+    import pandas as pd
+
+    from mmlib.experiment import KappaWindow, kappa_table
+
+    recs = [_copy_record(REC0, tmp_path),
+            _copy_record("deploy_L2-015_pped-special_S1+015_S2-015", tmp_path)]
+    ws = [KappaWindow(t_start=0.5), KappaWindow(t_start=2.0)]
+    both = kappa_table(recs, ws, progress=False)
+    assert list(both.window_t_start_s) == [0.5, 2.0, 0.5, 2.0]
+    for w in ws:
+        one = kappa_table(recs, w, progress=False)
+        got = both[both.window_t_start_s == w.t_start].drop(columns="window_t_start_s")
+        pd.testing.assert_frame_equal(got.reset_index(drop=True), one)
+    assert "window_t_start_s" not in one
+
+
 def test_other_experiments_pair_each_record_with_its_grid_twin():
     # On the committed tables (`make check` ties them to the code within tolerance):
     # building them here would fit every one of the 469 records.

@@ -64,13 +64,17 @@ def test_thesis_files_named_in_readme_exist():
 def test_make_lab_opens_jupyterlab_on_the_notebooks():
     """README, "Reading order": `make lab` runs the environment's JupyterLab on notebooks/."""
     import re
-    import subprocess
     import sys
 
     make = (ROOT / "Makefile").read_text(encoding="utf-8")
     rule = re.search(r"^lab: .*\n\t(.+)$", make, flags=re.M)
     assert rule and rule.group(1).strip() == "$(PY) -m jupyter lab notebooks"
-    out = subprocess.run([sys.executable, "-m", "jupyter", "lab", "--version"],
-                         capture_output=True, text=True, timeout=120)
-    assert out.returncode == 0 and out.stdout.strip().split(".")[0] == "4"
+    # `jupyter lab` dispatches to the jupyter-lab script beside the interpreter: the
+    # environment's JupyterLab 4 (its metadata; starting it would cost 6 s of a fast test)
+    from importlib.metadata import version
+    from pathlib import Path
+
+    assert (Path(sys.executable).parent / "jupyter-lab").is_file()
+    assert (Path(sys.executable).parent / "jupyter").is_file()
+    assert version("jupyterlab").split(".")[0] == "4"
     assert "make lab" in (ROOT / "README.md").read_text(encoding="utf-8")

@@ -215,3 +215,21 @@ def test_peak_torque_of_an_overflowing_response_is_infinite_not_a_number():
     A = np.array([[-1.0, 1e300], [0.0, -1.0]])
     pk = simulate.peak_torque(A, [[1e10, 0.0]], [0.0, 1.0], np.linspace(0.0, 5.0, 51))
     assert pk == np.inf
+
+
+@pytest.mark.parametrize("k", [1, 2, 7, 100, 256, 300, 1000])
+def test_blocked_response_is_the_powers_of_the_transition(k):
+    # the doubling of _blocked_response against Phi^j x0 formed one product at a time, for
+    # block lengths that are and are not powers of two and for more than one block
+    rng = np.random.default_rng(3)
+    A = rng.normal(size=(6, 6))
+    A = A - A.T - 0.3 * np.eye(6)                  # stable, oscillating
+    Phi = simulate.transition_matrix(A, 0.01)
+    x0 = rng.normal(size=6)
+    C = rng.normal(size=(2, 6))
+    ref, x = [], x0
+    for _ in range(k):
+        ref.append(C @ x)
+        x = Phi @ x
+    got = simulate._blocked_response(Phi, x0, k, C)
+    np.testing.assert_allclose(got, np.array(ref), rtol=1e-12, atol=1e-13 * np.abs(ref).max())
