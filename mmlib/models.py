@@ -1052,16 +1052,8 @@ class ModelStack:
     def __len__(self) -> int:
         return self.M.shape[0]
 
-    def index(self, names) -> list[int]:
-        """Indices of the named coordinates (as :meth:`LinearModel.index`)."""
-        if isinstance(names, str):
-            names = [names]
-        out = []
-        for nm in names:
-            if nm not in self.names:
-                raise KeyError(f"coordinate {nm!r} not in model; have {self.names}")
-            out.append(self.names.index(nm))
-        return out
+    #: Indices of the named coordinates (:meth:`LinearModel.index`, which reads only ``names``).
+    index = LinearModel.index
 
     def drop(self, names) -> "ModelStack":
         """The stack with the named coordinates locked (as :meth:`LinearModel.drop`)."""

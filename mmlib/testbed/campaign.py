@@ -48,6 +48,7 @@ from functools import lru_cache
 import numpy as np
 
 from .. import grids
+from ..cache import cached
 from ..closedloop import discrete_verdict
 from ..recipes import laura_sara_gains, pped_stiff_share
 from . import diagnostics
@@ -130,7 +131,7 @@ def special_specs() -> list[Spec]:
     return out
 
 
-@lru_cache(maxsize=1)
+@cached  # 128 discrete loops (4-12 s): every `testbed` command lists the records first
 def _full_stable() -> tuple:
     out = []
     for tL2 in TABLE_6_1:
