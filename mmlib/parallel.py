@@ -65,6 +65,26 @@ def _worker_start() -> None:
     threading.Thread(target=_watch, name="mmlib-parent-watch", daemon=True).start()
 
 
+def _quiet_loky_threads():
+    """Stop printing exceptions of loky's executor-management thread; return the old hook.
+
+    Aborting a map (Ctrl-C, SIGTERM, a task's error) while loky is still starting or
+    feeding its workers races its management thread, which may then fail on a work item
+    the abort removed (``KeyError`` in ``add_call_item_to_queue``) and print a thread
+    traceback although nothing is lost: the map is abandoned and its workers killed.
+    Exceptions of every other thread reach the previous :func:`threading.excepthook`.
+    """
+    previous = threading.excepthook
+
+    def hook(args):
+        if type(args.thread).__module__.startswith("joblib.externals.loky"):
+            return
+        previous(args)
+
+    threading.excepthook = hook
+    return previous
+
+
 def pmap(func: Callable[[Any], Any], tasks: Iterable, *, jobs: int,
          progress=None) -> Iterator:
     """``func(task)`` for every task, yielded in task order as the results arrive.
@@ -123,7 +143,9 @@ def pmap(func: Callable[[Any], Any], tasks: Iterable, *, jobs: int,
     # the initializer reaches loky's executor (the dask and thread backends ignore it)
     run = joblib.Parallel(n_jobs=jobs, return_as="generator", prefer="processes",
                           max_nbytes=None, initializer=_worker_start)
-    results, mask = None, None
+    results, mask, completed = None, None, False
+    # kept after an abort (the process is on its way out), restored after a full map
+    previous_hook = _quiet_loky_threads()
     if hasattr(signal, "pthread_sigmask"):
         # the workers are launched by this thread in run(): with SIGINT blocked they start
         # with it blocked (until _worker_start ignores it), and a Ctrl-C meanwhile is raised
@@ -142,7 +164,10 @@ def pmap(func: Callable[[Any], Any], tasks: Iterable, *, jobs: int,
             if progress is not None:
                 progress.step()
             yield r
+        completed = True
     finally:
+        if completed:
+            threading.excepthook = previous_hook
         if mask is not None:
             signal.pthread_sigmask(signal.SIG_SETMASK, mask)
         if results is not None:

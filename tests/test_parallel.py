@@ -168,3 +168,34 @@ def test_a_map_on_a_local_dask_cluster_equals_the_serial_one(tmp_path):
     assert {p for _, p in out} <= worker_pids       # ran on the cluster's workers
     assert len(on_dask) == len(serial) == 2
     assert files(tmp_path / "dask") == files(tmp_path / "serial")
+
+
+def test_only_lokys_management_threads_are_quieted():
+    # an abort may race loky's executor-management thread into a KeyError that it prints
+    # as a thread traceback; pmap's hook drops exactly those, every other thread's reach the
+    # hook that was there before
+    import threading
+
+    from mmlib.parallel import _quiet_loky_threads
+
+    class LokyThread(threading.Thread):
+        pass
+
+    LokyThread.__module__ = "joblib.externals.loky.process_executor"
+
+    def boom():
+        raise KeyError(1)
+
+    seen = []
+    outer = threading.excepthook
+    threading.excepthook = lambda args: seen.append(type(args.thread))
+    try:
+        previous = _quiet_loky_threads()
+        for cls in (LokyThread, threading.Thread):
+            t = cls(target=boom)
+            t.start()
+            t.join()
+        threading.excepthook = previous
+    finally:
+        threading.excepthook = outer
+    assert seen == [threading.Thread]
