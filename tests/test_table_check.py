@@ -177,3 +177,25 @@ def test_partition_spreads_the_heavy_units_and_leaves_the_scorecard_last():
     for i, g in enumerate(groups):
         assert all(where[check.unit_of(n)] == i for n in g)
     assert check.partition(["table_2_5", "scorecard"], 4) == [["table_2_5"]]
+
+
+def test_rebuild_runs_its_builders_with_one_blas_thread(tmp_path, monkeypatch):
+    # `python -m mmlib check` outside make: the builders still get make's thread settings
+    # (a variable the caller set is kept)
+    seen = []
+
+    class Builder:
+        def __init__(self, cmd, env, stdout):
+            seen.append((cmd, env))
+
+        def wait(self):
+            return 0
+
+    for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+        monkeypatch.delenv(var, raising=False)
+    monkeypatch.setenv("MKL_NUM_THREADS", "3")
+    monkeypatch.setattr(check.subprocess, "Popen", Builder)
+    check.rebuild(["table_2_5", "eq_3_25"], tmp_path / "out", cache_dir=tmp_path / "c", jobs=2)
+    assert seen and all(env["OPENBLAS_NUM_THREADS"] == "1" and env["OMP_NUM_THREADS"] == "1"
+                        and env["MKL_NUM_THREADS"] == "3" for _, env in seen)
+    assert all(str(tmp_path / "c") in env["MMLIB_CACHE_DIR"] for _, env in seen)

@@ -480,6 +480,10 @@ def rebuild(names: Iterable[str], out: str | os.PathLike[str], *,
     cache_dir.mkdir(parents=True, exist_ok=True)
     env = dict(os.environ, MMLIB_CACHE_DIR=str(cache_dir.resolve()))
     env.setdefault("MPLBACKEND", "Agg")
+    # one BLAS thread per builder, as make sets: two builders and their worker processes
+    # share the cores, and idle OpenBLAS threads spin (20 min instead of 11 on 2 cores)
+    for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+        env.setdefault(var, "1")
     stages = [partition(names, jobs)] + ([[["scorecard"]]] if "scorecard" in names else [])
     for stage in stages:
         procs = [(g, subprocess.Popen([sys.executable, "-m", "mmlib", "tables", *g, "--out",
