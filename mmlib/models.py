@@ -453,6 +453,12 @@ def laura_sara_angles(theta_L2: float = 0.0, theta_S1: float = 0.0, theta_S2: fl
     return angles
 
 
+def _check_sara(sara: str) -> None:
+    """ValueError unless ``sara`` is one of the model readings ``"full"``, ``"locked"``, ``"base"``."""
+    if sara not in ("full", "locked", "base"):
+        raise ValueError(f"sara must be 'full', 'locked' or 'base', got {sara!r}")
+
+
 def laura_sara_frames(asm: Assembly, theta_L2: float, theta_S1: float, theta_S2: float,
                       theta_S3: float, *, params: LauraSaraParameters,
                       P: tuple[float, float], link: LinkBuilder | None = None,
@@ -618,8 +624,7 @@ def laura_sara(theta_L2: float = 0.0, theta_S1: float = 0.0, theta_S2: float = 0
     p = params or LauraSaraParameters()
     if joints not in ("rigid", "compliant"):
         raise ValueError(f"joints must be 'rigid' or 'compliant', got {joints!r}")
-    if sara not in ("full", "locked", "base"):
-        raise ValueError(f"sara must be 'full', 'locked' or 'base', got {sara!r}")
+    _check_sara(sara)
     tL2, t1, t2, t3 = laura_sara_angles(theta_L2, theta_S1, theta_S2, theta_S3, degrees=degrees)
     asm = Assembly(LAURA_SARA_COORDINATES)
     P = ((p.shoulder.P_compliant, p.elbow.P_compliant) if joints == "compliant"
@@ -984,8 +989,7 @@ def ols(theta_S1: float = 0.0, theta_S2: float = 0.0, theta_S3: float = 0.0, *,
     Van Vliet (1997), §5.2.1, Figure 5.7.
     """
     p = params or OLSParameters()
-    if sara not in ("full", "locked", "base"):
-        raise ValueError(f"sara must be 'full', 'locked' or 'base', got {sara!r}")
+    _check_sara(sara)
     conv = np.pi / 180.0 if degrees else 1.0
     t1, t2, t3 = (float(a) * conv for a in (theta_S1, theta_S2, theta_S3))
     b = p.bodies
@@ -1161,8 +1165,7 @@ def ols_batch(theta_S1, theta_S2, theta_S3=0.0, *, sara: Sara = "full",
     Van Vliet (1997), §5.2.1, Figure 5.7.
     """
     p = params or OLSParameters()
-    if sara not in ("full", "locked", "base"):
-        raise ValueError(f"sara must be 'full', 'locked' or 'base', got {sara!r}")
+    _check_sara(sara)
     conv = np.pi / 180.0 if degrees else 1.0
     a = np.broadcast_arrays(*(np.atleast_1d(np.asarray(x, float)) for x in
                               (theta_S1, theta_S2, theta_S3)))

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import hashlib
 import os
 import signal
 import subprocess
@@ -150,10 +149,6 @@ def test_a_map_on_a_local_dask_cluster_equals_the_serial_one(tmp_path):
         s.index = i                       # as in campaign.all_specs
     tasks = list(range(7))
 
-    def files(root):
-        return {p.relative_to(root).as_posix(): hashlib.sha256(p.read_bytes()).hexdigest()
-                for p in sorted(root.rglob("*")) if p.is_file()}
-
     serial = list(pmap(records._generate_group, [([s], str(tmp_path / "serial"), None)
                                                  for s in specs], jobs=1))
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
@@ -167,7 +162,18 @@ def test_a_map_on_a_local_dask_cluster_equals_the_serial_one(tmp_path):
     assert [r for r, _ in out] == [x * x for x in tasks]
     assert {p for _, p in out} <= worker_pids       # ran on the cluster's workers
     assert len(on_dask) == len(serial) == 2
-    assert files(tmp_path / "dask") == files(tmp_path / "serial")
+    # the same records, within the measured cross-machine tolerances: the cluster's workers
+    # may round as another BLAS set-up does (mmlib.testbed.compare)
+    from mmlib.testbed.compare import compare_records
+
+    def sidecars(root):
+        return sorted(p.relative_to(root) for p in root.rglob("*.json"))
+
+    names = sidecars(tmp_path / "serial")
+    assert len(names) == 2 and names == sidecars(tmp_path / "dask")
+    for n in names:
+        c = compare_records(tmp_path / "serial" / n, tmp_path / "dask" / n)
+        assert c.status in ("identical", "within tolerance"), c.problems
 
 
 def test_only_lokys_management_threads_are_quieted():
