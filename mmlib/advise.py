@@ -567,7 +567,8 @@ def decentralised_pd_bound(desc: Description, kappa_table: pd.DataFrame, picks: 
         Where to evaluate.
     **options
         Search options of :func:`mmlib.bounds.damping_bound` (``objective``,
-        ``max_iter``, ``min_step``, ...); default its defaults.  With an
+        ``max_iter``, ``min_step``, ...); default its defaults, except ``objective``:
+        ``"first_mode"``, the κ table's rule, unless given.  With an
         ``objective`` other than ``"first_mode"`` the methods' κ are taken by
         the same rule (not from the κ table), so the fractions compare like
         with like.
@@ -612,7 +613,8 @@ def decentralised_pd_bound(desc: Description, kappa_table: pd.DataFrame, picks: 
     if not merged:
         return None
     joints, locked = _bound_joints(desc)
-    objective = options.get("objective", "first_mode")
+    options = dict(options)
+    objective = options.setdefault("objective", "first_mode")  # the κ table's rule
     rows = []
     for c, where in merged.values():
         full = desc.model(c)

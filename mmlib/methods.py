@@ -42,11 +42,17 @@ the same initial deflection, issue 14).
 
 Every method returns a state-feedback matrix ``G`` (``tau_r = -G x``,
 ``x = [q, q']``) whose closed loop :func:`closed_loop_matrix` builds; κ is
-the compendium's (:func:`mmlib.kappa.kappa_from_poles`).
+the compendium's (:func:`mmlib.kappa.kappa_from_poles`).  That is the *ideal*
+information (the exact state).  With ``observer=`` (an
+:class:`mmlib.observers.Observer`, e.g. :func:`mmlib.observers.kalman_observer` from the
+joint encoders and the links' strain gauges, §2.5) :func:`match_torque` and
+:func:`match_total_torque` evaluate the same feedback of the *estimated* state,
+``tau_r = -G x_hat``, on the plant-plus-observer loop released with the observer's
+initial estimate: the information the rig has.
 
 References
 ----------
-Van Vliet (1997), Chapter 1 (Lew and Trudnowski; Sharf), §3.4.1, §5.1.2,
+Van Vliet (1997), Chapter 1 (Lew and Trudnowski; Sharf), §2.5, §3.4.1, §5.1.2,
 Chapter 7.
 """
 
@@ -201,25 +207,41 @@ class MethodDesign:
     peak_rate: float = float("nan")
 
 
+def _loop(model, joints, G, observer):
+    """``(A, torque matrix)`` of the loop ``tau = -G x`` (ideal) or ``-G x_hat`` (observer)."""
+    if observer is None:
+        return closed_loop_matrix(model, joints, G), G
+    return observer.closed_loop(G), observer.torque_matrix(G)
+
+
+def _torque(G, observer):
+    return G if observer is None else observer.torque_matrix(G)
+
+
 def match_torque(model: LinearModel, joints: Sequence[str],
                  feedback: Callable[[float], np.ndarray], x0: np.ndarray, budget: float, *,
                  t_end: float, gain_range: tuple[float, float] = (1e-4, 1e4),
                  iterations: int = 20, samples: int = 800,
-                 budgeted: Callable[[float], np.ndarray] | None = None) -> MethodDesign:
+                 budgeted: Callable[[float], np.ndarray] | None = None,
+                 observer=None) -> MethodDesign:
     """The gain of ``feedback(gain) -> G`` whose peak joint torque after ``x0`` is ``budget``.
 
     Bisection in ``log gain`` (the peak torque grows with the gain); the
     closed loop's κ at that gain (:func:`mmlib.kappa.kappa_from_poles`).
     ``budgeted(gain)``, if given, is the part of ``G`` whose torque is held to
     the budget (default all of ``G``); ``peak_torque`` reports the total.
+    ``observer`` (an :class:`mmlib.observers.Observer`), if given, makes the loop
+    ``tau = -G x_hat`` with the estimate of what the rig measures: the closed loop is plant
+    plus observer, released from ``observer.initial(x0)``, its κ
+    :meth:`~mmlib.observers.Observer.kappa` and its excursion and rate the plant's.
     """
     t = np.linspace(0.0, t_end, samples)
     part = feedback if budgeted is None else budgeted
+    xs = x0 if observer is None else observer.initial(x0)
 
     def run(g):
-        G = feedback(g)
-        A = closed_loop_matrix(model, joints, G)
-        return A, peak_torque(A, part(g), x0, t)
+        A, _ = _loop(model, joints, feedback(g), observer)
+        return A, peak_torque(A, _torque(part(g), observer), xs, t)
 
     lo, hi = np.log(gain_range[0]), np.log(gain_range[1])
     _, p_lo = run(np.exp(lo))
@@ -240,20 +262,25 @@ def match_torque(model: LinearModel, joints: Sequence[str],
     # matched: the budgeted torque is within 1 % of the budget (not where the bisection
     # stopped at the edge of stability, or the bracket could not reach it)
     matched = bool(np.isfinite(p_part) and abs(p_part / budget - 1.0) <= 0.01)
-    pk = peak_torque(A, feedback(g), x0, t)
+    pk = peak_torque(A, _torque(feedback(g), observer), xs, t)
     stable = verdict(np.linalg.eigvals(A)) != "unstable"
-    try:
-        kap = kappa_from_poles(A, model.M, model.K).kappa
-    except ValueError:
-        kap = np.nan
-    exc, rate = joint_peaks(A, x0, model.index(list(joints)), t)
+    if observer is None:
+        try:
+            kap = kappa_from_poles(A, model.M, model.K).kappa
+        except ValueError:
+            kap = np.nan
+        exc, rate = joint_peaks(A, x0, model.index(list(joints)), t)
+    else:
+        kap = observer.kappa(A)
+        exc, rate = observer.joint_peaks(A, xs, t)
     return MethodDesign(float(g), float(kap), float(pk), matched, stable, exc, rate)
 
 
 def match_total_torque(model: LinearModel, joints: Sequence[str], G: np.ndarray,
                        x0: np.ndarray, budget: float, *, t_end: float,
                        scale_range: tuple[float, float] = (1e-3, 1e1), scan: int = 41,
-                       iterations: int = 20, samples: int = 800) -> MethodDesign:
+                       iterations: int = 20, samples: int = 800,
+                       observer=None) -> MethodDesign:
     """The largest factor ``s`` whose feedback ``s G`` has total peak joint torque ``budget``.
 
     Every joint's torque, the whole feedback scaled by one factor (the reading ``"total"``
@@ -265,6 +292,9 @@ def match_total_torque(model: LinearModel, joints: Sequence[str], G: np.ndarray,
     above it over the budget; then bisection in ``log s`` between the two.  Not matched
     (flagged) where no such crossing exists in the range.
 
+    ``observer``: as :func:`match_torque` (the estimate in place of the state, the same
+    scan and bisection on the plant-plus-observer loop).
+
     Returns
     -------
     MethodDesign
@@ -273,10 +303,11 @@ def match_total_torque(model: LinearModel, joints: Sequence[str], G: np.ndarray,
     """
     G = np.asarray(G, float)
     t = np.linspace(0.0, t_end, samples)
+    xs = x0 if observer is None else observer.initial(x0)
 
     def over(s):  # the torque of s G exceeds the budget (or has no finite peak)
-        A = closed_loop_matrix(model, joints, s * G)
-        return not peak_torque(A, s * G, x0, t) <= budget
+        A, T = _loop(model, joints, s * G, observer)
+        return not peak_torque(A, T, xs, t) <= budget
 
     logs = np.linspace(np.log(scale_range[1]), np.log(scale_range[0]), scan)
     hi = lo = None
@@ -299,4 +330,4 @@ def match_total_torque(model: LinearModel, joints: Sequence[str], G: np.ndarray,
         s0 = np.exp(lo)
     # the design at s0, with match_torque's flags and release metrics (a range of one factor)
     return match_torque(model, joints, lambda s: s * G, x0, budget, t_end=t_end,
-                        gain_range=(s0, s0), iterations=0, samples=samples)
+                        gain_range=(s0, s0), iterations=0, samples=samples, observer=observer)

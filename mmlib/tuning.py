@@ -16,7 +16,11 @@ online".  This module holds the pieces:
   scaled (eq. 3.32, 3.33-3.39);
 * :func:`im_fixed_point` -- IM retuned to the closed-loop dominant frequency
   it produces, iterated to convergence (the offline form of the online
-  adjustment hypothesised in §5.2.2 and Chapter 7).
+  adjustment hypothesised in §5.2.2 and Chapter 7);
+* :func:`release_joint_peaks`, :func:`pareto_efficient` -- the joint motion a
+  gain set costs in the release of §5.1.2, and the damping-motion trade-off
+  of §3.4.1 and §5.1.2 ("larger values of ζ are required to limit the
+  magnitude of micro-manipulator joint motions") as a Pareto front.
 
 References
 ----------
@@ -32,7 +36,7 @@ from typing import Sequence
 
 import numpy as np
 
-from . import msd
+from . import msd, simulate
 from .gains import GainSet, im_gains_diagonal, im_gains_full
 from .kappa import kappa_from_poles
 from .modal import absorber_mass_fraction
@@ -55,11 +59,118 @@ __all__ = [
     "OnlineRetuning",
     "OnlineResult",
     "im_online",
+    "release_joint_peaks",
+    "first_mode_strain_share",
+    "pareto_efficient",
 ]
 
-#: The damping ratios of the ζ sweep (issue 14): from lightly damped to critical.
+#: The damping ratios of the ζ sweep: from lightly damped to critical.
 #: The thesis's compromise value 0.5 (§5.1.2) is among them.
 ZETAS = (0.05, 0.1, 0.2, 0.3, 0.5, 0.7, 1.0)
+
+
+def release_joint_peaks(gs: GainSet, x0: np.ndarray, t) -> tuple[float, float]:
+    """Peak joint excursion and rate of the release of ``gs`` from ``x0``, on the samples ``t``.
+
+    The quantities of :func:`mmlib.simulate.joint_peaks` (largest ``|q_r|`` and
+    ``|q_r'|`` over the controlled joints and the samples of the exact free
+    response), evaluated as the peak of ``|S x(t_k)|`` with ``S`` selecting the
+    joint rows (:func:`mmlib.simulate.peak_torque`, which steps ``expm(A dt)``
+    in blocks on a uniform grid: the same numbers, about ten times faster, for
+    the many releases of the ζ sweep).
+
+    Parameters
+    ----------
+    gs : GainSet
+    x0 : ndarray, shape (2n,)
+        Initial state of ``gs.plant()``.
+    t : array_like
+        Sample times (s), uniformly spaced for the fast path.
+
+    Returns
+    -------
+    excursion_rad, rate_rad_per_s : float
+        ``inf`` for an unstable closed loop.
+
+    References
+    ----------
+    Van Vliet (1997), §3.4.1 ("peak damping performance must therefore be
+    traded off against manipulator motion constraints"), §5.1.2.
+    """
+    m = gs.plant()
+    A = gs.closed_loop().A
+    r = m.index(gs.joints)
+    S = np.zeros((len(r), 2 * m.n))
+    S[np.arange(len(r)), r] = 1.0
+    Sd = np.zeros_like(S)
+    Sd[np.arange(len(r)), [m.n + i for i in r]] = 1.0
+    return simulate.peak_torque(A, S, x0, t), simulate.peak_torque(A, Sd, x0, t)
+
+
+def first_mode_strain_share(gs: GainSet, x0: np.ndarray, t) -> np.ndarray:
+    """Share of the strain energy that the first-mode pole holds, at the times ``t``.
+
+    The release from ``x0`` with the gains of ``gs`` is split over the closed-loop
+    poles (:func:`mmlib.performance.modal_strain`: each oscillating pole's
+    strain-energy amplitude ``a_k``, decaying as ``exp(2 Re(s_k) t)``, cross terms
+    between poles left out); the share of the pole that carries the locked first
+    mode (:func:`mmlib.kappa.kappa_from_poles`) is ``a_1 e^{2 Re(s_1) t} / sum_k
+    a_k e^{2 Re(s_k) t}``.  A time-history κ fitted where this share is small
+    measures the other poles, not the first-mode pole (§4.4).
+
+    Parameters
+    ----------
+    gs : GainSet
+    x0 : ndarray, shape (2n,)
+    t : array_like
+        Times (s).
+
+    Returns
+    -------
+    ndarray
+        One share per time (NaN where no pole carries strain energy).
+    """
+    from .performance import modal_strain  # performance builds on recipes, not on tuning
+
+    m = gs.plant()
+    cl = gs.closed_loop()
+    pole = kappa_from_poles(cl, m.M, m.K).pole
+    comps = modal_strain(cl.A, np.asarray(x0, float), m.K, m.n)
+    s = np.array([c[0] for c in comps])
+    a = np.clip(np.array([c[1] for c in comps]), 0.0, None)
+    k = int(np.argmin(np.abs(s - pole)))
+    e = a[None, :] * np.exp(2.0 * s.real[None, :] * np.atleast_1d(np.asarray(t, float))[:, None])
+    tot = e.sum(axis=1)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.where(tot > 0, e[:, k] / tot, np.nan)
+
+
+def pareto_efficient(gain, cost) -> np.ndarray:
+    """Which points are Pareto-efficient for ``gain`` up and ``cost`` down.
+
+    A point is efficient when no other point has ``gain >=`` and ``cost <=``
+    with one of them strict; points with a NaN in either are not efficient
+    (and dominate nothing).
+
+    Parameters
+    ----------
+    gain, cost : array_like, shape (k,)
+        E.g. mean κ and mean peak joint excursion per ζ.
+
+    Returns
+    -------
+    ndarray of bool, shape (k,)
+    """
+    g = np.asarray(gain, float)
+    c = np.asarray(cost, float)
+    if g.shape != c.shape or g.ndim != 1:
+        raise ValueError(f"gain and cost must be 1-d of one length, got {g.shape}, {c.shape}")
+    ok = np.isfinite(g) & np.isfinite(c)
+    out = np.zeros(g.size, bool)
+    for i in np.flatnonzero(ok):
+        dom = ok & (g >= g[i]) & (c <= c[i]) & ((g > g[i]) | (c < c[i]))
+        out[i] = not dom.any()
+    return out
 
 
 def den_hartog_ratio(mu):
@@ -123,7 +234,7 @@ def effective_mass_ratio(model: LinearModel, joints: Sequence[str], *, mode: int
     (:func:`mmlib.modal.absorber_mass_fraction`).  It is exactly ``m_r / m_b`` for
     the two-mass system of Appendix B (coordinates ``y_b`` and the relative
     ``y_r``), and the per-configuration reading of Den Hartog's ``mu`` for a
-    manipulator (the option of issue 14).  This is the compendium's one ``mu``;
+    manipulator.  This is the compendium's one ``mu``;
     the Figure 6.6 split is written in ``m_a`` itself.
 
     Parameters
@@ -298,9 +409,10 @@ def im_best_scale(gain_sets: Sequence[GainSet], *, zeta: float,
                   scales: Sequence[float] = RETUNE_SCALES) -> tuple[np.ndarray, np.ndarray]:
     """The tuning scale in ``scales`` that maximises the eigenvalue κ, per configuration.
 
-    An offline upper reference for any retuning scheme that moves the tuned
-    frequencies together (:func:`retuned_im`): what the best single retuning
-    of IM would give at each configuration.
+    An *oracle*: at each configuration it searches the κ it is judged by, which
+    no scheme running on the manipulator can measure; an offline upper reference
+    for any retuning that moves the tuned frequencies together
+    (:func:`retuned_im`), what the best single retuning of IM would give there.
 
     Returns
     -------
@@ -321,7 +433,7 @@ def im_best_scale(gain_sets: Sequence[GainSet], *, zeta: float,
 
 @dataclass(frozen=True)
 class OnlineRetuning:
-    """The online retuning scheme of :func:`im_online` (issue 14, item 2b).
+    """The online retuning scheme of :func:`im_online`.
 
     Estimator (the stated choice): zero crossings of the first
     micro-manipulator joint's encoder signal ``q_r1`` (its angle about the

@@ -101,32 +101,41 @@ def test_bound_without_search_is_the_best_start():
     g = recipes.ols_gains("im", 30.0, 60.0, 0.0)
     m = g.plant()
     half = (g.P * 0.5, g.D)
-    b = bounds.damping_bound(m, g.joints, starts=[(g.P, g.D), half], max_iter=0,
-                             default_starts=())
-    k = [_loop_kappa(g), _loop_kappa(gains.GainSet("im", g.joints, half[0], half[1], [], {},
-                                                   model=m))]
-    assert b.kappa == pytest.approx(max(k), rel=1e-12)
+    for rule in ("first_mode", "slowest_strain"):
+        b = bounds.damping_bound(m, g.joints, starts=[(g.P, g.D), half], max_iter=0,
+                                 default_starts=(), polish=0, objective=rule)
+        k = [_loop_kappa(g, rule), _loop_kappa(gains.GainSet("im", g.joints, half[0], half[1],
+                                                            [], {}, model=m), rule)]
+        assert b.kappa == pytest.approx(max(k), rel=1e-12)
 
 
 def test_bound_is_at_least_im_and_pped_on_every_configuration(monkeypatch):
     from mmlib.studies import beyond as B
 
     for name, step in (("BOUND_VS_STEP_DEG", 90.0), ("BOUND_OLS_STEP_DEG", 120.0),
-                       ("BOUND_LS_STEP_DEG", 180.0)):
+                       ("BOUND_LS_STEP_DEG", 180.0), ("OUTPUT_FEEDBACK_STEP_DEG", 60.0)):
         monkeypatch.setattr(B, name, step)
-    monkeypatch.setattr(B, "BOUND_OPTIONS", dict(max_iter=8, min_step=0.25))
+    monkeypatch.setattr(B, "BOUND_OPTIONS", dict(max_iter=8, min_step=0.5, polish=8))
     df = B.bound_results.__wrapped__()
     assert set(df.system) == {"VS1", "VS2", "VS3", "VS4", "OLS", "LAURA-SARA"}
     tol = 1e-12
-    assert (df.kappa_bound_per_s >= df.kappa_im_per_s - tol).all()
-    for col in ("kappa_pped_a_per_s", "kappa_pped_b_per_s", "kappa_pped_per_s"):
-        ok = df[col].notna()
-        assert ok.any()
-        assert (df.kappa_bound_per_s[ok] >= df[col][ok] - tol).all(), col
-    ok = df.kappa_bound_slowest_per_s.notna()
-    assert (df.kappa_bound_slowest_per_s[ok] >= df.kappa_im_slowest_per_s[ok] - tol).all()
+    # the slowest-strain best found on every system, within IM's peak torque
+    assert df.kappa_best_per_s.notna().all()
+    assert (df.best_torque_ratio <= 1 + 1e-8).all()
+    assert (df.kappa_best_per_s >= df.kappa_im_slowest_per_s - tol).all()
+    # P-PED's gains are starts: never above the best found where within the torque limit
+    for m in ("pped_a", "pped_b", "pped"):
+        ok = df[f"{m}_torque_ratio"] <= 1 - 1e-6
+        assert df[f"kappa_{m}_slowest_per_s"].notna().any()
+        assert (df.kappa_best_per_s[ok] >= df[f"kappa_{m}_slowest_per_s"][ok] - tol).all(), m
+    # the output-feedback reference starts from the decentralised best: never below it
+    ok = df.kappa_coupled_per_s.notna()
+    assert ok.sum() == 9
+    assert (df.kappa_coupled_per_s[ok] >= df.kappa_best_per_s[ok] * (1 - 1e-12)).all()
+    assert (df.coupled_torque_ratio[ok] <= 1 + 1e-8).all()
     # the search improves on IM somewhere (it is a search, not a copy of the starts)
-    assert (df.kappa_bound_per_s > 1.05 * df.kappa_im_per_s).any()
+    assert (df.kappa_best_per_s > 1.05 * df.kappa_im_slowest_per_s).any()
+    assert (df.search_starts >= 4).all()
 
 
 def test_lqr_meets_the_torque_budget():
@@ -241,8 +250,9 @@ def test_joint_peaks_of_a_released_undamped_joint():
 def test_committed_csd_methods_hold_every_method_to_ims_total_torque():
     """Like for like, on the committed table (make check ties it to the code): every method with a
     result is at IM's total peak joint torque of the same configuration within the 1 % the match
-    allows, excursion and rate are reported for it, and `common` marks exactly the
-    configurations where all three methods have a result."""
+    allows (with the exact state and with the estimated one), excursion and rate are reported
+    for it, and `common` marks exactly the configurations where all three methods have a
+    result (per information; `common_all`: in both)."""
     import pandas as pd
 
     from mmlib import paths
@@ -256,9 +266,19 @@ def test_committed_csd_methods_hold_every_method_to_ims_total_torque():
     assert (im.peak_torque_Nm == im.torque_budget_Nm).all()
     assert (ok.peak_excursion_rad > 0).all() and (ok.peak_rate_rad_per_s > 0).all()
     keys = ["system", "laura2_deg", "theta_s1_deg", "theta_s2_deg"]
-    full = cs.groupby(keys, dropna=False).kappa_per_s.transform(lambda k: k.notna().all())
+    info = ["information"] if "information" in cs else []
+    full = cs.groupby(keys + info, dropna=False).kappa_per_s.transform(
+        lambda k: k.notna().all())
     assert (cs.common == full).all()
     assert cs.common.any()
+    if info:  # the measured information (mmlib.observers): IM's rows repeat the ideal ones
+        assert set(cs.information) == {"ideal", "measured"}
+        im_i = cs[(cs.method == "im") & (cs.information == "ideal")].set_index(keys)
+        im_m = cs[(cs.method == "im") & (cs.information == "measured")].set_index(keys)
+        assert_rel_close(im_m.kappa_per_s.loc[im_i.index].to_numpy(),
+                         im_i.kappa_per_s.to_numpy(), 1e-12, "IM measured = ideal")
+        both = cs.groupby(keys, dropna=False).kappa_per_s.transform(lambda k: k.notna().all())
+        assert (cs.common_all == both).all() and (cs.common_all <= cs.common).all()
 
 
 def test_csd_study_refuses_an_unknown_inertial_budget(monkeypatch):
@@ -271,3 +291,87 @@ def test_csd_study_refuses_an_unknown_inertial_budget(monkeypatch):
     monkeypatch.setenv("MMLIB_CACHE", "0")
     with pytest.raises(ValueError, match="INERTIAL_BUDGET must be one of"):
         beyond.csd_results.__wrapped__()
+
+
+def test_csd_measured_information_on_two_configurations(monkeypatch):
+    """The csd study on two OLS configurations: the ideal rows first, then the measured ones;
+    IM's measured row repeats its ideal one (no estimator); every measured design with a result
+    is at IM's total peak joint torque within the 1 % of the match; common_all implies common."""
+    from mmlib.studies import beyond
+
+    cases = [c for c in beyond._csd_cases() if c[0] == "OLS" and c[1]["theta_s1_deg"] == 0.0
+             and c[1]["theta_s2_deg"] in (0.0, 90.0)]
+    assert len(cases) == 2
+    monkeypatch.setattr(beyond, "_csd_cases", lambda: cases)
+    monkeypatch.setenv("MMLIB_CACHE", "0")
+    df = beyond.csd_results.__wrapped__()
+    assert list(df.information) == ["ideal"] * 6 + ["measured"] * 6
+    im = df[df.method == "im"]
+    assert_rel_close(im.kappa_per_s.iloc[2:].to_numpy(), im.kappa_per_s.iloc[:2].to_numpy(),
+                     1e-15, "IM measured = ideal")
+    ok = df[(df.information == "measured") & df.kappa_per_s.notna()]
+    assert set(ok.method) >= {"im", "sharf"}
+    assert_rel_close(ok.peak_torque_Nm.to_numpy(), ok.torque_budget_Nm.to_numpy(), 0.011,
+                     "measured peak torque")
+    assert (df.common_all <= df.common).all()
+
+
+def test_csd_observer_sensitivity_at_the_default_noise_is_the_measured_information(monkeypatch):
+    """On three OLS configurations (two of the sensitivity's subset, one off it) and two
+    process-noise intensities: the rows at mmlib.observers.ACCEL_NOISE are the csd study's
+    measured rows (κ, scale, flags within 1e-9 relative), the ideal κ beside them is the csd
+    study's ideal one, the configuration off the 90 deg grid is left out, and a design with a
+    result is matched and stable."""
+    from mmlib import observers
+    from mmlib.studies import beyond
+
+    cases = [c for c in beyond._csd_cases() if c[0] == "OLS" and c[1]["theta_s1_deg"] == 0.0
+             and c[1]["theta_s2_deg"] in (0.0, 45.0, 90.0)]
+    assert len(cases) == 3
+    monkeypatch.setattr(beyond, "_csd_cases", lambda: cases)
+    monkeypatch.setattr(beyond, "CSD_ACCEL_NOISES", (0.1, observers.ACCEL_NOISE))
+    monkeypatch.setenv("MMLIB_CACHE", "0")
+    cs = beyond.csd_results.__wrapped__()
+    monkeypatch.setattr(beyond, "csd_results", lambda: cs)
+    sv = beyond.csd_observer_sensitivity.__wrapped__()
+    assert len(sv) == 2 * 2 * 2 and set(sv.theta_s2_deg) == {0.0, 90.0}
+    keys = ["theta_s1_deg", "theta_s2_deg", "method"]
+    d = sv[sv.accel_noise == observers.ACCEL_NOISE].set_index(keys).sort_index()
+    for info, cols in (("measured", ["scale", "kappa_per_s"]), ("ideal", ["kappa_per_s"])):
+        ref = cs[(cs.information == info) & cs.method.isin(["inertial", "sharf"])
+                 & (cs.theta_s2_deg != 45.0)].set_index(keys).sort_index()
+        assert list(ref.index) == list(d.index)
+        for c in cols:
+            got = d[c if info == "measured" else "kappa_ideal_per_s"].to_numpy(float)
+            want = ref[c].to_numpy(float)
+            assert (np.isnan(got) == np.isnan(want)).all(), (info, c)
+            ok = ~np.isnan(want)
+            assert_rel_close(got[ok], want[ok], 1e-9, f"{info} {c} at the default noise")
+        if info == "measured":
+            assert (d.matched == ref.matched).all() and (d.stable == ref.stable).all()
+    res = sv[sv.kappa_per_s.notna()]
+    assert len(res) and (res.matched & res.stable).all()
+
+
+def test_csd_observer_summary_compares_one_set_of_configurations():
+    """Synthetic rows: a configuration without a measured result at one noise, or without an
+    ideal κ, is left out of the means at every noise; the ratio is mean measured / mean
+    ideal over the rest; with_result counts per noise."""
+    import pandas as pd
+
+    from mmlib.studies import beyond
+
+    rows = []
+    for s2, ideal, kap in ((0.0, 1.0, {0.1: 0.5, 1.0: 0.8}), (90.0, 3.0, {0.1: 1.5, 1.0: 2.4}),
+                           (180.0, 2.0, {0.1: np.nan, 1.0: 9.0}),
+                           (270.0, np.nan, {0.1: 7.0, 1.0: 7.0})):
+        for noise, k in kap.items():
+            rows.append(dict(system="OLS", laura2_deg=np.nan, theta_s1_deg=0.0,
+                             theta_s2_deg=s2, method="sharf", accel_noise=noise,
+                             kappa_per_s=k, scale=0.5, matched=True, stable=True,
+                             kappa_ideal_per_s=ideal))
+    so = beyond.csd_observer_summary(pd.DataFrame(rows)).set_index("accel_noise")
+    assert (so.compared == 2).all() and (so.configurations == 4).all()
+    assert list(so.with_result) == [3, 4]
+    assert_rel_close(so.ratio.to_numpy(), [(0.5 + 1.5) / 4.0, (0.8 + 2.4) / 4.0], 1e-12, "ratio")
+    assert_rel_close(so.mean_kappa_ideal_per_s.to_numpy(), [2.0, 2.0], 1e-12, "ideal mean")

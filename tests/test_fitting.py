@@ -226,7 +226,8 @@ def test_table_2_5_from_the_records():
     assert list(meas.index) == ["I", "II", "III", "IV"]
     claims = ch2.table_2_5_claims()
     assert {"claim", "source", "unit", "thesis", "reproduced", "rel_diff", "verdict",
-            "note"} == set(claims[0])
+            "note", "claim_key"} == set(claims[0])
+    assert {c["claim_key"] for c in claims if c["source"] == "Table 2.5"} == {"Table 2.5"}
 
 
 def test_cli_fit_impact_json_and_plot(tmp_path, capsys):

@@ -124,13 +124,131 @@ def test_headline_and_markdown_count_every_row():
                              evidence="by construction"),
                        claim("d", "App. B.3", "Hz", 0.43, 0.6, quantity="frequency")])
     h = scorecard.headline(sc)
-    assert h["claims"] == 4 and h["independent reproductions"] == 1
+    assert h["claims"] == h["entries"] == 4 and h["independent reproductions"] == 1
     assert h["test bed agrees"] == h["by construction"] == h["differs"] == 1
+    assert h["differs (entries)"] == 1
     md = scorecard.markdown(sc)
-    assert "**1 of 4 claims reproduced independently**" in md
-    for head in ("## reproduced (1)", "## test bed agrees (1)", "### Chapter 6", "### Appendix B"):
+    assert "**1 of 4 claims reproduced independently** (1 of 4 entries" in md
+    for head in ("## reproduced (1 entry)", "## test bed agrees (1 entry)", "### Chapter 6",
+                 "### Appendix B"):
         assert head in md
+    assert "Claims of several entries" not in md          # every row is a claim of its own
     assert md.count("\n| ") == 4 + 4  # four rows, four table headers
+
+
+def _table(verdicts_of_values, key="Table 9.9"):
+    """Rows of one synthetic printed table: printed 1.23 Hz against each reproduced value
+    (reproduced within 1 % + 0.005 Hz)."""
+    return [claim(f"entry {i}", "Table 9.9", "Hz", 1.23, v, quantity="frequency", key=key, **kw)
+            for i, (v, kw) in enumerate(verdicts_of_values)]
+
+
+def test_a_table_is_one_claim_judged_by_its_worst_entry():
+    # three entries of one table, one outside the 1 % + rounding tolerance: one claim that
+    # differs, three entries of which two reproduced
+    rows = _table([(1.23, {}), (1.235, {}), (1.476, {})])
+    rows.append(claim("alone", "§9.1", "Hz", 2.0, 2.0, quantity="frequency"))
+    sc = pd.DataFrame(rows)
+    assert list(sc.columns) == scorecard.COLUMNS
+    h = scorecard.headline(sc)
+    assert (h["claims"], h["entries"]) == (2, 4)
+    assert (h["independent reproductions"], h["differs"]) == (1, 1)
+    assert (h["independent reproductions (entries)"], h["differs (entries)"]) == (3, 1)
+    bc = scorecard.by_claim(sc).set_index("claim_key")
+    t = bc.loc["Table 9.9"]
+    assert t.entries == 3 and t.verdict == "differs"
+    assert t.entries_by_verdict == "2 reproduced, 1 differs"
+    assert t.largest_abs_rel_diff == pytest.approx(0.2, rel=1e-9)
+    assert bc.loc["alone"].entries == 1 and bc.loc["alone"].verdict == "reproduced"
+    md = scorecard.markdown(sc)
+    assert "**1 of 2 claims reproduced independently** (3 of 4 entries" in md
+    assert "differs 1 (1)" in md
+    assert "## Claims of several entries (1)" in md
+    assert "| Table 9.9 | Table 9.9 | 3 | differs | 2 reproduced, 1 differs | 1 | 20.00% |" in md
+
+
+def test_a_misprint_in_a_table_is_the_claims_verdict_unless_an_entry_differs():
+    ok = _table([(1.23, {}), (1.6, dict(misprint=True)), (1.2423, {})])
+    t = scorecard.by_claim(pd.DataFrame(ok)).iloc[0]
+    assert t.verdict == "thesis misprint" and t.entries_by_verdict == \
+        "2 reproduced, 1 thesis misprint"
+    # the misprinted entry's 30 % is no error of the reproduction: left out of the largest
+    assert t.largest_abs_rel_diff == pytest.approx(0.01, rel=1e-6)
+    bad = _table([(1.23, {}), (1.6, dict(misprint=True)), (1.1, {})])
+    assert scorecard.by_claim(pd.DataFrame(bad)).iloc[0].verdict == "differs"
+    # all reproduced: the claim is reproduced
+    good = _table([(1.23, {}), (1.231, {})])
+    assert scorecard.by_claim(pd.DataFrame(good)).iloc[0].verdict == "reproduced"
+
+
+def test_repeated_printed_values_are_counted_apart():
+    # Table 3.1's complete and reduced rows print the same mode-1 numbers: entries that
+    # repeat a printed value (and unit) are fewer distinct printed values
+    rows = [claim("complete f", "Table 3.1", "Hz", 0.7073, 0.7078, quantity="frequency",
+                  key="Table 3.1"),
+            claim("reduced f", "Table 3.1", "Hz", 0.7073, 0.7079, quantity="frequency",
+                  key="Table 3.1"),
+            claim("complete x", "Table 3.1", "-", 0.7073, 0.7073, quantity="mode_shape",
+                  key="Table 3.1"),
+            claim("reduced f2", "Table 3.1", "Hz", 3.8912, 3.9052, quantity="frequency",
+                  key="Table 3.1")]
+    t = scorecard.by_claim(pd.DataFrame(rows)).iloc[0]
+    assert (t.entries, t.distinct_printed_values) == (4, 3)
+
+
+def test_model_vs_laboratory_is_never_an_independent_reproduction():
+    ok = dict(quantity="kappa")
+    agree = claim("peak", "§6.2.2", "1/s", 1.16, 1.10, evidence="laboratory", **ok)
+    differ = claim("mean", "§6.2.2", "1/s", 0.43, 0.54, evidence="laboratory", **ok)
+    assert agree["verdict"] == "model vs laboratory agrees"
+    assert differ["verdict"] == "model vs laboratory differs"
+    assert scorecard.holds(agree["verdict"]) and not scorecard.holds(differ["verdict"])
+    # a misprint keeps its verdict whatever the evidence
+    assert claim("m", "s", "Hz", 4.01, 4.07, quantity="frequency", misprint=True,
+                 evidence="laboratory")["verdict"] == "thesis misprint"
+    sc = pd.DataFrame([agree, differ])
+    h = scorecard.headline(sc)
+    assert h["independent reproductions"] == h["independent reproductions (entries)"] == 0
+    assert h["model vs laboratory agrees"] == h["model vs laboratory differs"] == 1
+    assert h["differs"] == 0
+    md = scorecard.markdown(sc)
+    assert "**0 of 2 claims reproduced independently**" in md
+    assert "model vs laboratory agrees 1 (1)" in md and "## model vs laboratory agrees" in md
+    # a group's evidence relabels its rows the same way
+    saved = dict(scorecard._GROUPS)
+    try:
+        wrapped = scorecard.claims_group("test.lab", evidence="laboratory")(
+            lambda: [claim("p", "§6.2.2", "1/s", 1.16, 1.16, **ok)])
+        assert [r["verdict"] for r in wrapped()] == ["model vs laboratory agrees"]
+    finally:
+        scorecard._GROUPS.clear()
+        scorecard._GROUPS.update(saved)
+
+
+def test_every_verdict_has_a_rank_and_every_evidence_its_verdicts():
+    assert sorted(scorecard._WORST) == sorted(scorecard.VERDICTS)
+    assert set(scorecard._HOLDS) <= set(scorecard.VERDICTS)
+    for evidence in scorecard.EVIDENCE:
+        for reproduced in (0.43, 0.60):
+            v = claim("f", "s", "Hz", 0.43, reproduced, quantity="frequency",
+                      evidence=evidence)["verdict"]
+            assert v in scorecard.VERDICTS
+            assert (v in scorecard.INDEPENDENT) == (evidence == "independent"
+                                                    and reproduced == 0.43)
+
+
+def test_a_scorecard_without_claim_keys_counts_every_row():
+    # a scorecard.csv written before the claim_key column: every row its own claim
+    sc = pd.DataFrame(_table([(1.23, {}), (1.476, {})])).drop(columns="claim_key")
+    h = scorecard.headline(sc)
+    assert (h["claims"], h["entries"], h["independent reproductions"], h["differs"]) == \
+        (2, 2, 1, 1)
+
+
+def test_by_claim_refuses_an_unknown_verdict():
+    sc = pd.DataFrame(_table([(1.23, {})])).assign(verdict="confirmed")
+    with pytest.raises(ValueError, match="unknown verdicts"):
+        scorecard.by_claim(sc)
 
 
 @pytest.mark.parametrize("source, chapter", [

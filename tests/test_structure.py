@@ -107,7 +107,7 @@ def test_no_import_cycle():
 
 
 def _layer(mod: str) -> str:
-    if mod == "mmlib.results.testbed_budget":
+    if mod in ("mmlib.results.testbed_budget", "mmlib.results.testbed_filters"):
         # the one results module that measures the test bed itself (issue 13: full-matrix
         # stability, loss budget, calibration band); no other results module imports it
         return "results_testbed"
@@ -232,7 +232,8 @@ _TABLE_MODULES = sorted(m for m in MODULES if m.startswith("mmlib.results.")
 def _allowed_for_results(mod: str, dep: str) -> bool:
     if dep in _RESULTS_MAY_IMPORT or dep.startswith("mmlib.studies"):
         return True
-    return mod == "mmlib.results.testbed_budget" and dep == "mmlib.testbed.budget"
+    return (mod, dep) in {("mmlib.results.testbed_budget", "mmlib.testbed.budget"),
+                          ("mmlib.results.testbed_filters", "mmlib.testbed.rate_filters")}
 
 
 @pytest.mark.parametrize("mod", _TABLE_MODULES)

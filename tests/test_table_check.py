@@ -155,6 +155,8 @@ def test_check_refuses_a_scorecard_md_that_is_not_the_csvs_rendering(tmp_path, m
     regen = _copy_committed(tmp_path, ["scorecard"])
     rep, = check.compare_dirs(sc / "tables", regen, ["scorecard"])
     assert not rep.ok and rep.differences[0].column == "scorecard.md"
+    # the summary counts it as differing, not as identical (the CSVs alone are)
+    assert not rep.identical and "DIFFERS" in rep.line()
 
 
 def test_check_names_an_unknown_table_and_a_missing_directory(tmp_path, capsys):

@@ -110,7 +110,7 @@ def test_scorecard_all_reproduced_or_explained():
     # (text columns exact), so these assertions hold of the regenerated one too.
     sc = pd.read_csv(paths.DATA_DERIVED / "scorecard.csv")
     assert list(sc.columns) == ["claim", "source", "unit", "thesis", "reproduced", "rel_diff",
-                                "verdict", "note"]
+                                "verdict", "note", "claim_key"]
     assert set(sc.verdict) <= set(scorecard.VERDICTS)
     # Findings that differ from the thesis, each explained in a notebook; a change that makes
     # another claim differ (or one of these agree) must be looked at, so the list is exact.
@@ -135,15 +135,30 @@ def test_scorecard_all_reproduced_or_explained():
         "(readings that do)",
         "the dominant frequency of LAURA-SARA changes less than OLS's because of the extra "
         "structural mass (ratio of the absorber splits sqrt(m_a)/2)",
-        # the design model's prediction: peaks reproduced, means higher, the maps explain its
-        # own IM surfaces no better than the records'
+        # notebook 08: after a free release the best mean IM kappa is at zeta 0.3-0.5, not at the
+        # sweep's smallest zeta (eq. 3.30's expectation holds for a base held in oscillation)
+        "§5.1.2: 'the best damping is expected as zeta -> 0' (the best mean IM kappa of the "
+        "sweep at its smallest zeta, every system)",
+    }
+    assert set(sc.loc[sc.verdict == "differs", "claim"]) == known
+    # The design model's prediction beside the laboratory's Chapter 6 numbers (not a
+    # reproduction of the thesis's computation): peaks agree, means higher, the maps explain
+    # its own IM surfaces no better than the records' (exact list, as above).
+    laboratory = {
         "predicted IM mean kappa, theta_L2 = -15 deg",
         "predicted IM mean kappa, theta_L2 = 60 deg",
         "predicted IM surfaces for the two LAURA angles nearly identical (r2)",
         "predicted r2 of ADM and MIM against IM: lowest",
         "predicted r2 of ADM and MIM against IM: highest",
+        # notebook 06: on the design model the undecoupled gains are better at -15 deg
+        "§6.2.1: gains from K_b without decoupling the base translations worse than the "
+        "decoupled ones (predicted mean kappa undecoupled / decoupled, the larger of the two "
+        "LAURA angles)",
     }
-    assert set(sc.loc[sc.verdict == "differs", "claim"]) == known
+    assert set(sc.loc[sc.verdict == "model vs laboratory differs", "claim"]) == laboratory
+    # a printed table is one claim of its entries
+    for table, n in (("Table 2.6", 16), ("Table 3.1", 32), ("Table 6.2", 6)):
+        assert (sc.claim_key == table).sum() == n == (sc.source == table).sum(), table
     # Measured on the synthetic records of the virtual test bed: differences from the
     # laboratory's numbers, each explained in a notebook (exact list, as above).
     test_bed = {
@@ -161,19 +176,26 @@ def test_scorecard_all_reproduced_or_explained():
         "r2 of ADM and MIM against IM: highest",
         # the bound 'a peak r2 of only 0.07' against the test bed's P-PED records
         "r2 of any map against P-PED at most 0.07",
-        # the test bed: full IM is stable on everything modelled; full P-PED where not unstable
-        # damps better than diagonal; the loss budget; Table 2.5 cannot pin the IM kappa down
-        "§6.2.1: where SARA was stable with the full P-PED matrices, damping worse than with "
-        "the diagonal ones (mean kappa full / diagonal)",
-        "§6.2.2: SARA unstable with the full IM matrices of eq. 3.32 (share of the 45 deg grid "
-        "where the discrete loop is not asymptotically stable)",
+        # the test bed, judged at each LAURA angle (one stability reading: marginal is not
+        # unstable): full IM is stable on everything modelled; full P-PED is unstable at -15 deg
+        # only, runs (marginally) at most configurations and damps better than diagonal there;
+        # the undecoupled gains are worse at one angle only (notebook 06, parts 5 and 7)
         "Chapter 7: SARA was unstable with the full matrices of both methods",
-        # notebook 06, part 7, on the records of §6.2.1's other experiments: full P-PED runs
-        # (marginally) at most configurations and damps better than diagonal there
         "§6.2.1: SARA stable with the full P-PED matrices 'in a few configurations' (share of "
-        "the grid where the full matrices' discrete loop is not unstable)",
+        "the grid with a full P-PED record, whose discrete loop is not unstable; the larger of "
+        "the two LAURA angles)",
+        "§6.2.1: SARA unstable with the full P-PED matrices (share of the 45 deg grid where the "
+        "test bed's discrete loop is unstable, the smaller of the two LAURA angles)",
+        "§6.2.1: gains from K_b without decoupling the base translations worse than the "
+        "decoupled ones (mean kappa undecoupled / decoupled, same configurations, the larger of "
+        "the two LAURA angles)",
+        "§6.2.1: where SARA was stable with the full P-PED matrices, damping worse than with the "
+        "diagonal ones (mean kappa full / diagonal, the larger of the two LAURA angles)",
         "§6.2.1: where stable, damping with the full P-PED matrices worse than with the "
-        "diagonal ones (share of those configurations where full kappa < diagonal kappa)",
+        "diagonal ones (share of those configurations where full kappa < diagonal kappa, the "
+        "smaller of the two LAURA angles)",
+        "§6.2.2: SARA unstable with the full IM matrices of eq. 3.32 (share of the 45 deg grid "
+        "where the discrete loop is unstable, the smaller of the two LAURA angles)",
         "IM peak kappa of the test bed's continuous truth poles, theta_L2 = -15 deg",
         "IM peak kappa of the test bed's continuous truth poles, theta_L2 = 60 deg",
         "spread of the IM peak kappa over the calibrations that fit Table 2.5 within 2 %, "

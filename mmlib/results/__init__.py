@@ -50,8 +50,8 @@ __all__ = ["MODULES", "REGISTRY", "Registry", "TableSpec", "UnknownTableError", 
            "build", "claims", "describe", "read", "register", "write"]
 
 #: The modules that register tables, in the order ``python -m mmlib tables`` builds them.
-MODULES = ("ch2", "ch3", "ch4", "ch5", "ch6", "testbed_budget", "appc", "ch7", "beyond",
-           "summary")
+MODULES = ("ch2", "ch3", "ch4", "ch5", "ch6", "testbed_budget", "testbed_filters", "appc", "ch7",
+           "beyond", "summary")
 
 for _name in MODULES:
     importlib.import_module(f"{__name__}.{_name}")

@@ -69,5 +69,6 @@ def appendix_c_claims() -> list[dict]:
                           ("max", hi, 100 * sel.rel_error.max())):
         out.append(claim(f"App. C {lab} mode-2 error, theta_L2 = 0 deg", "§C.2.2", "%", ref,
                          float(val), quantity="error_points",
-                         note="thesis: 'between 14% and 23%' (whole percent)"))
+                         note="thesis: 'between 14% and 23%' (whole percent)",
+                         key="App. C mode-2 error, theta_L2 = 0 deg: 'between 14% and 23%'"))
     return out

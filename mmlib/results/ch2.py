@@ -76,7 +76,7 @@ def table_2_5_claims() -> list[dict]:
             out.append(claim(f"Table 2.5 {cfg} avg mode {m} frequency", "Table 2.5", "Hz",
                              thesis.TABLE_2_5_AVG_HZ[cfg][m - 1],
                              float(avg.loc[cfg, f"mode{m}_hz"]), quantity="frequency",
-                             note=synth, evidence="by construction"))
+                             note=synth, evidence="by construction", key="Table 2.5"))
     f29 = thesis.FIGURE_2_9
     fc, fg = f29["config"], f29["gauge"]
     row = t[(t.config == fc) & (t.gauge == fg)].iloc[0]
@@ -117,5 +117,6 @@ def table_2_6_claims() -> list[dict]:
                         f"{ref['meas']} Hz implies {implied:.3f} Hz, not {ref[key]} Hz")
                 misprint = agrees(round(implied, 3), val, "frequency")
             out.append(claim(f"Table 2.6 {cfg} mode {mode} {key}", "Table 2.6", "Hz", ref[key],
-                             val, quantity="frequency", misprint=misprint, note=note))
+                             val, quantity="frequency", misprint=misprint, note=note,
+                             key="Table 2.6"))
     return out

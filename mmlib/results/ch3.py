@@ -90,7 +90,7 @@ def table_3_1_claims() -> list[dict]:
     for (a, mode, model), ref in thesis.TABLE_3_1.items():
         row = t31.loc[(a, mode, model)]
         out.append(claim(f"Table 3.1 {a} deg mode {mode} {model} freq", "Table 3.1", "Hz",
-                         ref[0], float(row.freq_hz), quantity="frequency"))
+                         ref[0], float(row.freq_hz), quantity="frequency", key="Table 3.1"))
         for j, c in enumerate(("x_S0", "y_S0", "theta_S0")):
             val = float(row[c])
             note, misprint = "", False
@@ -102,7 +102,7 @@ def table_3_1_claims() -> list[dict]:
                             and np.sign(val) != np.sign(ref[j + 1]))
             out.append(claim(f"Table 3.1 {a} deg mode {mode} {model} {c}", "Table 3.1", "-",
                              ref[j + 1], val, quantity="mode_shape", misprint=misprint,
-                             note=note))
+                             note=note, key="Table 3.1"))
     return out
 
 
@@ -112,7 +112,8 @@ def eq_3_25_claims() -> list[dict]:
     units = dict(k_xx="N/m", k_yy="N/m", k_ytheta="N/rad", k_thetatheta="Nm/rad")
     k325 = eq_3_25().iloc[0]
     return [claim(f"eq. 3.25 {c}", "eq. 3.25", units[c], ref, float(k325[c]),
-                  quantity="stiffness", note="E = 70.05 GPa is implied by eq. 3.25 itself")
+                  quantity="stiffness", note="E = 70.05 GPa is implied by eq. 3.25 itself",
+                  key="eq. 3.25")
             for c, ref in thesis.EQ_3_25.items()]
 
 
@@ -149,7 +150,7 @@ def appendix_b_claims() -> list[dict]:
     for (name, var), v in chk["eq_5_2"].items():
         out.append(claim(f"eq. 5.2 p_{var[-1].upper()} ({name}, theta_r = {th:g} deg)",
                          "eq. 5.2", "Nm/rad", v["expected"], v["built"], quantity="identity",
-                         resolution=0.0, evidence="by construction",
+                         resolution=0.0, evidence="by construction", key="eq. 5.2",
                          note="not a printed value: 'thesis' is eq. 5.2 evaluated with the "
                          "App. B k_ry, 'reproduced' the gain the code builds; checks the code"))
     return out

@@ -153,10 +153,12 @@ def chapter5_claims() -> list[dict]:
     r2 = fig_5_5()
     adm_im = r2[(r2["map"] == "adm") & (r2.method == "im")].r2
     vr = thesis.VS_R2
+    adm_range = "VS: 'between 75% and 98%' of the IM curves accounted for by the ADM"
     out.append(claim("VS: ADM explains 75 % of the IM curve (lowest over VS1-VS4)", "§5.1.3", "-",
-                     vr["adm_im_min"], float(adm_im.min()), quantity="map_r2"))
+                     vr["adm_im_min"], float(adm_im.min()), quantity="map_r2", key=adm_range))
     out.append(claim("VS: ADM explains 98 % of the IM curve (highest over VS1-VS4)", "§5.1.3",
-                     "-", vr["adm_im_max"], float(adm_im.max()), quantity="map_r2"))
+                     "-", vr["adm_im_max"], float(adm_im.max()), quantity="map_r2",
+                     key=adm_range))
     cm = r2[r2["map"] == "cm"]
     out.append(claim("VS: CM peak r2 against P-PED_B (thesis: 0.66, VS2)", "§5.1.3", "-",
                      vr["cm_pped_b_peak"], float(cm[cm.method == "pped_b"].r2.max()),

@@ -41,8 +41,9 @@ from .. import grids, thesis
 from ..stats import r2
 from ..studies import chapter5, chapter6 as s6
 from ..studies.chapter6 import (EXPERIMENT_GRID_DEG, LAURA2_DEG, MAP_GRID_DEG, PREDICTED_RELEASE,
-                                STIFF_REFERENCE, TRUNCATION, all_measured_kappa, map_grid,
-                                measured_kappa, surface_claims)
+                                STIFF_REFERENCE, TRUNCATION, TRUNCATION_SENSITIVITY,
+                                all_measured_kappa, angles_text, judged, map_grid,
+                                measured_kappa, per_angle, surface_claims, truncation_column)
 from .registry import register
 from .scorecard import claim, claims_group
 
@@ -52,7 +53,8 @@ __all__ = ["EXPERIMENT_GRID_DEG", "LAURA2_DEG", "MAP_GRID_DEG", "measured_kappa"
            "table_6_2", "stiffness_6_1_to_6_4", "dominant_mode_change", "fig_6_4_6_5",
            "fig_6_7_to_6_9", "fig_6_10", "fig_6_6_readings", "fig_6_6_absorber",
            "fig_6_6_cases", "ch6_predicted", "ch6_surface_comparison", "surface_claims",
-           "truncated_centre", "TRUNCATION", "STIFF_REFERENCE", "PREDICTED_RELEASE"]
+           "truncated_centre", "TRUNCATION", "TRUNCATION_SENSITIVITY", "STIFF_REFERENCE",
+           "PREDICTED_RELEASE", "judged", "figure_6_3_examples"]
 
 
 @register("table_6_2", description="Table 6.2: first mode shape at the SARA base, SARA "
@@ -103,20 +105,42 @@ def fig_6_7_to_6_9() -> pd.DataFrame:
 @register("fig_6_10", description="Figure 6.10: r2 of each map against each method's measured "
           "kappa, both LAURA angles")
 def fig_6_10() -> pd.DataFrame:
-    """``laura2_deg, map, method, r2`` over the configurations with an accepted fit."""
+    """``laura2_deg, map, method``, ``r2`` over the records that judge claims (accepted fit, not
+    saturated: :func:`mmlib.studies.chapter6.judged`) and their number ``n``,
+    ``n_saturated`` (accepted records left out as saturated) and ``r2_with_saturated`` (over
+    every accepted record, the saturated limit cycles included)."""
     k = measured_kappa()
     k = k[k.flag == "ok"]
     m = map_grid()
+    keys = ["laura2_deg", "theta_s1_deg", "theta_s2_deg"]
     rows = []
     for a in LAURA2_DEG:
         for meth in ("pped", "im"):
             ks = k[(k.laura2_deg == a) & (k.method == meth)]
             for mp in ("cm", "adm", "mim"):
-                j = ks.merge(m[(m.laura2_deg == a) & (m["map"] == mp)],
-                             on=["laura2_deg", "theta_s1_deg", "theta_s2_deg"])
+                mm = m[(m.laura2_deg == a) & (m["map"] == mp)]
+                j = judged(ks).merge(mm, on=keys)
+                ja = ks.merge(mm, on=keys)
                 rows.append(dict(laura2_deg=a, map=mp, method=meth,
-                                 r2=r2(j.value, j.kappa_per_s), n=len(j)))
+                                 r2=r2(j.value, j.kappa_per_s), n=len(j),
+                                 n_saturated=int(ks.saturated.sum()),
+                                 r2_with_saturated=r2(ja.value, ja.kappa_per_s)))
     return pd.DataFrame(rows)
+
+
+def figure_6_3_examples() -> pd.DataFrame:
+    """The three records of Figure 6.3 ("low to high damping"), picked by a stated rule.
+
+    Among the grid records that judge claims (accepted fit, not saturated:
+    :func:`mmlib.studies.chapter6.judged`), the lowest, the median (lower middle) and the
+    highest κ; a saturated record's decay is a torque-limited limit cycle, not the damping
+    the figure illustrates.  Columns as :func:`measured_kappa`, with ``example`` (``low``,
+    ``median``, ``high``).
+    """
+    ok = judged(measured_kappa()).sort_values("kappa_per_s", kind="stable")
+    picks = ok.iloc[[0, (len(ok) - 1) // 2, len(ok) - 1]].copy()
+    picks.insert(0, "example", ["low", "median", "high"])
+    return picks.reset_index(drop=True)
 
 
 @claims_group("ch6.stiffness")
@@ -128,7 +152,7 @@ def stiffness_claims() -> list[dict]:
         for j, (c, u) in enumerate((("x_S0", "m"), ("y_S0", "m"), ("theta_S0", "rad"))):
             out.append(claim(f"Table 6.2 {a} deg {c}", "Table 6.2", u, ref[j],
                              float(t62.loc[a, c]), quantity="mode_shape",
-                             note="printed to 3 decimals"))
+                             note="printed to 3 decimals", key="Table 6.2"))
     st = s6.base_stiffness().set_index("laura2_deg")
     units = dict(k_xx="N/m", k_xy="N/m", k_xtheta="N/rad", k_yy="N/m", k_ytheta="N/rad",
                  k_thetatheta="Nm/rad")
@@ -136,13 +160,13 @@ def stiffness_claims() -> list[dict]:
         eq = "eq. 6.1" if a == -15 else "eq. 6.2"
         for c, v in ref.items():
             out.append(claim(f"{eq} K_b {c} ({a} deg)", eq, units[c], v, float(st.loc[a, c]),
-                             quantity="stiffness"))
+                             quantity="stiffness", key=eq))
     for a, (k1, k2) in thesis.EQ_6_3_6_4.items():
         eq = "eq. 6.3" if a == -15 else "eq. 6.4"
         out.append(claim(f"{eq} khat_1 ({a} deg)", eq, "N/m", k1, float(st.loc[a, "khat_1"]),
-                         quantity="stiffness"))
+                         quantity="stiffness", key=eq))
         out.append(claim(f"{eq} khat_2 ({a} deg)", eq, "N/m", k2, float(st.loc[a, "khat_2"]),
-                         quantity="stiffness"))
+                         quantity="stiffness", key=eq))
     for a, ref in thesis.CONDITION_NUMBERS.items():
         out.append(claim(f"condition number of K_hat ({a} deg)", "§6.2.1", "-", ref,
                          float(st.loc[a, "condition_number"]), quantity="stiffness_ratio"))
@@ -188,7 +212,9 @@ def figure_6_6_claims() -> list[dict]:
                              f"theta_L2 = {tL2:g} deg ({col})", "§6.2.2, Figure 6.6", "%",
                              thesis.FIGURE_6_6_MAX_CHANGE_PCT, v, kind="bound",
                              note=f"thesis: 'less than 5%' (a bound); {how}; 45 deg grid; "
-                             + cause))
+                             + cause,
+                             key=f"max |change of dominant frequency| with IM gains, "
+                             f"theta_L2 = {tL2:g} deg: 'less than 5%', both readings"))
     led = fig_6_6_readings()
     n_ok = int(led.thesis_pattern.sum())
     out.append(claim("some reading of Figure 6.6 gives OLS 'as much as 15 %' and LAURA-SARA "
@@ -211,6 +237,15 @@ _BUDGET = ("the loss from the design model to the records is the test bed's: mos
            "testbed_loss_budget)")
 
 
+def _saturated_note(k: pd.DataFrame) -> str:
+    """``"n saturated records left out (-15 deg a, 60 deg b)"`` of the accepted records in ``k``."""
+    acc = k[k.flag == "ok"]
+    per = {a: int(acc[acc.laura2_deg == a].saturated.sum()) for a in LAURA2_DEG}
+    return (f"{sum(per.values())} saturated records left out ("
+            + angles_text(per, "{:.0f}") + f"; a SARA torque at its Table 2.1 limit in more "
+            f"than {100 * s6.SATURATED_SHARE:g} % of the samples after the switch)")
+
+
 def _predicted_claims() -> dict:
     """``surface_claims`` of the design-model prediction (first-mode poles)."""
     return surface_claims(s6.predicted(), "kappa_per_s")
@@ -225,7 +260,9 @@ def experiment_claims() -> list[dict]:
     saturated records, or the test bed's loss budget (``testbed.budget``).
     """
     k = measured_kappa()
-    ok = k[k.flag == "ok"]
+    acc = k[k.flag == "ok"]
+    ok = judged(k)
+    sat = _saturated_note(k)
     pr = _predicted_claims()
     lo, hi = thesis.CH6_KAPPA_RANGE
     pk_pred = max(pr["peak"][(a, "im")] for a in LAURA2_DEG)
@@ -233,31 +270,36 @@ def experiment_claims() -> list[dict]:
         claim("kappa range: lowest measured", "§6.2", "1/s", lo, float(ok.kappa_per_s.min()),
               quantity="kappa", evidence="by construction",
               note=_SYNTH + "the test bed's structural damping was calibrated "
-              "to about 0.04 1/s with SARA locked"),
+              f"to about 0.04 1/s with SARA locked; {sat}; with them the lowest is "
+              f"{acc.kappa_per_s.min():.3f} 1/s"),
         claim("kappa range: highest measured", "§6.2", "1/s", hi, float(ok.kappa_per_s.max()),
               quantity="kappa", note=_SYNTH + f"cause: the design model predicts {pk_pred:.2f} "
-              "(ch6_predicted, IM); " + _BUDGET),
+              f"(ch6_predicted, IM); {sat}; " + _BUDGET),
     ]
     im = ok[ok.method == "im"]
+    sat_im = _saturated_note(k[k.method == "im"])
     for a, (pk, mn) in thesis.CH6_IM_KAPPA.items():
         s = im[im.laura2_deg == a].kappa_per_s
         pp, pm = pr["peak"][(a, "im")], pr["mean"][(a, "im")]
         out.append(claim(f"IM peak kappa, theta_L2 = {a:g} deg", "§6.2.2", "1/s", pk,
                          float(s.max()), quantity="kappa",
                          note=_SYNTH + f"cause: the design model predicts {pp:.2f} "
-                         "(ch6_predicted); " + _BUDGET))
+                         f"(ch6_predicted); {sat_im}; " + _BUDGET))
         out.append(claim(f"IM mean kappa, theta_L2 = {a:g} deg", "§6.2.2", "1/s", mn,
                          float(s.mean()), quantity="kappa",
-                         note=_SYNTH + f"mean over accepted fits; the design model predicts "
-                         f"{pm:.2f} (ch6_predicted); " + _BUDGET))
+                         note=_SYNTH + f"mean over accepted fits; {sat_im}; the design model "
+                         f"predicts {pm:.2f} (ch6_predicted); " + _BUDGET))
     means = ok.groupby(["laura2_deg", "method"]).kappa_per_s.mean().unstack()
-    n_sat = int(k[(k.method == "pped")].saturated.sum())
+    ratios = {a: float(means.loc[a, "pped"] / means.loc[a, "im"]) for a in LAURA2_DEG}
+    worst, complete = per_angle(ratios, "below")
     out.append(claim("P-PED 'in general very poor' (mean P-PED kappa below half of IM's at "
-                     "both LAURA angles)", "§6.2.1", "-", 1.0,
-                     float((means.pped / means.im).max()), kind="qualitative",
-                     holds=bool((means.pped < 0.5 * means.im).all()),
-                     note=_SYNTH + "reproduced value: largest ratio of mean P-PED to mean IM; "
-                     f"{n_sat} P-PED records saturate after the switch (flag saturated)",
+                     "both LAURA angles)", "§6.2.1", "-", 1.0, worst, kind="qualitative",
+                     holds=complete and worst < 0.5,
+                     note=_SYNTH + "reproduced value: the larger of the two LAURA angles' "
+                     "ratios of mean P-PED to mean IM kappa (" + angles_text(ratios)
+                     + "; means P-PED / IM " + ", ".join(
+                         f"{a:g} deg {means.loc[a, 'pped']:.3f} / {means.loc[a, 'im']:.3f} 1/s"
+                         for a in LAURA2_DEG) + f"); {_saturated_note(k[k.method == 'pped'])}",
                      why="'very poor' read as below half of IM's mean"))
     piv = im.pivot_table(index=["theta_s1_deg", "theta_s2_deg"], columns="laura2_deg",
                          values="kappa_per_s").dropna()
@@ -275,22 +317,28 @@ def experiment_claims() -> list[dict]:
                f"{min(pim):.2f}-{max(pim):.2f}, ch6_predicted): the reconstructed model, not the "
                "test bed")
     r_lo, r_hi = thesis.CH6_R2_IM_RANGE
+    r_key = "r2 of ADM and MIM against IM: 'ranging from 0.77 to 0.90'"
     out.append(claim("r2 of ADM and MIM against IM: lowest", "§6.3.2", "-", r_lo,
-                     float(fim.min()), quantity="map_r2", note=_SYNTH + r_cause))
+                     float(fim.min()), quantity="map_r2", note=_SYNTH + r_cause, key=r_key))
     out.append(claim("r2 of ADM and MIM against IM: highest", "§6.3.2", "-", r_hi,
-                     float(fim.max()), quantity="map_r2", note=_SYNTH + r_cause))
+                     float(fim.max()), quantity="map_r2", note=_SYNTH + r_cause, key=r_key))
     fp = f[f.method == "pped"].r2
     ppp = max(pr["r2"][(a, mp, "pped")] for a in LAURA2_DEG for mp in ("cm", "adm", "mim"))
     out.append(claim("r2 of any map against P-PED at most 0.07", "§6.3.2", "-",
                      thesis.CH6_R2_PPED_MAX, float(fp.max()), kind="bound",
                      note=_SYNTH + "a bound: the printed 0.07 and its rounding, no model "
                      f"tolerance; cause: the design model's own P-PED kappa gives up to "
-                     f"{ppp:.2f} (ch6_predicted), and {n_sat} P-PED records saturate"))
-    mim_better = f[(f.method == "im") & (f["map"] == "mim")].r2.mean() > \
-        f[(f.method == "im") & (f["map"] == "adm")].r2.mean()
-    out.append(claim("MIM a slightly better predictor of IM than ADM", "§6.3.2", "-", 1.0,
-                     float(mim_better), kind="qualitative", holds=bool(mim_better),
-                     note=_SYNTH.rstrip("; ")))
+                     f"{ppp:.2f} (ch6_predicted); "
+                     f"{_saturated_note(k[k.method == 'pped'])}, with them the largest r2 is "
+                     f"{f[f.method == 'pped'].r2_with_saturated.max():.2f} (fig_6_10)"))
+    fi = f[f.method == "im"].set_index(["laura2_deg", "map"]).r2
+    gap = {a: float(fi.loc[(a, "mim")] - fi.loc[(a, "adm")]) for a in LAURA2_DEG}
+    g_min, complete = per_angle(gap, "above")
+    mim_better = complete and g_min > 0
+    out.append(claim("MIM a slightly better predictor of IM than ADM (at both LAURA angles)",
+                     "§6.3.2", "-", 1.0, float(mim_better), kind="qualitative",
+                     holds=bool(mim_better),
+                     note=_SYNTH + "r2 of MIM less r2 of ADM against IM: " + angles_text(gap)))
     cm_poor = f[f["map"] == "cm"].r2.max()
     out.append(claim("CM a very poor predictor for both methods (largest CM r2)", "§6.3.2", "-",
                      np.nan, float(cm_poor), kind="qualitative", holds=cm_poor <= 0.3,
@@ -325,11 +373,13 @@ def pped_other_experiments() -> pd.DataFrame:
     ``record, series, laura2_deg, theta_s1_deg, theta_s2_deg, kappa_per_s, fit_r2, flag,
     saturated``, and ``kappa_grid_per_s`` (the diagonal P-PED grid record at the same
     configuration, NaN off the 45 deg grid) with its ``flag_grid`` and ``saturated_grid``,
-    ``grid_mean_kappa_per_s`` (mean accepted grid P-PED κ at that LAURA angle).  Only
-    accepted, unsaturated records (and grid records) enter the claims."""
+    ``grid_mean_kappa_per_s`` (mean grid P-PED κ at that LAURA angle over the records that
+    judge claims, accepted and not saturated: :func:`mmlib.studies.chapter6.judged`) and
+    ``grid_n_saturated`` (the accepted grid P-PED records at that angle left out of it as
+    saturated).  Only accepted, unsaturated records (and grid records) enter the claims."""
     k = all_measured_kappa()
     grid = k[(k.series == "grid") & (k.method == "pped")]
-    gok = grid[grid.flag == "ok"]
+    gok = judged(grid)
     keys = ["laura2_deg", "theta_s1_deg", "theta_s2_deg"]
     o = k[k.series.isin(OTHER_SERIES)][["record", "series", *keys, "kappa_per_s", "fit_r2",
                                         "flag", "saturated"]]
@@ -338,6 +388,8 @@ def pped_other_experiments() -> pd.DataFrame:
                  "saturated": "saturated_grid"})
     o = o.merge(g, on=keys, how="left")
     o["grid_mean_kappa_per_s"] = o.laura2_deg.map(gok.groupby("laura2_deg").kappa_per_s.mean())
+    o["grid_n_saturated"] = o.laura2_deg.map(
+        grid[grid.flag == "ok"].groupby("laura2_deg").saturated.sum()).astype(int)
     order = {s: i for i, s in enumerate(OTHER_SERIES)}
     return o.sort_values(["series", *keys], key=lambda c: c.map(order) if c.name == "series"
                          else c).reset_index(drop=True)
@@ -355,63 +407,99 @@ def other_experiment_claims() -> list[dict]:
     ok = d[(d.flag == "ok") & ~d.saturated]
     out = []
     sp = ok[ok.series == "special"]
-    ratios = {a: float(g.kappa_per_s.mean() / g.grid_mean_kappa_per_s.iloc[0])
-              for a, g in sp.groupby("laura2_deg")}
-    ratio = float(sp.kappa_per_s.mean() / d[d.series == "special"].grid_mean_kappa_per_s.mean())
+    gm = d.groupby("laura2_deg").grid_mean_kappa_per_s.first()
+    gsat = d.groupby("laura2_deg").grid_n_saturated.first()
+    ratios = {a: float(sp[sp.laura2_deg == a].kappa_per_s.mean() / gm[a]) for a in LAURA2_DEG}
+    ratio, complete = per_angle(ratios, "above")
     n_sp = int((d.series == "special").sum())
     out.append(claim(
         "§6.2.1, §6.4: P-PED much improved at the special configurations (mean kappa of the "
-        "special records / mean of the grid's diagonal P-PED)", "§6.2.1, §6.4", "-", np.nan,
-        ratio, kind="qualitative", holds=ratio >= 2.0,
+        "special records / mean of the grid's diagonal P-PED, the smaller of the two LAURA "
+        "angles)", "§6.2.1, §6.4", "-", np.nan,
+        ratio, kind="qualitative", holds=complete and ratio >= 2.0,
         note=_SYNTH + f"{len(sp)} of {n_sp} special records accepted (fit ok, not saturated); "
-        "per LAURA angle " + ", ".join(f"{a:g} deg {r:.2f}x" for a, r in ratios.items())
-        + "; the configurations are chosen on the gain design alone (smallest share of the "
-        "stiff direction, mmlib.testbed.campaign); §6.4 takes this as evidence for the poor "
-        "condition of the LAURA stiffness matrix",
-        why="'much improved' read as at least twice the grid mean"))
+        "per LAURA angle " + angles_text(ratios, "{:.2f}x") + "; the grid mean leaves out the "
+        "saturated grid records (" + angles_text(gsat.to_dict(), "{:.0f}") + ", torque-limited "
+        "limit cycles); the configurations are chosen on the gain design alone (smallest share "
+        "of the stiff direction, mmlib.testbed.campaign); §6.4 takes this as evidence for the "
+        "poor condition of the LAURA stiffness matrix",
+        why="'much improved' read as at least twice the grid mean at both LAURA angles"))
     full = d[d.series == "full"]
-    n_grid = len(grids.EXPERIMENT_DEG) ** 2 * len(LAURA2_DEG)
-    share = len(full) / n_grid
+    n_cfg = len(grids.EXPERIMENT_DEG) ** 2
+    if s6.STABILITY_READING == "not_unstable":
+        # the campaign records full P-PED where its discrete loop is not unstable: the
+        # configurations this reading calls stable
+        shares = {a: int((full.laura2_deg == a).sum()) / n_cfg for a in LAURA2_DEG}
+    else:  # the records do not carry their loop's verdict
+        shares = {a: np.nan for a in LAURA2_DEG}
+    share, complete = per_angle(shares, "below")
     out.append(claim(
         "§6.2.1: SARA stable with the full P-PED matrices 'in a few configurations' (share of "
-        "the grid where the full matrices' discrete loop is not unstable)", "§6.2.1", "-",
-        np.nan, share, kind="qualitative", holds=share <= 0.25,
-        note=_SYNTH + f"{len(full)} of {n_grid} configurations, all marginal, none asymptotically "
-        "stable (eq. 3.24's P and D have rank 2 of 3: testbed.full_matrices); cause: the "
-        "thesis's loop was unstable where the test bed's is only marginal, which needs an "
-        "effect the test bed does not model (as for the full IM rows)",
-        why="'a few' read as at most a quarter of the grid"))
+        "the grid with a full P-PED record, whose discrete loop is not unstable; the larger of "
+        "the two LAURA angles)", "§6.2.1", "-",
+        np.nan, share, kind="qualitative", holds=complete and share <= 0.25,
+        note=_SYNTH + "full P-PED records per LAURA angle: " + ", ".join(
+            f"{a:g} deg {int((full.laura2_deg == a).sum())} of {n_cfg}" for a in LAURA2_DEG)
+        + "; the test bed records them where its discrete loop is not unstable, which "
+        "STABILITY_READING calls stable; none is asymptotically stable (marginal: eq. 3.24's "
+        "P and D have rank 2 of 3, testbed.full_matrices); cause: the thesis's loop was "
+        "unstable where the test bed's is only marginal, which needs an effect the test bed "
+        "does not model (as for the full IM rows)",
+        why="'a few' read as at most a quarter of the grid at both LAURA angles"))
     pair = (ok.flag_grid == "ok") & (ok.saturated_grid == False)  # noqa: E712 (NaN off-grid)
+
+    def left_out(series):
+        on = d[(d.series == series) & d.flag_grid.notna()]
+        kept = ((on.flag == "ok") & ~on.saturated.astype(bool) & (on.flag_grid == "ok")
+                & (on.saturated_grid == False))  # noqa: E712
+        return int((~kept).sum())
+
+    def by_angle(g, f):
+        return {a: f(g[g.laura2_deg == a]) if (g.laura2_deg == a).any() else np.nan
+                for a in LAURA2_DEG}
+
     fk = ok[(ok.series == "full") & pair]
-    worse = float((fk.kappa_per_s < fk.kappa_grid_per_s).mean()) if len(fk) else np.nan
-    fr = float(fk.kappa_per_s.mean() / fk.kappa_grid_per_s.mean()) if len(fk) else np.nan
-    dm = [s6.design_pped_kappa(r.laura2_deg, r.theta_s1_deg, r.theta_s2_deg) for r in
-          fk.itertuples()]
-    d_worse = float(np.mean([f < g for g, f in dm])) if dm else np.nan
+    worse = by_angle(fk, lambda g: float((g.kappa_per_s < g.kappa_grid_per_s).mean()))
+    fr = by_angle(fk, lambda g: float(g.kappa_per_s.mean() / g.kappa_grid_per_s.mean()))
+    d_worse = by_angle(fk, lambda g: float(np.mean([
+        f < dg for dg, f in (s6.design_pped_kappa(r.laura2_deg, r.theta_s1_deg, r.theta_s2_deg)
+                             for r in g.itertuples())])))
+    n_fk = {a: int((fk.laura2_deg == a).sum()) for a in LAURA2_DEG}
+    w_min, complete = per_angle(worse, "above")
     out.append(claim(
         "§6.2.1: where stable, damping with the full P-PED matrices worse than with the "
-        "diagonal ones (share of those configurations where full kappa < diagonal kappa)",
-        "§6.2.1", "-", np.nan, worse, kind="qualitative", holds=bool(worse > 0.5),
-        note=_SYNTH + f"{len(fk)} configurations with both records accepted and unsaturated; "
-        f"mean kappa full / diagonal {fr:.2f}; cause: the design model's first-mode poles agree "
-        f"(full worse at {100 * d_worse:.0f} % of these configurations): full P-PED damps the "
-        "first mode better wherever its loop is not unstable, so the thesis's 'worse' needs an "
-        "effect neither model has",
-        why="'worse' read as worse at most of the configurations"))
+        "diagonal ones (share of those configurations where full kappa < diagonal kappa, the "
+        "smaller of the two LAURA angles)",
+        "§6.2.1", "-", np.nan, w_min, kind="qualitative", holds=complete and w_min > 0.5,
+        note=_SYNTH + "configurations with both records accepted and unsaturated: "
+        + angles_text(n_fk, "{:.0f}") + f" ({left_out('full')} pairs left out, a record "
+        "refused or saturated); full worse at " + angles_text(worse, "{:.0%}")
+        + "; mean kappa full / diagonal " + angles_text(fr) + "; cause: the design model's "
+        "first-mode poles agree (full worse at " + angles_text(d_worse, "{:.0%}")
+        + " of these configurations): full P-PED damps the first mode better wherever its "
+        "loop is not unstable, so the thesis's 'worse' needs an effect neither model has",
+        why="'worse' read as worse at most of the configurations at both LAURA angles"))
     un = ok[(ok.series == "undecoupled") & pair]
-    ur = float(un.kappa_per_s.mean() / un.kappa_grid_per_s.mean())
-    uw = float((un.kappa_per_s < un.kappa_grid_per_s).mean())
+    ur = by_angle(un, lambda g: float(g.kappa_per_s.mean() / g.kappa_grid_per_s.mean()))
+    uw = by_angle(un, lambda g: float((g.kappa_per_s < g.kappa_grid_per_s).mean()))
+    n_un = {a: int((un.laura2_deg == a).sum()) for a in LAURA2_DEG}
+    u_max, complete = per_angle(ur, "below")
     out.append(claim(
         "§6.2.1: gains from K_b without decoupling the base translations worse than the "
-        "decoupled ones (mean kappa undecoupled / decoupled, same configurations)", "§6.2.1",
-        "-", np.nan, ur, kind="qualitative", holds=ur < 1.0,
-        note=_SYNTH + f"{len(un)} configurations of the 45 deg grid with both records accepted "
-        f"and unsaturated (the saturated grid records are limit cycles); undecoupled worse at "
-        f"{100 * uw:.0f} % of them"))
+        "decoupled ones (mean kappa undecoupled / decoupled, same configurations, the larger "
+        "of the two LAURA angles)", "§6.2.1",
+        "-", np.nan, u_max, kind="qualitative", holds=complete and u_max < 1.0,
+        note=_SYNTH + "§6.2.1 reports experiments from K_b,-15 and from K_b,60; per LAURA "
+        "angle: mean kappa undecoupled / decoupled " + angles_text(ur) + ", undecoupled "
+        "worse at " + angles_text(uw, "{:.0%}") + " of the configurations, over "
+        + angles_text(n_un, "{:.0f}") + " configurations of the 45 deg grid with both records "
+        f"accepted and unsaturated ({left_out('undecoupled')} pairs left out, a record refused "
+        "or saturated: the saturated grid records are limit cycles)",
+        why="'worse' read as a lower mean kappa at both LAURA angles"))
     return out
 
 
-@claims_group("ch6.predicted")
+@claims_group("ch6.predicted", evidence="laboratory")
 def predicted_claims() -> list[dict]:
     """The §6.2.2 and §6.3.2 numbers on the design model's prediction (``ch6_predicted``).
 
@@ -435,10 +523,11 @@ def predicted_claims() -> list[dict]:
                      why="'nearly identical' read as r2 >= 0.8"))
     pim = [pr["r2"][(a, mp, "im")] for a in LAURA2_DEG for mp in ("adm", "mim")]
     r_lo, r_hi = thesis.CH6_R2_IM_RANGE
+    r_key = "predicted r2 of ADM and MIM against IM: 'ranging from 0.77 to 0.90'"
     out.append(claim("predicted r2 of ADM and MIM against IM: lowest", "§6.3.2", "-", r_lo,
-                     min(pim), quantity="map_r2", note=note))
+                     min(pim), quantity="map_r2", note=note, key=r_key))
     out.append(claim("predicted r2 of ADM and MIM against IM: highest", "§6.3.2", "-", r_hi,
-                     max(pim), quantity="map_r2", note=note))
+                     max(pim), quantity="map_r2", note=note, key=r_key))
     return out
 
 
@@ -548,9 +637,11 @@ def ch6_predicted() -> pd.DataFrame:
 @register("ch6_surface_comparison", description="Peak, mean, IM surface r2 and map r2: thesis, "
           "test-bed records, design-model prediction (poles and simulated release)")
 def ch6_surface_comparison() -> pd.DataFrame:
-    """``quantity, laura2_deg, method, map, thesis, records, predicted_poles, predicted_fit``."""
+    """``quantity, laura2_deg, method, map, thesis, records, predicted_poles, predicted_fit``;
+    ``records`` over the records that judge claims (accepted, not saturated:
+    :func:`mmlib.studies.chapter6.judged`)."""
     k = measured_kappa()
-    rec = surface_claims(k[k.flag == "ok"])
+    rec = surface_claims(judged(k))
     p = s6.predicted()
     pp = surface_claims(p, "kappa_per_s")
     pf = surface_claims(p, "kappa_fit_per_s")
@@ -582,12 +673,22 @@ def ch6_surface_comparison() -> pd.DataFrame:
 # --------------------------------------------------------------------------
 
 
+def _truncated(share: float) -> dict:
+    """``truncated`` at :data:`TRUNCATION` and at each cut-off of :data:`TRUNCATION_SENSITIVITY`."""
+    return dict(truncated=bool(share < TRUNCATION),
+                **{truncation_column(c): bool(share < c) for c in TRUNCATION_SENSITIVITY})
+
+
 @register("truncated_centre", description="The truncated central region: IM kappa at (0, 0) "
           "relative to the peak in the records, the design-model prediction and OLS")
 def truncated_centre() -> pd.DataFrame:
-    """``source, laura2_deg, kappa_centre_per_s, kappa_peak_per_s, share, truncated,
-    freq_change_centre_pct`` (the default Figure 6.6 reading at (0, 0): locked, springs,
-    by shape, 7 % for LAURA-SARA, 0 for OLS as simulated)."""
+    """``source, laura2_deg, kappa_centre_per_s, kappa_peak_per_s, share``, ``truncated``
+    (``share`` below :data:`TRUNCATION`) and the same at each cut-off of
+    :data:`TRUNCATION_SENSITIVITY` (``truncated_090``, ``truncated_095``, ``truncated_099``),
+    ``freq_change_centre_pct`` (the default Figure 6.6 reading at (0, 0) on the design model:
+    locked, springs, by shape, 7 % for LAURA-SARA, 0 for OLS as simulated; NaN for the
+    records, which hold no SARA-locked experiment to measure a change against).  The records'
+    κ are those that judge claims (accepted, not saturated)."""
     rows = []
     cases = s6.reading_cases()
     cases = cases[(cases.grid_deg == 45) & (cases.root == "rule_of_thumb")
@@ -599,8 +700,8 @@ def truncated_centre() -> pd.DataFrame:
             c = c[c.laura2_deg == a]
         return float(100 * (c.gains_springs_shape / c.ref_locked - 1.0).abs().iloc[0])
 
-    k = measured_kappa()
-    k = k[(k.flag == "ok") & (k.method == "im")]
+    k = judged(measured_kappa())
+    k = k[k.method == "im"]
     p = s6.predicted()
     p = p[p.method == "im"]
     for src, d, col in (("records", k, "kappa_per_s"), ("predicted_poles", p, "kappa_per_s"),
@@ -610,13 +711,14 @@ def truncated_centre() -> pd.DataFrame:
             c0 = float(s[(s.theta_s1_deg == 0) & (s.theta_s2_deg == 0)][col].iloc[0])
             pk = float(s[col].max())
             rows.append(dict(source=src, laura2_deg=a, kappa_centre_per_s=c0,
-                             kappa_peak_per_s=pk, share=c0 / pk, truncated=c0 / pk < TRUNCATION,
-                             freq_change_centre_pct=fc("laura_sara", a, s6.IM_REDUCTION)))
+                             kappa_peak_per_s=pk, share=c0 / pk, **_truncated(c0 / pk),
+                             freq_change_centre_pct=(np.nan if src == "records" else
+                                                     fc("laura_sara", a, s6.IM_REDUCTION))))
     o = chapter5.ols_results()
     o = o[o.method == "im"]
     c0 = float(o[(o.theta_s1_deg == 0) & (o.theta_s2_deg == 0)].kappa_per_s.iloc[0])
     pk = float(o.kappa_per_s.max())
     rows.append(dict(source="ols_simulation", laura2_deg=np.nan, kappa_centre_per_s=c0,
-                     kappa_peak_per_s=pk, share=c0 / pk, truncated=c0 / pk < TRUNCATION,
+                     kappa_peak_per_s=pk, share=c0 / pk, **_truncated(c0 / pk),
                      freq_change_centre_pct=fc("ols", None, 0.0)))
     return pd.DataFrame(rows)

@@ -25,12 +25,38 @@ from ..stats import r2
 from ..studies import chapter5, chapter6
 from .registry import build, register
 
-__all__ = ["conclusions", "TEST_BED", "TRUNCATION"]
+__all__ = ["conclusions", "TEST_BED", "TRUNCATION", "TRUNCATION_SENSITIVITY",
+           "truncation_verdict"]
 
 #: "Truncated" central performance (§5.2.2): the ADM and MIM predict their peak at the
 #: straight-out configuration (0, 0); IM performance there below this share of its maximum
-#: counts as truncated (:data:`mmlib.studies.chapter6.TRUNCATION`).
+#: counts as truncated (:data:`mmlib.studies.chapter6.TRUNCATION`, a reading: the thesis
+#: prints no cut-off).
 TRUNCATION = chapter6.TRUNCATION
+#: The cut-offs over which a truncation verdict must hold to be stated firmly
+#: (:data:`mmlib.studies.chapter6.TRUNCATION_SENSITIVITY`).
+TRUNCATION_SENSITIVITY = chapter6.TRUNCATION_SENSITIVITY
+
+
+def truncation_verdict(share: float, cuts=TRUNCATION_SENSITIVITY) -> tuple[bool | None, str]:
+    """Whether a centre of IM κ at ``share`` of the peak is truncated, over every cut-off.
+
+    Returns ``(True, text)`` when it is below every cut-off of ``cuts``, ``(False, text)``
+    when below none, and ``(None, text)`` when the verdict depends on the cut-off (the thesis
+    prints none, so such a verdict is not stated as firm); ``text`` names the cut-offs at
+    which it is truncated.
+    """
+    below = [c for c in cuts if share < c]
+    above = [c for c in cuts if share >= c]
+
+    def fmt(cs):
+        return ", ".join(f"{c:.2f}" for c in cs)
+
+    if not below:
+        return False, f"truncated at none of the cut-offs {fmt(cuts)}"
+    if not above:
+        return True, f"truncated at every cut-off {fmt(cuts)}"
+    return None, f"truncated at the cut-offs {fmt(below)}, not at {fmt(above)}"
 
 
 #: The verdicts on a conclusion about the laboratory experiments, judged on test-bed records.
@@ -92,12 +118,14 @@ def conclusions() -> pd.DataFrame:
                     "yes" if om.max() / om.min() < 1.3 else "no"))
     im = o[o.method == "im"]
     centre = float(im[(im.theta_s1_deg == 0) & (im.theta_s2_deg == 0)].kappa_per_s.iloc[0])
+    tr, tr_text = truncation_verdict(centre / im.kappa_per_s.max())
     out.append(_row("IM on OLS (and VS2) shows truncated performance near the straight-out "
                     "configuration.",
                     f"OLS IM kappa at (0, 0): {centre:.3f} 1/s, peak {im.kappa_per_s.max():.3f} 1/s "
-                    f"(truncated: below {TRUNCATION:.0%} of the peak where the ADM/MIM peak); "
+                    f"({centre / im.kappa_per_s.max():.2f} of the peak, where the ADM/MIM peak: "
+                    f"{tr_text} of the peak); "
                     f"largest frequency drop {100 * im.freq_change.abs().max():.0f} %",
-                    "yes" if centre < TRUNCATION * im.kappa_per_s.max() else "no"))
+                    "yes" if tr else "no" if tr is False else "partly"))
     r5 = build("fig_5_5")
     r12 = build("fig_5_12")
     cm = max(r5[r5["map"] == "cm"].r2.max(), r12[r12["map"] == "cm"].r2.max())
@@ -116,29 +144,33 @@ def conclusions() -> pd.DataFrame:
                     "so the MIM holds whatever the gains.",
                     f"largest mode-shape error (sine of the angle): {mse:.3f}",
                     "yes" if mse < 0.1 else "no"))
-    k = chapter6.measured_kappa()
-    k = k[k.flag == "ok"]
+    k0 = chapter6.measured_kappa()
+    k = chapter6.judged(k0)
+    n_sat = int(k0[(k0.flag == "ok") & (k0.method == "pped")].saturated.sum())
     km = k.groupby(["laura2_deg", "method"]).kappa_per_s.mean().unstack()
     out.append(_row("On LAURA-SARA, P-PED performed very poorly and IM significantly better.",
                     "mean measured kappa (test-bed records) P-PED / IM: "
-                    + ", ".join(f"{a:g} deg {r.pped:.3f} / {r.im:.3f} 1/s" for a, r in km.iterrows()),
+                    + ", ".join(f"{a:g} deg {r.pped:.3f} / {r.im:.3f} 1/s" for a, r in km.iterrows())
+                    + f" ({n_sat} saturated P-PED records left out)",
                     _bed(bool((km.pped < 0.5 * km.im).all()))))
-    kim = k[k.method == "im"]
-    c0 = kim[(kim.theta_s1_deg == 0) & (kim.theta_s2_deg == 0)].set_index("laura2_deg").kappa_per_s
-    pk = kim.groupby("laura2_deg").kappa_per_s.max()
-    share = (c0 / pk).min()
-    tc = build("truncated_centre")
-    tc = tc[tc.source == "predicted_poles"]
+    tc = build("truncated_centre").set_index("source")
+    rec = tc.loc[["records"]]
+    pred = tc.loc[["predicted_poles"]]
+    # "absent from the experiments": the centre is not truncated at either LAURA angle
+    deep = float(rec.share.min())
+    tr, tr_text = truncation_verdict(deep)
     out.append(_row("The truncated region of the OLS simulations is absent from the LAURA-SARA "
                     "experiments.",
                     "measured IM kappa at (0, 0) relative to the peak: "
-                    + ", ".join(f"{a:g} deg {c0[a] / pk[a]:.2f}" for a in c0.index)
-                    + f" (truncated below {TRUNCATION:.0%}); the design model predicts "
-                    + ", ".join(f"{r.laura2_deg:g} deg {r.share:.2f}" for r in tc.itertuples())
-                    + ", with the dominant frequency dropping "
-                    + ", ".join(f"{r.freq_change_centre_pct:.0f} %" for r in tc.itertuples())
+                    + ", ".join(f"{r.laura2_deg:g} deg {r.share:.2f}" for r in rec.itertuples())
+                    + f" (the deeper centre is {tr_text} of the peak; the thesis prints no "
+                    f"cut-off, {TRUNCATION:.2f} is the compendium's reading); the design model "
+                    "predicts "
+                    + ", ".join(f"{r.laura2_deg:g} deg {r.share:.2f}" for r in pred.itertuples())
+                    + ", with its dominant frequency dropping "
+                    + ", ".join(f"{r.freq_change_centre_pct:.0f} %" for r in pred.itertuples())
                     + " at (0, 0) as on OLS (truncated_centre, fig_6_6_readings)",
-                    _bed(bool(share >= TRUNCATION))))
+                    _bed(None if tr is None else not tr)))
     f = build("fig_6_10")
     fi = f[(f.method == "im") & f["map"].isin(["adm", "mim"])].r2
     fp = f[f.method == "pped"].r2

@@ -315,6 +315,13 @@ def compare_tables(name: str, committed: pd.DataFrame, regenerated: pd.DataFrame
                 name, col, int(i), _key(a, int(i)), _fmt(float(xa[i])), _fmt(float(xb[i])),
                 f"rtol {rtol:g}, atol {atol:g}"))
     for col, band in tol.flips.items():
+        if col not in a.columns:
+            continue
+        if band.quantity not in a.columns:
+            rep.differences.append(Difference(
+                name, band.quantity, None, "", "missing", "missing",
+                f"the quantity that decides {col} must be a column"))
+            continue
         qa = pd.to_numeric(a[band.quantity], errors="coerce").to_numpy(float)
         qb = pd.to_numeric(b[band.quantity], errors="coerce").to_numpy(float)
         sa, sb = _texts(a[col]), _texts(b[col])
@@ -391,6 +398,7 @@ def compare_dirs(committed: str | os.PathLike[str], regenerated: str | os.PathLi
                     name, "scorecard.md", None, "", "committed scorecard.md",
                     "markdown() of the committed scorecard.csv",
                     "the committed scorecard.md must be the committed CSV's rendering"))
+                rep.identical = False  # the pair of files is not: the CSV alone may be
         reports.append(rep)
     return reports
 
@@ -595,6 +603,7 @@ UNITS: dict[str, str] = {"testbed_loss_budget": "testbed_budget.loss_budget"}
 UNIT_SECONDS: dict[str, float] = {
     "testbed_budget": 482.0, "testbed_budget.loss_budget": 431.0, "beyond": 195.0,
     "ch6": 50.0, "ch5": 42.0, "ch3": 6.0, "appc": 3.0,
+    "testbed_filters": 75.0,  # 68 s CPU measured once (2026-12-18, loaded machine)
 }
 
 #: The largest cross-machine difference of each column that differed, ``{table: {column:
@@ -722,6 +731,7 @@ MEASURED: dict[str, dict[str, tuple[float, float]]] = {
     },
     "fig_6_10": {
         "r2": (8.1e-09, 1.6e-11),
+        "r2_with_saturated": (8.1e-09, 1.6e-11),
     },
     "pped_other_experiments": {
         "kappa_per_s": (1.7e-09, 0.0),
@@ -796,6 +806,14 @@ MEASURED: dict[str, dict[str, tuple[float, float]]] = {
         "r2_mim_im_60": (0.001, 0.0),
         "im_surfaces_r2": (0.00083, 0.0),
     },
+    # not measured across machines: the differences full_matrix_stability measured for the
+    # same calibrated truth model in the same discrete loop (kappa 6.8e-5, radii 2.3e-11)
+    "rate_filter_options": {
+        "pped_kappa_mean_per_s": (6.8e-05, 0.0),
+        "im_kappa_mean_per_s": (6.8e-05, 0.0),
+        "hold_doubled_radius_max": (2.3e-11, 0.0),
+        "hold_doubled_high_radius_max": (2.3e-11, 0.0),
+    },
     "pped_special_configurations": {
         "stiff_share": (1.8e-14, 0.0),
         "kappa_diagonal_per_s": (4.8e-09, 2.4e-12),
@@ -837,19 +855,31 @@ MEASURED: dict[str, dict[str, tuple[float, float]]] = {
         "mu_eff": (1.3e-11, 1.7e-18),
         "zeta_den_hartog": (6.3e-12, 0.0),
         "kappa_per_s": (2.6e-09, 5.7e-12),
+        # added 2026-12-18, not yet measured on a second machine: peaks of the exact release
+        # with the same gains whose eigenvalue kappa is above, so kappa_per_s's difference is
+        # carried over to them
+        "peak_excursion_rad": (2.6e-09, 5.7e-12),
+        "peak_rate_rad_per_s": (2.6e-09, 5.7e-12),
     },
     "im_retuning": {
         "kappa_fixed_per_s": (1.3e-09, 1.8e-14),
         "kappa_fixed_point_per_s": (9.1e-10, 2e-14),
         "fixed_point_scale": (1.5e-10, 0.0),
-        "kappa_best_scale_per_s": (4.4e-10, 6.4e-15),
+        "kappa_oracle_scale_per_s": (4.4e-10, 6.4e-15),
         "kappa_designed_th_per_s": (4.8e-07, 3e-14),
         "kappa_online_per_s": (6.9e-07, 4.4e-15),
         "online_final_scale": (7.6e-10, 0.0),
+        # added 2026-12-18, not yet measured on a second machine: a fit of a simulated release
+        # (as kappa_designed_th_per_s) and modal strain shares of the designed gains (as
+        # kappa_fixed_per_s), whose measured differences are carried over
+        "kappa_designed_fit_window_per_s": (4.8e-07, 3e-14),
+        "first_mode_share_release": (1.3e-09, 1.8e-14),
+        "first_mode_share_fit_start": (1.3e-09, 1.8e-14),
+        "first_mode_share_fit_end": (1.3e-09, 1.8e-14),
+        "first_mode_share_ch6_release": (1.3e-09, 1.8e-14),
     },
     "damping_bound": {
-        "kappa_bound_per_s": (0.058, 1.7e-14),
-        "kappa_bound_slowest_per_s": (7.5e-12, 1.7e-14),
+        # exact evaluations of given gains, measured
         "kappa_im_per_s": (1.3e-09, 3.6e-12),
         "kappa_im_slowest_per_s": (1.3e-09, 3.6e-12),
         "kappa_pped_per_s": (4e-09, 8.3e-13),
@@ -857,14 +887,39 @@ MEASURED: dict[str, dict[str, tuple[float, float]]] = {
         "kappa_pped_b_per_s": (8.9e-12, 5.8e-14),
         "kappa_pped_a_full_per_s": (4.4e-13, 2e-15),
         "kappa_pped_b_full_per_s": (5.5e-12, 0.0),
-        "im_fraction": (0.055, 8.7e-14),
-        "im_slowest_fraction": (1.5e-09, 2e-14),
-        "pped_a_fraction": (1.2e-09, 3.9e-15),
-        "pped_b_fraction": (1.2e-09, 0.0),
-        "pped_fraction": (0.055, 1.5e-12),
-        "pped_a_full_fraction": (3.9e-12, 9.7e-16),
-        "pped_b_full_fraction": (5.4e-12, 0.0),
-        "kappa_lqr_per_s": (3.6e-13, 0.0),
+        # the same evaluations by the slowest-strain rule and the exact releases' peak
+        # torques: not measured on a second machine, the measured kappa_im_slowest_per_s and
+        # csd_methods' torque_budget_Nm carried over
+        "kappa_pped_slowest_per_s": (4e-09, 8.3e-13),
+        "kappa_pped_a_slowest_per_s": (1.3e-09, 3.6e-12),
+        "kappa_pped_b_slowest_per_s": (1.3e-09, 3.6e-12),
+        "kappa_pped_a_full_slowest_per_s": (1.3e-09, 3.6e-12),
+        "kappa_pped_b_full_slowest_per_s": (1.3e-09, 3.6e-12),
+        "torque_budget_Nm": (3.3e-11, 0.0),
+        "pped_torque_ratio": (3.3e-11, 0.0),
+        "pped_a_torque_ratio": (3.3e-11, 0.0),
+        "pped_b_torque_ratio": (3.3e-11, 0.0),
+        "pped_a_full_torque_ratio": (3.3e-11, 0.0),
+        "pped_b_full_torque_ratio": (3.3e-11, 0.0),
+        # the search's results: not measured on a second machine; the cross-machine spread of
+        # the first-mode compass search this one replaced (6 %, 2 of 990 rows in another local
+        # optimum) carried over
+        "kappa_best_per_s": (0.058, 1.7e-14),
+        "kappa_best_first_mode_per_s": (0.058, 1.7e-14),
+        "best_torque_ratio": (0.058, 1.7e-14),
+        "search_spread": (0.058, 1.7e-14),
+        "polish_gain": (0.058, 1.7e-14),
+        "im_fraction": (0.058, 8.7e-14),
+        "pped_fraction": (0.058, 1.5e-12),
+        "pped_a_fraction": (0.058, 3.9e-15),
+        "pped_b_fraction": (0.058, 0.0),
+        "pped_a_full_fraction": (0.058, 9.7e-16),
+        "pped_b_full_fraction": (0.058, 0.0),
+        "kappa_coupled_per_s": (0.058, 1.7e-14),
+        "kappa_coupled_first_mode_per_s": (0.058, 1.7e-14),
+        "coupled_torque_ratio": (0.058, 1.7e-14),
+        "decentralised_fraction": (0.058, 1.7e-14),
+        "plant_margin": (0.12, 0.12),  # a difference of two results of the search (above)
     },
     "configuration_choice": {
         "kappa_pick_per_s": (3.4e-10, 7.4e-13),
@@ -878,13 +933,21 @@ MEASURED: dict[str, dict[str, tuple[float, float]]] = {
         "torque_budget_Nm": (3.3e-11, 0.0),
         # added 2026-12-18 with the total-torque budget, not yet measured on a second
         # machine: set by the same bisection as peak_torque_Nm, so its measured difference
-        # is carried over to them
+        # is carried over to them (the rows of the measured information, the same bisection
+        # on the plant-plus-observer loop, likewise)
         "scale": (0.0049, 1.1e-10),
         "peak_excursion_rad": (0.0049, 1.1e-10),
         "peak_rate_rad_per_s": (0.0049, 1.1e-10),
     },
     "csd_methods_r2": {
         "r2": (3e-10, 4.2e-13),
+    },
+    "csd_observer_sensitivity": {
+        # added 2026-12-18, not measured on a second machine: csd_methods' columns carried
+        # over (its measured rows, the same bisection on the plant-plus-observer loop)
+        "kappa_per_s": (1.1e-09, 1.2e-12),
+        "scale": (0.0049, 1.1e-10),
+        "kappa_ideal_per_s": (1.1e-09, 1.2e-12),
     },
     "scorecard": {
         "reproduced": (0.0025, 2.9e-12),
@@ -897,6 +960,12 @@ MEASURED: dict[str, dict[str, tuple[float, float]]] = {
 #: 2.6e-6 apart between the two machines), 1e-8 of the largest pole.
 _FLIPS: dict[str, dict[str, Band]] = {
     "full_matrix_stability": {"design_stable": Band("design_max_real_per_s", 0.0, 1e-5)},
+    # the best decentralised PD found: which plant's search won, and whether the best sits at
+    # IM's torque, may change where the search's own spread (6 %, carried over above) reaches
+    # the decision: the two plants' bests within 12 % of each other (each may move 6 %), the
+    # torque ratio within 6 % of the at-the-limit threshold 0.99
+    "damping_bound": {"best_plant": Band("plant_margin", 0.0, 0.12),
+                      "best_at_torque_limit": Band("best_torque_ratio", 0.99, 0.06)},
 }
 
 #: Columns measured absolutely (:func:`measure`'s ``absolute``), and the scorecard's scale.
@@ -942,6 +1011,7 @@ _SPEC: dict[str, str] = {
     'calibration_band': "each row is an optimiser's calibration that fits Table 2.5 within 2 %: its residuals move by up to 0.3 of themselves (the flat directions of issue 20's band)",
     'pped_special_configurations': "the calibrated truth model's kappa (an optimiser's fit)",
     'strain_energy_reconstruction': 'simulated records of the calibrated truth model',
+    'rate_filter_options': "eigenvalues of the discrete loop of the calibrated truth model (an optimiser's fit): full_matrix_stability's measured differences of the same kappa and radii; delays and rate noise are formulas; shares and the hold's zeta limit count verdicts far from the unit circle",
     'regeneration_ensemble': 'differences of regenerated records (simulations)',
     'regeneration_sensitivity': 'spreads of the jitter ensemble (simulations)',
     'appendix_c': "relative errors of nearly equal frequencies (an error of 1e-4 carries the eigen-solver's 1e-11 as 4e-7)",
@@ -950,11 +1020,12 @@ _SPEC: dict[str, str] = {
     'zeta_sweep': 'eigenvalue kappa over a fine zeta grid',
     'den_hartog_check': 'formulas',
     'im_retuning': 'the online-retuning simulations and the fixed-point iteration',
-    'damping_bound': "the bound is an optimiser's search (multi-start); at 2 of 990 rows it ends in another local optimum, 6 % apart (kappa_bound_per_s and the fractions of it)",
+    'damping_bound': "the best found is an optimiser's search (multi-start compass search, Nelder-Mead polish, torque limit): a machine's rounding can end it in another local optimum (kappa_best_per_s, the fractions of it, the coupled reference)",
     'configuration_choice': 'picks and regret from eigenvalue kappa',
     'csd_methods': 'peak torques of simulated releases and the gains, scales, excursions and rates their bisection sets (5e-3)',
     'csd_methods_r2': 'r2 against eigenvalue kappa',
-    'scorecard': "quotes every table: reproduced values carry their tables' differences (2.5e-3 relative: the calibration band); rel_diff is absolute (values near zero); verdicts and notes exact",
+    'csd_observer_sensitivity': "csd_methods' measured rows over the filter's process noise: the scales the torque bisection sets (5e-3)",
+    'scorecard': "quotes every table: reproduced values carry their tables' differences (2.5e-3 relative: the calibration band); rel_diff is absolute (values near zero); verdicts, notes and claim keys exact",
 }
 
 #: The tolerance of every registered table: ``MARGIN`` times :data:`MEASURED`, rounded up

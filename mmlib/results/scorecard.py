@@ -5,7 +5,8 @@ place that turns a thesis value and a reproduced value into a verdict.  The
 chapter modules of :mod:`mmlib.results` declare their rows with
 :func:`claims_group`; :func:`claims` collects them in :data:`ORDER`.
 
-Columns: ``claim, source, unit, thesis, reproduced, rel_diff, verdict, note``.
+Columns: ``claim, source, unit, thesis, reproduced, rel_diff, verdict, note,
+claim_key``: one row per entry (below).
 
 Kinds of agreement
 ------------------
@@ -50,12 +51,43 @@ An agreement is only as strong as the evidence behind it (:data:`EVIDENCE`):
     on the laboratory's: agreement says the test bed behaves as the thesis's
     laboratory did, a difference says it does not; neither confirms nor
     refutes the thesis's observation.
+``laboratory``
+    The compendium's number is a model prediction (the design model rebuilt
+    from the printed parameters) and the thesis's a laboratory measurement of
+    Chapter 6 (the measured κ of §6.2, the r² of the maps against the measured
+    surfaces of §6.3.2, the additional experiments of §6.2.1).  The thesis
+    computes no prediction of these numbers, so agreement is not a
+    reproduction of its work: it says the design model predicts what the
+    laboratory measured (a validation of the model), a difference that it does
+    not (the thesis's own compliant-joint model is 5.6-9.2 % above the measured
+    frequencies, Table 2.6).  Kept apart from ``independent`` reproductions, which
+    compare a model number with the thesis's model number (Tables 2.6, 3.1
+    and 6.2, eq. 3.25 and 6.1-6.4, Chapter 5's simulations, Figure 6.6).
+    Table 2.5 and the other measured numbers of §2.4.2 and §6.2 are compared
+    with the test bed's records instead (``test bed``, ``by construction``).
 
 Verdicts (:data:`VERDICTS`): ``reproduced`` (independent agreement),
 ``differs``, ``by construction``, ``test bed agrees``, ``test bed differs``,
-``thesis misprint``, ``thesis error``, ``finding``.  A by-construction claim
-that fails reads ``differs``.  A claim that keeps a tolerance of its own
-(``tol=``) must say why (``why=``), and the reason goes into its note.
+``model vs laboratory agrees``, ``model vs laboratory differs``, ``thesis
+misprint``, ``thesis error``, ``finding``.  A by-construction claim that fails
+reads ``differs``.  A claim that keeps a tolerance of its own (``tol=``) must
+say why (``why=``), and the reason goes into its note.
+
+Claims and entries
+------------------
+A row of the scorecard is an *entry*.  A printed table or matrix (Table 3.1,
+eq. 6.1), a range ("between 14 % and 23 %") or one bound read in two ways
+is one *claim* of several entries: its rows share a ``claim_key`` (``key=``
+of :func:`claim`; a row standing alone is its own claim, keyed by its text).
+A statement about several systems or configurations in turn ("the error is
+less than 0.011 for VS1 and VS3", the peak κ at each LAURA angle) is a claim
+per system.  :func:`by_claim` judges a claim by its worst entry (``_WORST``):
+it is reproduced only when every entry is, differs when any entry differs,
+and reads ``thesis misprint`` when its only entries outside the tolerance are
+misprints.  The headline (:func:`headline`) counts claims and entries both,
+so that a table of 32 entries counts once; entries of one claim with the same
+printed value (Table 3.1's mode 1, complete and reduced model) are shown by
+:func:`by_claim`'s count of distinct printed values.
 
 A qualitative claim has no printed number: its ``thesis`` is NaN, its
 ``reproduced`` the measured quantity that decided it (in ``unit``), and
@@ -83,6 +115,7 @@ __all__ = [
     "Tolerance",
     "VERDICTS",
     "agrees",
+    "by_claim",
     "chapter",
     "claim",
     "claims",
@@ -97,17 +130,19 @@ __all__ = [
 ]
 
 #: Column order of the scorecard.
-COLUMNS = ["claim", "source", "unit", "thesis", "reproduced", "rel_diff", "verdict", "note"]
+COLUMNS = ["claim", "source", "unit", "thesis", "reproduced", "rel_diff", "verdict", "note",
+           "claim_key"]
 
 #: The kinds of agreement (see the module notes).
 KINDS = ("relative", "absolute", "bound", "qualitative", "misprint", "error", "finding")
 
 #: The kinds of evidence (see the module notes).
-EVIDENCE = ("independent", "by construction", "test bed")
+EVIDENCE = ("independent", "by construction", "test bed", "laboratory")
 
 #: The verdicts, in the order the scorecard is read.
 VERDICTS = ("reproduced", "differs", "thesis misprint", "thesis error", "by construction",
-            "test bed agrees", "test bed differs", "finding")
+            "model vs laboratory agrees", "model vs laboratory differs", "test bed agrees",
+            "test bed differs", "finding")
 
 #: The verdicts that count as independent reproductions in the headline.
 INDEPENDENT = ("reproduced",)
@@ -243,7 +278,7 @@ def claim(text: str, source: str, unit: str, thesis: float, reproduced: float, *
           quantity: str | None = None, kind: str | None = None, side: str = "upper",
           holds: bool | None = None, misprint: bool = False, error: bool = False,
           tol: float | None = None, resolution: float | None = None, why: str = "",
-          note: str = "", evidence: str = "independent") -> dict:
+          note: str = "", evidence: str = "independent", key: str | None = None) -> dict:
     """One scorecard row with its verdict.
 
     Parameters
@@ -278,10 +313,16 @@ def claim(text: str, source: str, unit: str, thesis: float, reproduced: float, *
     why : str
         The reason for ``tol``; appended to the note.
     note : str
-    evidence : {"independent", "by construction", "test bed"}
+    evidence : {"independent", "by construction", "test bed", "laboratory"}
         What the agreement rests on (:data:`EVIDENCE`): a by-construction
         agreement reads ``by construction``, a test-bed claim ``test bed
-        agrees`` or ``test bed differs``.
+        agrees`` or ``test bed differs``, a model prediction of a laboratory
+        measurement ``model vs laboratory agrees`` or ``model vs laboratory
+        differs``.
+    key : str, optional
+        The claim this row is an entry of (``claim_key``): the printed table,
+        matrix or range ("Table 3.1", "eq. 6.1"); default ``text``, the row
+        is a claim of its own (module notes, *Claims and entries*).
 
     Returns
     -------
@@ -335,14 +376,20 @@ def claim(text: str, source: str, unit: str, thesis: float, reproduced: float, *
         verdict = "reproduced" if agrees(thesis, reproduced, quantity, tol=tol,
                                                  resolution=resolution) else "differs"
     return dict(claim=text, source=source, unit=unit, thesis=thesis, reproduced=reproduced,
-                rel_diff=rel, verdict=_with_evidence(verdict, evidence), note=note)
+                rel_diff=rel, verdict=_with_evidence(verdict, evidence), note=note,
+                claim_key=text if key is None else str(key))
+
+
+#: The verdicts of agreement and difference of each kind of evidence but ``by construction``.
+_RELABEL = {"test bed": ("test bed agrees", "test bed differs"),
+            "laboratory": ("model vs laboratory agrees", "model vs laboratory differs")}
 
 
 def _with_evidence(verdict: str, evidence: str) -> str:
     if evidence == "by construction" and verdict == "reproduced":
         return "by construction"
-    if evidence == "test bed" and verdict in ("reproduced", "differs"):
-        return "test bed agrees" if verdict == "reproduced" else "test bed differs"
+    if evidence in _RELABEL and verdict in ("reproduced", "differs"):
+        return _RELABEL[evidence][verdict != "reproduced"]
     return verdict
 
 
@@ -412,7 +459,7 @@ def claims(*parts: str) -> pd.DataFrame:
 
 
 # -- reading the scorecard ---------------------------------------------------------------------
-_HOLDS = ("reproduced", "by construction", "test bed agrees")
+_HOLDS = ("reproduced", "by construction", "test bed agrees", "model vs laboratory agrees")
 
 
 def holds(verdict: str) -> bool:
@@ -514,19 +561,96 @@ def table(sc: pd.DataFrame, *, source: bool = False, widths: tuple[int, int] = (
     return "\n".join(out)
 
 
+#: Verdicts from the worst to the best: a claim of several entries reads the verdict of its
+#: worst entry (:func:`by_claim`).  A difference outweighs a misprint, a misprint an agreement,
+#: and among agreements the weaker evidence the stronger; a finding decides only a claim of
+#: findings.
+_WORST = ("differs", "model vs laboratory differs", "test bed differs", "thesis error",
+          "thesis misprint", "by construction", "test bed agrees", "model vs laboratory agrees",
+          "reproduced", "finding")
+
+#: Verdicts whose rows compare the printed value itself (not a misprint's or an error's).
+_COMPARED = ("reproduced", "differs", "by construction", "model vs laboratory agrees",
+             "model vs laboratory differs", "test bed agrees", "test bed differs")
+
+
+def _keys(sc: pd.DataFrame) -> pd.Series:
+    """The claim key of every row: ``claim_key``, the row's own text where there is none."""
+    if "claim_key" not in sc:
+        return sc.claim.astype(str)
+    keys = sc.claim_key.where(sc.claim_key.notna() & (sc.claim_key.astype(str) != ""), sc.claim)
+    return keys.astype(str)
+
+
+def by_claim(sc: pd.DataFrame) -> pd.DataFrame:
+    """The scorecard one row per claim: the entries of a table, matrix or range together.
+
+    Parameters
+    ----------
+    sc : pandas.DataFrame
+        Rows of :func:`claims` or of ``data/derived/scorecard.csv`` (without
+        ``claim_key`` every row is its own claim).
+
+    Returns
+    -------
+    pandas.DataFrame
+        In order of first appearance: ``claim_key``, ``source`` (of the first
+        entry), ``entries``, ``verdict`` (of the worst entry, ``_WORST``),
+        ``entries_by_verdict`` ("30 reproduced, 2 thesis misprint"),
+        ``distinct_printed_values`` (distinct finite printed values and units
+        among the entries: fewer than ``entries`` where entries repeat a
+        printed number) and ``largest_abs_rel_diff`` (the largest
+        ``|rel_diff|`` of the entries that compare the printed value itself,
+        misprints, errors and findings left out; NaN where none has one).
+
+    Raises
+    ------
+    ValueError
+        For a verdict not in :data:`VERDICTS`.
+    """
+    unknown = set(sc.verdict) - set(VERDICTS)
+    if unknown:
+        raise ValueError(f"unknown verdicts {sorted(unknown)}; known: {VERDICTS}")
+    rank = {v: i for i, v in enumerate(_WORST)}
+    d = sc.assign(_key=_keys(sc).to_numpy())
+    rows = []
+    for key, g in d.groupby("_key", sort=False):
+        counts = g.verdict.value_counts()
+        verdict = min(counts.index, key=rank.__getitem__)
+        printed = {(str(u), float(t)) for u, t in zip(g.unit, g.thesis) if math.isfinite(float(t))}
+        rel = g.rel_diff[g.verdict.isin(_COMPARED)].astype(float).abs()
+        rows.append(dict(
+            claim_key=key, source=g.source.iloc[0], entries=len(g), verdict=verdict,
+            entries_by_verdict=", ".join(f"{counts[v]} {v}" for v in VERDICTS if v in counts),
+            distinct_printed_values=len(printed),
+            largest_abs_rel_diff=float(rel.max()) if rel.notna().any() else float("nan")))
+    return pd.DataFrame(rows, columns=["claim_key", "source", "entries", "verdict",
+                                       "entries_by_verdict", "distinct_printed_values",
+                                       "largest_abs_rel_diff"])
+
+
 def headline(sc: pd.DataFrame) -> dict[str, int]:
-    """Counts for the headline: independent reproductions first, then every other kind.
+    """Counts for the headline, of claims and of entries: independent reproductions first.
+
+    A claim of several entries (a printed table, matrix or range) counts once,
+    with the verdict of its worst entry (:func:`by_claim`); an entry is a row.
 
     Returns
     -------
     dict
-        ``{"claims": total, "independent reproductions": n, VERDICT: n, ...}`` for every
-        verdict of :data:`VERDICTS` other than ``reproduced`` (0 where none).
+        ``{"claims": total, "independent reproductions": n, VERDICT: n, ...}``
+        counting claims, for every verdict of :data:`VERDICTS` other than
+        ``reproduced`` (0 where none); then the same counts of entries, keyed
+        ``"entries"``, ``"independent reproductions (entries)"`` and
+        ``"VERDICT (entries)"``.
     """
-    counts = sc.verdict.value_counts()
-    out = {"claims": int(len(sc)),
-           "independent reproductions": int(sum(counts.get(v, 0) for v in INDEPENDENT))}
-    out.update({v: int(counts.get(v, 0)) for v in VERDICTS if v not in INDEPENDENT})
+    out: dict[str, int] = {}
+    for unit, verdicts in (("claims", by_claim(sc).verdict), ("entries", sc.verdict)):
+        counts = verdicts.value_counts()
+        tail = "" if unit == "claims" else " (entries)"
+        out[unit] = int(len(verdicts))
+        out["independent reproductions" + tail] = int(sum(counts.get(v, 0) for v in INDEPENDENT))
+        out.update({v + tail: int(counts.get(v, 0)) for v in VERDICTS if v not in INDEPENDENT})
     return out
 
 
@@ -537,9 +661,11 @@ def _md_cell(text: str) -> str:
 def markdown(sc: pd.DataFrame, *, level: int = 1) -> str:
     """The scorecard as Markdown, grouped by verdict and chapter (``data/derived/scorecard.md``).
 
-    Opens with the headline (:func:`headline`) and the meaning of each verdict,
-    then one table per verdict and chapter with every row's note.  ``level``
-    is the heading level of the title (verdicts one below, chapters two below).
+    Opens with the headline (:func:`headline`: claims, and entries in
+    brackets) and the meaning of each verdict, then the claims of several
+    entries (:func:`by_claim`), then one table per verdict and chapter with
+    every entry and its note.  ``level`` is the heading level of the title
+    (sections one below, chapters two below).
     """
     h = headline(sc)
     hd = "#" * level
@@ -548,8 +674,12 @@ def markdown(sc: pd.DataFrame, *, level: int = 1) -> str:
              "`python -m mmlib tables` (do not edit). The verdict policy is in "
              "`mmlib/results/scorecard.py`.", "",
              f"**{h['independent reproductions']} of {h['claims']} claims reproduced "
-             "independently**; the others by kind: "
-             + ", ".join(f"{v} {h[v]}" for v in VERDICTS if v not in INDEPENDENT) + ".", "",
+             f"independently** ({h['independent reproductions (entries)']} of {h['entries']} "
+             "entries: a printed table, matrix or range is one claim of several entries, "
+             "reproduced when every entry is); the other claims by kind, their entries in "
+             "brackets: "
+             + ", ".join(f"{v} {h[v]} ({h[v + ' (entries)']})" for v in VERDICTS
+                         if v not in INDEPENDENT) + ".", "",
              "- *reproduced*: an independent computation from the printed parameters agrees "
              "within the rounding of the printed digits and the model tolerance.",
              "- *differs*: it does not; the note names the measured cause.",
@@ -557,17 +687,35 @@ def markdown(sc: pd.DataFrame, *, level: int = 1) -> str:
              "printed value is a misprint or the thesis is wrong.",
              "- *by construction*: agreement expected whatever the thesis got right; it checks "
              "the code, not the thesis.",
+             "- *model vs laboratory agrees* / *model vs laboratory differs*: the design model's "
+             "prediction beside a laboratory measurement of the thesis (Chapter 6); says whether "
+             "the model predicts what the laboratory measured, not whether the thesis's own "
+             "computation is reproduced.",
              "- *test bed agrees* / *test bed differs*: measured on the synthetic records of the "
              "virtual test bed (`data/raw`), not on the laboratory's; says whether the test bed "
              "behaves as the thesis's laboratory did, and neither confirms nor refutes the "
              "thesis's observation.",
              "- *finding*: a number the thesis does not state.", ""]
+    bc = by_claim(sc)
+    multi = bc[bc.entries > 1]
+    if len(multi):
+        lines += [f"{hd}# Claims of several entries ({len(multi)})", "",
+                  "A claim reads the verdict of its worst entry; entries with the same printed "
+                  "value check one printed number more than once.", "",
+                  "| claim | source | entries | verdict | entries by verdict | distinct printed "
+                  "values | largest abs rel_diff |", "|---|---|---|---|---|---|---|"]
+        lines += ["| " + " | ".join(_md_cell(x) for x in (
+            r.claim_key, r.source, r.entries, r.verdict, r.entries_by_verdict,
+            r.distinct_printed_values,
+            f"{r.largest_abs_rel_diff:.2%}" if math.isfinite(r.largest_abs_rel_diff) else ""))
+            + " |" for r in multi.itertuples(index=False)]
+        lines.append("")
     d = display(sc)
     d["chapter"] = sc.source.map(chapter).to_numpy()
     order = {v: i for i, v in enumerate(VERDICTS)}
     for verdict in sorted(d.verdict.unique(), key=lambda v: order.get(v, len(order))):
         dv = d[d.verdict == verdict]
-        lines += [f"{hd}# {verdict} ({len(dv)})", ""]
+        lines += [f"{hd}# {verdict} ({len(dv)} {'entry' if len(dv) == 1 else 'entries'})", ""]
         for ch in sorted(dv.chapter.unique(), key=_chapter_key):
             dc = dv[dv.chapter == ch]
             lines += [f"{hd}## {ch}", "",

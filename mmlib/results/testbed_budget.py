@@ -170,75 +170,107 @@ def full_matrix_claims() -> list[dict]:
     stiff = d[d.method == "stiff"]
     pf, pd_ = sel[("pped", "full")], sel[("pped", "diagonal")]
     imf, imd = sel[("im", "full")], sel[("im", "diagonal")]
-    n = len(pf)
-    pf_unst = pf.discrete_class == "unstable"
-    pf_marg = pf.discrete_class == "marginal"
+    angles = ch6.LAURA2_DEG
+
+    def unstable_share(t):
+        """Per LAURA angle, the share of the grid that STABILITY_READING calls unstable."""
+        return {a: _share(~ch6.thesis_stable(t[t.laura2_deg == a].discrete_class))
+                for a in angles}
+
+    def counts(t):
+        return "; ".join(f"{a:g} deg {ch6.verdict_counts(t[t.laura2_deg == a].discrete_class)}"
+                         for a in angles)
+
     both = pf.merge(pd_, on=["laura2_deg", "theta_s1_deg", "theta_s2_deg"],
                     suffixes=("_full", "_diag"))
     also_diag = int(((both.discrete_class_full == "unstable")
                      & (both.discrete_class_diag == "unstable")).sum())
+    why = ch6.stability_words()
     out = []
+    pu = unstable_share(pf)
+    pu_min, pu_all = ch6.per_angle(pu, "above")
     out.append(claim(
         "§6.2.1: SARA unstable with the full P-PED matrices (share of the 45 deg grid where "
-        "the test bed's discrete loop is not asymptotically stable)", "§6.2.1, §3.3.4", "-",
-        np.nan, _share(pf.discrete_class != "stable"), kind="qualitative",
-        holds=_share(pf.discrete_class != "stable") >= 0.5,
-        note=f"{int(pf_unst.sum())} of {n} configurations unstable (spectral radius > 1; the "
-        f"diagonal matrices are unstable at {also_diag} of them too: large gains against the "
-        f"FIR rate filter's delay), {int(pf_marg.sum())} marginal: P = J^T K J and D = J^T C J "
-        f"have rank {int(pf.p_rank.max())} of 3 (eq. 3.24 with a 2 x 3 Jacobian), so one SARA "
-        "joint direction has neither stiffness nor damping and drifts; continuous design and "
-        "truth loops: no pole in the right half plane",
-        why="'unstable' read as not asymptotically stable in the discrete 4000 Hz loop"))
-    ok = both[(both.discrete_class_full != "unstable") & (both.discrete_class_diag != "unstable")]
-    kf, kd = float(ok.truth_kappa_per_s_full.mean()), float(ok.truth_kappa_per_s_diag.mean())
+        "the test bed's discrete loop is unstable, the smaller of the two LAURA angles)",
+        "§6.2.1, §3.3.4", "-", np.nan, pu_min, kind="qualitative",
+        holds=pu_all and pu_min >= 0.5,
+        note=f"unstable share per LAURA angle {ch6.angles_text(pu)}; discrete loop under the "
+        f"full matrices: {counts(pf)} (unstable: spectral radius > 1, the diagonal matrices "
+        f"unstable at {also_diag} of those configurations too, large gains against the FIR "
+        "rate filter's delay; marginal: P = J^T K J and D = J^T C J have rank "
+        f"{int(pf.p_rank.max())} of 3, eq. 3.24 with a 2 x 3 Jacobian, so one SARA joint "
+        "direction has neither stiffness nor damping and drifts); continuous design and truth "
+        "loops: no pole in the right half plane",
+        why=why + "; unstable at most configurations at both LAURA angles"))
+    ok = both[ch6.thesis_stable(both.discrete_class_full)
+              & ch6.thesis_stable(both.discrete_class_diag)]
+    kf = {a: float(ok[ok.laura2_deg == a].truth_kappa_per_s_full.mean()) for a in angles}
+    kd = {a: float(ok[ok.laura2_deg == a].truth_kappa_per_s_diag.mean()) for a in angles}
+    kr = {a: kf[a] / kd[a] for a in angles}
+    kr_max, kr_all = ch6.per_angle(kr, "below")
     out.append(claim(
         "§6.2.1: where SARA was stable with the full P-PED matrices, damping worse than with "
-        "the diagonal ones (mean kappa full / diagonal)", "§6.2.1", "-", np.nan, kf / kd,
-        kind="qualitative", holds=kf < kd,
-        note=f"continuous truth first-mode poles at the {len(ok)} configurations where neither "
-        f"loop is unstable (the full ones marginal): mean kappa {kf:.3f} (full) vs {kd:.3f} "
-        "(diagonal) 1/s; the null-direction drift is not damping"))
-    n_im = len(imf)
-    im_bad = _share(imf.discrete_class != "stable")
+        "the diagonal ones (mean kappa full / diagonal, the larger of the two LAURA angles)",
+        "§6.2.1", "-", np.nan, kr_max,
+        kind="qualitative", holds=kr_all and kr_max < 1.0,
+        note="continuous truth first-mode poles at the configurations where neither discrete "
+        "loop is unstable (" + ch6.angles_text(
+            {a: (ok.laura2_deg == a).sum() for a in angles}, "{:.0f}")
+        + f"; the full ones {ch6.verdict_counts(ok.discrete_class_full)}): mean kappa full / "
+        "diagonal " + ", ".join(f"{a:g} deg {kf[a]:.3f} / {kd[a]:.3f} 1/s" for a in angles)
+        + "; the null-direction drift is not damping",
+        why="'worse' read as a lower mean kappa at both LAURA angles"))
+    iu = unstable_share(imf)
+    iu_min, iu_all = ch6.per_angle(iu, "above")
     mf = imf.delay_margin_discrete_ms
     md = imd.delay_margin_discrete_ms
     out.append(claim(
         "§6.2.2: SARA unstable with the full IM matrices of eq. 3.32 (share of the 45 deg grid "
-        "where the discrete loop is not asymptotically stable)", "§6.2.2, §3.4.1", "-", np.nan,
-        im_bad, kind="qualitative", holds=im_bad >= 0.5,
-        note=f"cause: full IM is stable at all {int((imf.discrete_class == 'stable').sum())} of "
-        f"{n_im} configurations on the design model, the continuous truth model and the "
-        f"discrete loop; extra loop delay that destabilises it {mf.min():.1f}-{mf.median():.1f} "
+        "where the discrete loop is unstable, the smaller of the two LAURA angles)",
+        "§6.2.2, §3.4.1", "-", np.nan, iu_min, kind="qualitative",
+        holds=iu_all and iu_min >= 0.5,
+        note=f"discrete loop under the full IM matrices: {counts(imf)}; cause: full IM is "
+        f"stable at {int((imf.discrete_class == 'stable').sum())} of {len(imf)} "
+        "configurations in the discrete loop (the design model and the continuous truth "
+        f"model: {int(imf.design_stable.astype(bool).sum())} and "
+        f"{int(imf.truth_stable.astype(bool).sum())} not unstable); extra loop delay that "
+        f"destabilises it {mf.min():.1f}-{mf.median():.1f} "
         f"ms (min-median) beyond the FIR and ZOH, against {md.min():.1f}-{md.median():.1f} ms "
         "for the diagonal IM that was used: nothing modelled (actuators of kHz bandwidth, "
         "friction, 8 beam elements, quantisation) comes near; the thesis's instability needs "
         "an unmodelled effect such as a delay of that size or joint dynamics that the "
         "'joint torque feedback' of §3.4.1 would address",
-        why="'unstable' read as not asymptotically stable in the discrete 4000 Hz loop"))
+        why=why + "; unstable at most configurations at both LAURA angles"))
+    both_hold = bool(pu_all and pu_min >= 0.5 and iu_all and iu_min >= 0.5)
     out.append(claim(
         "Chapter 7: SARA was unstable with the full matrices of both methods", "Chapter 7", "-",
-        np.nan, float(_share(pf.discrete_class != "stable") >= 0.5 and im_bad >= 0.5),
-        kind="qualitative", holds=_share(pf.discrete_class != "stable") >= 0.5 and im_bad >= 0.5,
-        note="P-PED: yes (rank-deficient P, and unstable where the gains are large); IM: no "
-        "(see the §6.2.2 row)"))
+        np.nan, float(both_hold), kind="qualitative", holds=both_hold,
+        note=f"P-PED: unstable share {ch6.angles_text(pu)}; IM: {ch6.angles_text(iu)} (the "
+        "§6.2.1 and §6.2.2 rows)", why=why))
+    hz, zeta = ch6.STIFF_REFERENCE
+    su = unstable_share(stiff)
+    cm, dm = stiff.delay_margin_continuous_ms, stiff.delay_margin_discrete_ms
+    n_bad = int((~ch6.thesis_stable(stiff.discrete_class)).sum())
     out.append(claim(
-        "stiff PD of the deployment hold unstable in the discrete loop (share of the grid)",
-        "§6.1", "-", np.nan, _share(stiff.discrete_class == "unstable"), kind="finding",
-        note="the test bed's StiffPD (5 Hz, zeta 0.7; the thesis prints no values) with the "
-        "51-tap FIR rate filter: delay margin "
-        f"{stiff.delay_margin_continuous_ms.min():.1f}-"
-        f"{stiff.delay_margin_continuous_ms.max():.1f} ms in continuous time, less than the "
-        "FIR's 6.25 ms group delay where it is unstable; this is why tau_S1 sits at its limit "
-        "in the hold; after the switch the IM loops are stable and no IM record saturates"))
-    for a in ch6.LAURA2_DEG:
+        "stiff PD of the deployment hold unstable in the discrete loop (share of the grid, "
+        "the larger of the two LAURA angles)",
+        "§6.1", "-", np.nan, ch6.per_angle(su, "below")[0], kind="finding",
+        note=f"the test bed's stiff PD ({hz:g} Hz, zeta {zeta:g}; the thesis prints no values) "
+        f"with the FIR rate filter: {counts(stiff)}; extra loop delay that destabilises it "
+        f"{cm.min():.1f}-{cm.max():.1f} ms in continuous time, {dm.min():.1f}-{dm.max():.1f} ms "
+        "beyond the FIR and ZOH in the discrete loop"
+        + ("" if n_bad == 0 else f"; unstable at {n_bad} configurations, where tau_S1 is "
+           "driven to its limit in the hold")))
+    for a in angles:
         s = pd_[pd_.laura2_deg == a]
         out.append(claim(
             f"diagonal P-PED unstable in the discrete loop, theta_L2 = {a:g} deg (share of the "
-            "grid)", "§6.2.1", "-", np.nan, _share(s.discrete_class == "unstable"),
+            "grid)", "§6.2.1", "-", np.nan, _share(~ch6.thesis_stable(s.discrete_class)),
             kind="finding",
-            note="the recorded decays there are torque-limited limit cycles (flag saturated in "
-            "fig_6_4_6_5); the thesis recorded these configurations, so its loop had more margin"))
+            note=f"{ch6.verdict_counts(s.discrete_class)}; the recorded decays there are "
+            "torque-limited limit cycles (flag saturated in fig_6_4_6_5, left out of every "
+            "Chapter 6 mean); the thesis recorded these configurations, so its loop had more "
+            "margin"))
     return out
 
 
@@ -331,19 +363,26 @@ def pped_special_claims() -> list[dict]:
     d = pped_special_study()
     out = []
     sp, al = d[d.special], d
-    ratio = float(sp.kappa_diagonal_per_s.mean() / al.kappa_diagonal_per_s.mean())
+    ratios = {a: float(sp[sp.laura2_deg == a].kappa_diagonal_per_s.mean()
+                       / al[al.laura2_deg == a].kappa_diagonal_per_s.mean())
+              for a in ch6.LAURA2_DEG}
+    ratio, complete = ch6.per_angle(ratios, "above")
+    sp_cls = ch6.discrete_verdicts(sp.discrete_spectral_radius)
     out.append(claim(
         "§6.2.1, §6.4: P-PED much improved where the base reaction lies along the soft "
-        "directions (predicted mean kappa at the special configurations / grid mean)",
-        "§6.2.1, §6.4", "-", np.nan, ratio, kind="qualitative", holds=ratio >= 2.0,
-        note=f"design model, diagonal P-PED; the {N_SPECIAL} configurations per LAURA angle "
+        "directions (predicted mean kappa at the special configurations / grid mean, the "
+        "smaller of the two LAURA angles)",
+        "§6.2.1, §6.4", "-", np.nan, ratio, kind="qualitative",
+        holds=complete and ratio >= 2.0,
+        evidence="laboratory",
+        note=f"design model, diagonal P-PED; per LAURA angle {ch6.angles_text(ratios, '{:.2f}x')}; "
+        f"the {N_SPECIAL} configurations per LAURA angle "
         "where the stiff principal direction contributes least to the trace of P "
         f"(pped_special_configurations, stiff share {sp.stiff_share.min():.2f}-"
         f"{sp.stiff_share.max():.2f}); test bed there: continuous kappa "
         f"{sp.truth_kappa_per_s.min():.2f}-{sp.truth_kappa_per_s.max():.2f} 1/s, discrete loop "
-        f"{'stable' if (sp.discrete_spectral_radius < 1).all() else 'not stable everywhere'}; "
-        "the records: ch6.other_experiments",
-        why="'much improved' read as at least twice the grid mean"))
+        f"{ch6.verdict_counts(sp_cls)}; the records: ch6.other_experiments",
+        why="'much improved' read as at least twice the grid mean at both LAURA angles"))
     mins = al.groupby("laura2_deg").stiff_share.min()
     out.append(claim(
         "§6.2.1: in certain SARA configurations the base reaction forces are primarily aligned "
@@ -354,17 +393,25 @@ def pped_special_claims() -> list[dict]:
         + ", ".join(f"{a:g} deg {v:.2f}" for a, v in mins.items())
         + f"; over the whole grid the median is {al.stiff_share.median():.2f}",
         why="'primarily aligned with the soft directions' read as a stiff share below one half"))
-    ru = float(al.kappa_undecoupled_per_s.mean() / al.kappa_diagonal_per_s.mean())
+    rus = {a: float(g.kappa_undecoupled_per_s.mean() / g.kappa_diagonal_per_s.mean())
+           for a, g in al.groupby("laura2_deg")}
+    uworse = {a: float((g.kappa_undecoupled_per_s < g.kappa_diagonal_per_s).mean())
+              for a, g in al.groupby("laura2_deg")}
+    ru, complete = ch6.per_angle(rus, "below")
     out.append(claim(
         "§6.2.1: gains from K_b without decoupling the base translations worse than the "
-        "decoupled ones (predicted mean kappa undecoupled / decoupled)", "§6.2.1", "-", np.nan,
-        ru, kind="qualitative", holds=ru < 1.0,
+        "decoupled ones (predicted mean kappa undecoupled / decoupled, the larger of the two "
+        "LAURA angles)", "§6.2.1", "-", np.nan,
+        ru, kind="qualitative", holds=complete and ru < 1.0, evidence="laboratory",
         note="design model, diagonal P-PED from the diagonals of the Guyan-reduced M_b and K_b "
         "(eq. 6.1-6.2) as if x and y were principal, 15 deg grid; mean kappa undecoupled / "
         "decoupled: " + ", ".join(
             f"{a:g} deg {g.kappa_undecoupled_per_s.mean():.3f} / "
             f"{g.kappa_diagonal_per_s.mean():.3f} 1/s" for a, g in al.groupby("laura2_deg"))
-        + "; the records: ch6.other_experiments"))
+        + "; undecoupled worse at " + ch6.angles_text(uworse, "{:.0%}")
+        + " of the configurations; §6.2.1 reports experiments from K_b,-15 and from K_b,60; "
+        "the records: ch6.other_experiments",
+        why="'worse' read as a lower mean kappa at both LAURA angles"))
     return out
 
 

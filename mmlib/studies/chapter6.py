@@ -24,6 +24,7 @@ import pandas as pd
 
 from .. import experiment, freqchange, gains, grids, kappa, maps, performance, recipes
 from ..cache import cached
+from ..closedloop import VERDICTS, discrete_verdict
 from ..modal import absorber_mass_fraction, decouple_translations, guyan_model, modes
 from ..models import SARA_BASE, SARA_JOINTS, laura_sara, ols
 from ..stats import r2
@@ -32,7 +33,10 @@ __all__ = ["LAURA2_DEG", "EXPERIMENT_GRID_DEG", "MAP_GRID_DEG", "first_mode_at_s
            "base_stiffness", "im_mode_change", "all_measured_kappa", "measured_kappa",
            "map_grid", "design_pped_kappa", "STIFF_REFERENCE", "ROOTS", "READING_GRIDS",
            "reading_cases", "PREDICTED_RELEASE", "predicted", "surface_claims", "TRUNCATION",
-           "IM_REDUCTION", "SATURATED_SHARE", "REFERENCES", "FREQUENCIES", "TRACKING"]
+           "TRUNCATION_SENSITIVITY", "truncation_column", "STABILITY_READINGS",
+           "STABILITY_READING", "thesis_stable", "discrete_verdicts", "stability_words",
+           "verdict_counts", "judged", "per_angle", "angles_text", "IM_REDUCTION",
+           "SATURATED_SHARE", "REFERENCES", "FREQUENCIES", "TRACKING"]
 
 #: The constants the Chapter 6 tables and claims state, as the studies use them: the 7 % IM
 #: reduction of the experiments (§3.4.2), the share of samples at a torque limit above which
@@ -261,6 +265,136 @@ def surface_claims(k: pd.DataFrame, col: str = "kappa_per_s") -> dict:
     return out
 
 
-#: "Truncated" central performance (§5.2.2): IM κ at the straight-out configuration (0, 0),
-#: where the ADM and MIM peak, below this share of the surface's maximum.
+#: "Truncated" central performance (§5.2.2, §6.2.2, Chapter 7): IM κ at the straight-out
+#: configuration (0, 0), where the ADM and MIM peak, below this share of the surface's
+#: maximum.  The thesis prints no cut-off (it describes a "central depression" seen on the
+#: surface plots, Figures 5.2 and 5.10), so the cut-off is a reading: 0.95, a dip of more
+#: than 5 % of the peak.  The tables and conclusions that use it also show every cut-off of
+#: :data:`TRUNCATION_SENSITIVITY` (``truncated_centre``), and a verdict that changes between
+#: them is not stated as firm (:mod:`mmlib.results.ch7`).
 TRUNCATION = 0.95
+
+#: The cut-offs of the truncation's sensitivity (``truncated_centre`` columns
+#: ``truncated_090``, ``truncated_095``, ``truncated_099``).
+TRUNCATION_SENSITIVITY = (0.90, 0.95, 0.99)
+
+
+def truncation_column(cut: float) -> str:
+    """Column of ``truncated_centre`` saying whether the centre is truncated at ``cut``."""
+    return f"truncated_{round(100 * cut):03d}"
+
+
+#: How a loop's verdict (:func:`mmlib.closedloop.verdict`,
+#: :func:`mmlib.closedloop.discrete_verdict`: ``stable``, ``marginal``, ``unstable`` under the
+#: one tolerance :data:`mmlib.closedloop.STABILITY_RTOL`) reads in the thesis's two words
+#: "stable" and "unstable" (§6.2.1, §6.2.2, Chapter 7): the verdicts each reading counts as
+#: "stable".
+STABILITY_READINGS = {"not_unstable": ("stable", "marginal"), "asymptotic": ("stable",)}
+
+#: The reading every Chapter 6 row uses.  ``"not_unstable"``: a marginal loop counts as
+#: stable.  §6.2.1 calls "stable" the loops whose damping was measured ("in a few
+#: configurations, SARA was stable using full gain matrices, but the damping performance ...
+#: was worse"), and a marginal loop -- full P-PED's joint direction without stiffness or
+#: damping (eq. 3.24, rank 2 of 3) -- runs and records a decaying strain energy; the test
+#: bed records the full P-PED experiments exactly there (:mod:`mmlib.testbed.campaign`), and
+#: ``stable`` flags of the compendium mean *not unstable* (:mod:`mmlib.closedloop`).
+#: ``"asymptotic"`` (marginal counts as unstable) is the alternative; the rows' notes give
+#: the three counts, so either reading can be read off them.
+STABILITY_READING = "not_unstable"
+
+
+def thesis_stable(verdicts, reading: str = STABILITY_READING) -> np.ndarray:
+    """Whether each verdict counts as "stable" in the thesis's words under ``reading``.
+
+    Parameters
+    ----------
+    verdicts : array_like of str
+        ``"stable"``, ``"marginal"`` or ``"unstable"`` (:data:`mmlib.closedloop.VERDICTS`).
+    reading : {"not_unstable", "asymptotic"}
+        :data:`STABILITY_READINGS`; default :data:`STABILITY_READING`.
+
+    Returns
+    -------
+    ndarray of bool
+
+    References
+    ----------
+    Van Vliet (1997), §6.2.1, §6.2.2, Chapter 7.
+    """
+    if reading not in STABILITY_READINGS:
+        raise ValueError(f"reading must be one of {sorted(STABILITY_READINGS)}, got {reading!r}")
+    v = np.asarray(verdicts, dtype=object)
+    bad = set(v.ravel()) - set(VERDICTS)
+    if bad:
+        raise ValueError(f"not a verdict of mmlib.closedloop: {sorted(map(str, bad))}")
+    return np.isin(v, STABILITY_READINGS[reading])
+
+
+def discrete_verdicts(spectral_radii) -> list[str]:
+    """:func:`mmlib.closedloop.discrete_verdict` of each spectral radius (the one tolerance)."""
+    return [discrete_verdict(float(r)) for r in np.asarray(spectral_radii, float).ravel()]
+
+
+def stability_words(reading: str = STABILITY_READING) -> str:
+    """How ``reading`` reads "unstable", for the rows' ``why``."""
+    return {"not_unstable": "'unstable' read as a discrete-loop eigenvalue outside the unit "
+            "circle (a marginal loop counts as stable: STABILITY_READING)",
+            "asymptotic": "'unstable' read as not asymptotically stable (a marginal loop "
+            "counts as unstable: STABILITY_READING)"}[reading]
+
+
+def verdict_counts(verdicts) -> str:
+    """``"a stable, b marginal, c unstable"`` of a set of verdicts (every row's note)."""
+    v = np.asarray(verdicts, dtype=object)
+    return ", ".join(f"{int((v == c).sum())} {c}" for c in VERDICTS)
+
+
+def judged(k: pd.DataFrame) -> pd.DataFrame:
+    """The records whose κ judges a claim: ``flag == "ok"`` and not ``saturated``.
+
+    A record is saturated when a SARA torque sits at its Table 2.1 limit in more than
+    :data:`SATURATED_SHARE` of the samples after the switch
+    (:func:`mmlib.experiment.saturation_share`).  A saturated decay is a torque-limited limit
+    cycle, not the linear κ that the maps and the gain designs predict, so it enters no mean,
+    peak, range or r2 of a claim; every such row's note gives how many were left out.
+
+    References
+    ----------
+    Van Vliet (1997), Table 2.1, §6.1-6.3.
+    """
+    return k[(k.flag == "ok") & ~k.saturated.astype(bool)]
+
+
+def per_angle(values: dict, holds_if: str) -> tuple[float, bool]:
+    """Judge a §6.2-6.3 statement per LAURA angle: the angle least favourable to it decides.
+
+    The thesis ran each experiment at θ_L2 = −15° and at 60° (§6.1) and states its results
+    for the experiments, so a statement holds only if it holds at both angles.
+
+    Parameters
+    ----------
+    values : dict
+        LAURA angle -> the measured quantity at that angle (NaN: none measured).
+    holds_if : {"below", "above"}
+        The statement holds where the quantity is below (above) its threshold, so the largest
+        (smallest) value decides.
+
+    Returns
+    -------
+    (float, bool)
+        The deciding value (over the angles with a value; NaN if none has one), and whether
+        every angle has a value (a statement with an angle unmeasured does not hold).
+    """
+    if holds_if not in ("below", "above"):
+        raise ValueError(f"holds_if must be 'below' or 'above', got {holds_if!r}")
+    v = np.array([float(x) for x in values.values()], dtype=float)
+    fin = v[np.isfinite(v)]
+    if not fin.size:
+        return np.nan, False
+    return float(fin.max() if holds_if == "below" else fin.min()), bool(np.isfinite(v).all())
+
+
+def angles_text(values: dict, fmt: str = "{:.2f}") -> str:
+    """``"-15 deg 0.13, 60 deg 0.28"`` of a per-angle dict (the notes show both angles)."""
+    return ", ".join(f"{a:g} deg " + (fmt.format(v) if np.isfinite(v) else "none")
+                     for a, v in values.items())

@@ -10,7 +10,8 @@ whose effect can be measured one at a time (issue 13):
 * :func:`truth_closed_loop` -- the truth plant under those gains in
   continuous time (LAURA gains as springs, no delay);
 * :func:`discrete_closed_loop` -- the same loop as the test bed runs it
-  (exact ZOH at 4000 Hz, backward-difference rate through the 51-tap FIR,
+  (exact ZOH at 4000 Hz, backward-difference rate through the 51-tap FIR or
+  another rate estimate of :attr:`Instruments.rate_estimate`,
   §2.5.1-2.5.2), linear (no quantisation, no torque limits): its state
   matrix, whose eigenvalues decide stability;
 * :func:`delay_margin` -- the extra loop delay (same on the three SARA
@@ -39,7 +40,7 @@ from ..closedloop import state_matrix
 from ..models import SARA_JOINTS
 from ..recipes import IM_REDUCTION, IM_ZETA, laura_sara_gains
 from .experiments import GRID_DEG, LAURA_GAINS, TABLE_6_1, StiffPD
-from .instruments import Instruments, discretise, rate_filter_taps
+from .instruments import Instruments, discretise, rate_filter
 from .truth import TruthParameters, truth_model
 
 __all__ = ["GainCase", "deployment_gains", "truth_closed_loop", "discrete_closed_loop",
@@ -141,9 +142,12 @@ def discrete_closed_loop(theta_L2: float, theta_S1: float, theta_S2: float, P: n
 
     The loop of :func:`mmlib.testbed.experiments.simulate`: each 0.25 ms the
     encoders are read, LAURA gets ``P_L (ref - angle)``, SARA
-    ``-P theta - D rate`` with the rate the FIR-filtered backward difference,
-    and the torques are held over the period (exact ZOH).  State
-    ``[q, q', previous SARA angles (3), FIR history (3 x taps)]``.
+    ``-P theta - D rate`` with the rate the backward difference through the
+    filter of :attr:`Instruments.rate_estimate` (:func:`rate_filter`: the FIR
+    by default), and the torques are held over the period (exact ZOH).  State
+    ``[q, q', previous SARA angles (3), difference history (3 x taps)]``, and
+    for a recursive filter (``"difference_lowpass"``) the previous rates (3)
+    after them.
 
     Returns
     -------
@@ -154,15 +158,52 @@ def discrete_closed_loop(theta_L2: float, theta_S1: float, theta_S2: float, P: n
         Plant coordinates (the first ``2 n`` states are ``[q, q']``).
     """
     inst = inst or Instruments()
+    return discrete_loop_matrix(discrete_plant(theta_L2, theta_S1, theta_S2, params=params,
+                                               inst=inst), P, D, inst=inst)
+
+
+def discrete_plant(theta_L2: float, theta_S1: float, theta_S2: float, *,
+                   params: TruthParameters | None = None,
+                   inst: Instruments | None = None) -> tuple:
+    """The truth plant of :func:`discrete_closed_loop` discretised once (exact ZOH).
+
+    Returns
+    -------
+    tuple
+        ``(Phi, Gam, E)``: the one-period state transition and input matrices for
+        ``[q, q']`` and the five torques (L1, L2, S1, S2, S3), and the encoder
+        matrix ``E`` (5 x n), for :func:`discrete_loop_matrix` (a study that tries
+        several gains or rate filters at one configuration discretises once).
+    """
+    inst = inst or Instruments()
     tp = params if params is not None else TruthParameters.calibrated()
     plant = truth_model(theta_L2, theta_S1, theta_S2, 0.0, sara="full", params=tp)
-    n = plant.n
+    Phi, Gam = discretise(plant.M, plant.C, plant.K, plant.B, inst.dt)
+    return Phi, Gam, plant.E
+
+
+def discrete_loop_matrix(plant: tuple, P: np.ndarray, D: np.ndarray, *,
+                         inst: Instruments | None = None):
+    """:func:`discrete_closed_loop` from a plant of :func:`discrete_plant`.
+
+    Returns
+    -------
+    Ad : ndarray
+    n : int
+    """
+    inst = inst or Instruments()
+    Phi, Gam, E = plant
+    n = Phi.shape[0] // 2
     dt = inst.dt
-    Phi, Gam = discretise(plant.M, plant.C, plant.K, plant.B, dt)
-    taps = rate_filter_taps(inst)
+    taps, den = rate_filter(inst)
+    if den.size > 2:
+        raise ValueError(f"discrete_closed_loop: rate filter of order {den.size - 1} "
+                         "(at most 1)")
     nt = taps.size
-    E = plant.E  # (5, n): L1, L2, S1, S2, S3
-    ns = 2 * n + 3 + 3 * nt
+    # E (5, n): L1, L2, S1, S2, S3
+    nr = 3 if den.size == 2 else 0  # the previous rates of a first-order IIR
+    ns = 2 * n + 3 + 3 * nt + nr
+    r0 = 2 * n + 3 + 3 * nt  # first previous-rate state
     # torque w = F z (5 x ns)
     F = np.zeros((5, ns))
     F[:2, :n] = -np.diag(LAURA_GAINS) @ E[:2]
@@ -173,6 +214,8 @@ def discrete_closed_loop(theta_L2: float, theta_S1: float, theta_S2: float, P: n
     for j in range(3):
         for i in range(1, nt):
             R[j, 2 * n + 3 + j * nt + (i - 1)] = taps[i]
+    if nr:  # rate += -a[1] rate_prev
+        R[:, r0:r0 + 3] = -den[1] * np.eye(3)
     F[2:5] = -P @ np.hstack([E[2:5], np.zeros((3, ns - n))]) - D @ R
     Ad = np.zeros((ns, ns))
     Ad[:2 * n, :2 * n] = Phi
@@ -184,7 +227,20 @@ def discrete_closed_loop(theta_L2: float, theta_S1: float, theta_S2: float, P: n
         Ad[b, 2 * n + j] = -1.0 / dt
         for i in range(1, nt):
             Ad[b + i, b + i - 1] = 1.0
+    if nr:  # rate_prev <- this step's rate
+        Ad[r0:r0 + 3] = R
     return Ad, n
+
+
+def rate_filter_response(inst: Instruments, zinv: np.ndarray) -> np.ndarray:
+    """Frequency response ``B(z^-1) / A(z^-1)`` of the rate filter at ``zinv = z^-1``.
+
+    The filter of :func:`mmlib.testbed.instruments.rate_filter` that acts on the
+    backward difference (the difference itself is not included).
+    """
+    b, a = rate_filter(inst)
+    zinv = np.asarray(zinv, complex)
+    return np.polyval(b[::-1], zinv) / np.polyval(a[::-1], zinv)  # sum b[i] z^-i / sum a[i] z^-i
 
 
 def spectral_radius(Ad: np.ndarray) -> float:
@@ -208,7 +264,8 @@ def delay_margin(theta_L2: float, theta_S1: float, theta_S2: float, P: np.ndarra
     modulus and ``w tau = angle(lambda) - pi (mod 2 pi)``.  ``G`` is the
     truth plant from SARA torques to SARA angles (LAURA gains as springs);
     ``C(jw) = P + D jw`` (``continuous``) or ``P + D R(e^{jwT}) e^{-jwT/2}``
-    with ``R`` the backward difference through the FIR filter and the ZOH as
+    with ``R`` the backward difference through the rate filter
+    (:func:`mmlib.testbed.instruments.rate_filter`) and the ZOH as
     half a sample (``discrete``; valid well below the 2000 Hz Nyquist
     frequency).  Assumes the undelayed loop is stable (check first).
 
@@ -231,10 +288,8 @@ def delay_margin(theta_L2: float, theta_S1: float, theta_S2: float, P: np.ndarra
         zoh = np.ones_like(w, dtype=complex)
     elif controller == "discrete":
         T = inst.dt
-        taps = rate_filter_taps(inst)
         zinv = np.exp(-1j * w * T)
-        fir = np.polyval(taps[::-1], zinv)  # sum taps[i] z^-i
-        rate = (1 - zinv) / T * fir
+        rate = (1 - zinv) / T * rate_filter_response(inst, zinv)
         zoh = np.exp(-0.5j * w * T)
     else:
         raise ValueError(f"controller must be 'continuous' or 'discrete', got {controller!r}")
@@ -342,5 +397,5 @@ def hold_spectral_radius(stiff: StiffPD | None = None, *, scale: float = 1.0,
     return np.array(out)
 
 
-__all__ += ["spectral_radius", "first_mode_kappa", "discrete_kappa", "MARGIN_OMEGA",
-            "hold_spectral_radius"]
+__all__ += ["spectral_radius", "rate_filter_response", "discrete_plant", "discrete_loop_matrix",
+            "first_mode_kappa", "discrete_kappa", "MARGIN_OMEGA", "hold_spectral_radius"]

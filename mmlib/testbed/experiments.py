@@ -53,7 +53,7 @@ from ..strain import gauge_strain_energy
 from ..recipes import IM_REDUCTION, IM_ZETA, laura_sara_gains
 from ..simulate import free_response
 from ..thesis import IMPACT_CONFIGS
-from .instruments import Instruments, discretise, quantise, rate_filter_taps
+from .instruments import Instruments, discretise, quantise, rate_filter
 from .truth import GAUGES, TruthParameters, truth_model
 
 __all__ = [
@@ -496,8 +496,12 @@ def simulate(specs: list[Spec], *, params: TruthParameters | None = None,
         stiffD = np.stack([g["stiff_D"] for g in P_all])
         dampP = np.stack([g["P"] for g in P_all])
         dampD = np.stack([g["D"] for g in P_all])
-        taps = rate_filter_taps(inst)
+        taps, den = rate_filter(inst)  # on the backward difference (Instruments.rate_estimate)
         ntap = taps.size
+        if den.size > 2:  # pragma: no cover - every option of Instruments is at most first order
+            raise ValueError(f"simulate: rate filter of order {den.size - 1} (at most 1)")
+        recursive = den.size == 2
+        pole = -den[1] if recursive else 0.0
     y0 = np.einsum("bij,bj->bi", np.stack([o[1] for o in outs]), x0)  # outputs at rest
     n_x = 2 * n
     n_y = y0.shape[1]
@@ -559,6 +563,7 @@ def simulate(specs: list[Spec], *, params: TruthParameters | None = None,
         tauS = tau[:, 2:5]
         tauD = np.empty((nb, 3))
         rate = np.empty((nb, 3))
+        rate_prev, rate_fb = np.zeros((nb, 3)), np.empty((nb, 3))  # the low-pass's feedback
         # the rate filter's history, newest first: fd[:, :, pos:pos + ntap]; each step
         # writes one column (pos - 1), and every fd_len - ntap steps the newest ntap - 1
         # columns are copied to the end (a ring that needs no shift per step)
@@ -596,6 +601,10 @@ def simulate(specs: list[Spec], *, params: TruthParameters | None = None,
             np.subtract(thS, thS_prev, out=new)
             np.divide(new, dt, out=new)  # (thS - prev_S) / dt
             np.matmul(fd_win[pos], taps, out=rate)  # rate = fd_buf @ taps
+            if recursive:  # rate += pole * rate_prev (first-order IIR, rate_filter)
+                np.multiply(rate_prev, pole, out=rate_fb)
+                np.add(rate, rate_fb, out=rate)
+                rate_prev[...] = rate
             Pm, Dm = (stiffP, stiffD) if t < DEPLOY_TIMES[2] else (dampP, dampD)
             # tauS = Pm (nominal[:, 2:] - thS) - Dm rate
             np.einsum("bij,bj->bi", Pm, errS, out=tauS)
