@@ -811,10 +811,10 @@ class GainStack:
 
 
 def closed_loop_matrices(M: np.ndarray, K: np.ndarray, P: np.ndarray, D: np.ndarray,
-                         idx: Sequence[int]) -> np.ndarray:
+                         idx: Sequence[int], C: np.ndarray | None = None) -> np.ndarray:
     """State matrices ``A`` of :func:`closed_loop` for a stack of configurations at once.
 
-    ``A_i = [[0, I], [-M_i^-1 (K_i + P_i'), -M_i^-1 D_i']]`` with the joint
+    ``A_i = [[0, I], [-M_i^-1 (K_i + P_i'), -M_i^-1 (C_i + D_i')]]`` with the joint
     gains ``P_i``, ``D_i`` added on the coordinates ``idx`` (eq. 3.1 with
     ``tau_r = -P q_r - D q_r'``), built with batched linear algebra for sweeps
     over configurations or gains.
@@ -825,10 +825,13 @@ def closed_loop_matrices(M: np.ndarray, K: np.ndarray, P: np.ndarray, D: np.ndar
     P, D : ndarray, shape (N, r, r) or (r, r)
     idx : sequence of int
         The ``r`` controlled coordinates (the same in every configuration).
+    C : ndarray, shape (N, n, n) or (n, n), optional
+        Passive damping (default none: the design model of the thesis;
+        :func:`mmlib.damping.structural_damping` builds one).
 
     Returns
     -------
     ndarray, shape (N, 2n, 2n)
     """
-    A = state_matrix(M, K, P=P, D=D, idx=list(idx))  # the one closed loop
+    A = state_matrix(M, K, C, P=P, D=D, idx=list(idx))  # the one closed loop
     return A if A.ndim == 3 else A[None]

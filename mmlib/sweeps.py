@@ -37,16 +37,19 @@ from .progress import Progress
 __all__ = ["gain_sets_kappa", "gain_stacks_kappa", "ols_kappa_grid"]
 
 
-def _kappa_stack(M, K, P, D, idx, *, dominant: str, chunk: int, missing: str):
+def _kappa_stack(M, K, P, D, idx, *, dominant: str, chunk: int, missing: str, C=None):
     """κ, frequency, ζ and the stability flag of stacked closed loops, in chunks of ``chunk``."""
     N = P.shape[0]
     M = np.broadcast_to(M, (N,) + M.shape[-2:])
     K = np.broadcast_to(K, (N,) + K.shape[-2:])
+    if C is not None:
+        C = np.broadcast_to(C, (N,) + C.shape[-2:])
     kap, frq, zet = np.full(N, np.nan), np.full(N, np.nan), np.full(N, np.nan)
     stab = np.zeros(N, bool)
     for lo in range(0, N, chunk):
         sel = slice(lo, lo + chunk)
-        A = closed_loop_matrices(M[sel], K[sel], P[sel], D[sel], idx)
+        A = closed_loop_matrices(M[sel], K[sel], P[sel], D[sel], idx,
+                                 None if C is None else C[sel])
         bk = kappa_from_poles_batch(A, M[sel], K[sel], dominant=dominant, missing=missing)
         kap[sel], frq[sel], zet[sel] = bk.kappa, bk.freq_hz, bk.zeta
         stab[sel] = not_unstable(bk.poles)
@@ -54,7 +57,8 @@ def _kappa_stack(M, K, P, D, idx, *, dominant: str, chunk: int, missing: str):
 
 
 def gain_sets_kappa(gain_sets: Sequence[GainSet], *, dominant: str = "first_mode",
-                    chunk: int = 2048, missing: str = "raise") -> pd.DataFrame:
+                    chunk: int = 2048, missing: str = "raise",
+                    C: Sequence[np.ndarray | None] | None = None) -> pd.DataFrame:
     """Eigenvalue κ of many gain sets, decomposed in stacks.
 
     Gain sets whose plants have the same coordinates and whose gains act on
@@ -72,6 +76,11 @@ def gain_sets_kappa(gain_sets: Sequence[GainSet], *, dominant: str = "first_mode
     missing : {"raise", "nan"}
         A closed loop without a qualifying pole raises or gets NaN
         (:func:`mmlib.kappa.kappa_from_poles_batch`).
+    C : sequence of ndarray or None, optional
+        Passive damping of each gain set's plant (shape ``(n, n)`` on the
+        plant's coordinates, :func:`mmlib.damping.structural_damping`; None
+        for none), one per gain set; default none at all (the design model
+        of the thesis).
 
     Returns
     -------
@@ -80,6 +89,8 @@ def gain_sets_kappa(gain_sets: Sequence[GainSet], *, dominant: str = "first_mode
         ``zeta``, ``stable`` (every non-zero pole in the open left half plane).
     """
     plants = [g.plant() for g in gain_sets]
+    if C is not None and len(C) != len(gain_sets):
+        raise ValueError(f"C has {len(C)} entries for {len(gain_sets)} gain sets")
     groups: dict = {}
     for i, (g, m) in enumerate(zip(gain_sets, plants)):
         groups.setdefault((tuple(m.names), tuple(g.joints)), []).append(i)
@@ -94,8 +105,13 @@ def gain_sets_kappa(gain_sets: Sequence[GainSet], *, dominant: str = "first_mode
         K = np.stack([plants[i].K for i in members])
         P = np.stack([gain_sets[i].P for i in members])
         D = np.stack([gain_sets[i].D for i in members])
+        Cm = None
+        if C is not None and any(C[i] is not None for i in members):
+            n = len(names)
+            Cm = np.stack([np.zeros((n, n)) if C[i] is None else np.asarray(C[i], float)
+                           for i in members])
         kap[members], frq[members], zet[members], stab[members] = _kappa_stack(
-            M, K, P, D, idx, dominant=dominant, chunk=chunk, missing=missing)
+            M, K, P, D, idx, dominant=dominant, chunk=chunk, missing=missing, C=Cm)
     return pd.DataFrame(dict(kappa_per_s=kap, freq_hz=frq, zeta=zet, stable=stab))
 
 

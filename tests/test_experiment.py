@@ -246,7 +246,13 @@ def test_other_experiments_pair_each_record_with_its_grid_twin():
     g = g[g.method == "pped"]
     on = o[o.series != "special"].merge(g, on=keys, suffixes=("", "_twin"))
     assert len(on) == (o.series != "special").sum()
-    np.testing.assert_array_equal(on.kappa_grid_per_s, on.kappa_per_s_twin)
+    # the same fits of the same records, within the tolerance the two committed tables keep
+    # with their regeneration (they may come from different runs: `make check`)
+    from mmlib.results import check
+
+    rtol, atol = check.tolerance_of("fig_6_4_6_5").of("kappa_per_s")
+    np.testing.assert_allclose(on.kappa_grid_per_s, on.kappa_per_s_twin, rtol=2 * rtol,
+                               atol=2 * atol)
     # the special configurations lie off the 45 degree grid: no twin
     assert o[o.series == "special"].kappa_grid_per_s.isna().all()
 

@@ -51,7 +51,7 @@ __all__ = ["MODULES", "REGISTRY", "Registry", "TableSpec", "UnknownTableError", 
 
 #: The modules that register tables, in the order ``python -m mmlib tables`` builds them.
 MODULES = ("ch2", "ch3", "ch4", "ch5", "ch6", "testbed_budget", "testbed_filters", "appc", "ch7",
-           "beyond", "summary")
+           "beyond", "structural", "summary")
 
 for _name in MODULES:
     importlib.import_module(f"{__name__}.{_name}")

@@ -604,6 +604,7 @@ UNIT_SECONDS: dict[str, float] = {
     "testbed_budget": 482.0, "testbed_budget.loss_budget": 431.0, "beyond": 195.0,
     "ch6": 50.0, "ch5": 42.0, "ch3": 6.0, "appc": 3.0,
     "testbed_filters": 75.0,  # 68 s CPU measured once (2026-12-18, loaded machine)
+    "structural": 21.0,  # measured once (2026-12-18, loaded machine)
 }
 
 #: The largest cross-machine difference of each column that differed, ``{table: {column:
@@ -949,6 +950,30 @@ MEASURED: dict[str, dict[str, tuple[float, float]]] = {
         "scale": (0.0049, 1.1e-10),
         "kappa_ideal_per_s": (1.1e-09, 1.2e-12),
     },
+    # the structural-damping study (added 2026-12-18, not measured on a second machine):
+    # ch6_predicted's measured eigenvalue and fit differences carried over (the same plants,
+    # gains and fits), with an absolute 1e-10 1/s on every kappa for the poles near zero (the
+    # marginal slow poles, whose kappa is at rounding level) and 1e-12 on the energy shares
+    "structural_damping": {"kappa_per_s": (2e-09, 1e-10), "kappa_slowest_per_s": (2e-09, 1e-10)},
+    "structural_damping_means": {c: (2e-09, 1e-10) for c in (
+        "mean_kappa_per_s", "median_kappa_per_s", "mean_kappa_slowest_per_s",
+        "median_kappa_slowest_per_s", "max_kappa_slowest_per_s")},
+    "structural_damping_ratios": {"zeta": (1e-09, 1e-12)},
+    "structural_slow_mode": {"slow_kappa_per_s": (2e-09, 1e-10),
+                             "first_kappa_per_s": (2e-09, 1e-10),
+                             **{f"{w}_{e}_share_{p}": (1e-09, 1e-12)
+                                for w in ("slow", "first") for e, parts in (
+                                    ("strain", ("link1", "link2", "shoulder", "elbow")),
+                                    ("kinetic", ("SARA0", "SARA1", "SARA2", "SARA3", "link1",
+                                                 "link2", "LAURA_joints")))
+                                for p in parts},
+                             "release_strain_ratio_ch6": (1e-09, 1e-12),
+                             "release_strain_ratio_08": (1e-09, 1e-12)},
+    "structural_release": {"kappa_per_s": (2e-09, 1e-10), "kappa_slowest_per_s": (2e-09, 1e-10),
+                           "kappa_fit_per_s": (1.3e-09, 1e-10),
+                           "kappa_fit_stderr_per_s": (1.3e-09, 1e-10), "fit_r2": (1.1e-12, 0.0),
+                           "first_mode_share_fit_start": (1e-09, 1e-12),
+                           "first_mode_share_fit_end": (1e-09, 1e-12)},
     "scorecard": {
         "reproduced": (0.0025, 2.9e-12),
         "rel_diff": (0.0, 9.4e-05),
@@ -1004,6 +1029,11 @@ _SPEC: dict[str, str] = {
     'fig_6_6_readings': 'eigenfrequency changes',
     'fig_6_6_absorber': 'modal mass ratios',
     'ch6_predicted': 'eigenvalue kappa and fits of simulated releases',
+    'structural_damping': 'eigenvalue kappa of LAURA-SARA with and without structural damping (mmlib.damping)',
+    'structural_damping_means': 'means and medians of structural_damping',
+    'structural_damping_ratios': 'damping ratios of the SARA-locked modes under each damping reading (closed form of the eigenvalues)',
+    'structural_slow_mode': "IM's slowest strain-carrying pole: frequency, kappa, energy shares, class",
+    'structural_release': 'fits of simulated releases with and without structural damping',
     'ch6_surface_comparison': "r2 and means of the records' kappa fits",
     'truncated_centre': "the records' kappa fits (4e-10 measured)",
     'full_matrix_stability': "the truth model is the calibrated one (an optimiser's fit, issue 20): its poles and kappa move by 7e-5; design_max_real_per_s of full P-PED is a rounding-level real part of a double zero pole (absolute, 3e-6 measured), and design_stable flips with it",
