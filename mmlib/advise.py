@@ -289,7 +289,7 @@ def configuration_kappa(gs: GainSet) -> dict:
         ``"unstable"`` or ``"no_dominant_pole"``).
     """
     m = gs.plant()
-    cl = closed_loop(m.M, m.K, gs.P, gs.D, m.index(gs.joints))
+    cl = closed_loop(m.M, m.K, gs.P, gs.D, m.index(gs.joints), m.C)
     stable = cl.stable  # not unstable under the one tolerance of mmlib.closedloop
     try:
         pk = kappa.reading(cl, m.M, m.K, "first_mode")

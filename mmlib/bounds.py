@@ -166,8 +166,8 @@ def reference_gains(model: LinearModel, joints: Sequence[str]) -> tuple[np.ndarr
     return m * w1**2, m * w1
 
 
-def _kappa_stack(M, K, P, D, idx, objective):
-    A = closed_loop_matrices(M, K, P, D, idx)
+def _kappa_stack(M, K, P, D, idx, objective, C=None):
+    A = closed_loop_matrices(M, K, P, D, idx, C)
     bk = kappa_from_poles_batch(A, M, K, dominant=objective, missing="nan")
     return bk.kappa
 
@@ -321,7 +321,8 @@ def damping_bound_batch(models: Sequence[LinearModel], joints: Sequence[str], *,
     ----------
     models : sequence of LinearModel
         One plant per configuration, all with the same coordinates; joints
-        free (zero stiffness on ``joints``), locked joints already dropped.
+        free (zero stiffness on ``joints``), locked joints already dropped;
+        with its passive damping where it has one (:attr:`LinearModel.C`).
     joints : sequence of str
         The joints with PD gains.
     starts : sequence of sequence of (P, D), optional
@@ -380,6 +381,13 @@ def damping_bound_batch(models: Sequence[LinearModel], joints: Sequence[str], *,
     r = len(idx)
     M = np.stack([m.M for m in models])
     K = np.stack([m.K for m in models])
+    # the plants' passive damping (LinearModel.C), zero where a plant has none
+    Cs = (np.stack([np.zeros((n, n)) if m.C is None else np.asarray(m.C, float)
+                    for m in models]) if any(m.C is not None for m in models) else None)
+
+    def damp(own):
+        return None if Cs is None else Cs[own]
+
     refs = [reference_gains(m, joints) for m in models]
     Pref = np.array([p for p, _ in refs])
     Dref = np.array([d for _, d in refs])
@@ -406,7 +414,7 @@ def damping_bound_batch(models: Sequence[LinearModel], joints: Sequence[str], *,
         return P, D
 
     def kappa_of(P, D, own, rule=objective):
-        f = _kappa_stack(M[own], K[own], P, D, idx, rule)
+        f = _kappa_stack(M[own], K[own], P, D, idx, rule, damp(own))
         return np.where(np.isfinite(f), f, -np.inf)
 
     def feasible_gains(P, D, own):
@@ -414,7 +422,7 @@ def damping_bound_batch(models: Sequence[LinearModel], joints: Sequence[str], *,
         lim = limited[own]
         if lim.any():
             o = own[lim]
-            A = closed_loop_matrices(M[o], K[o], P[lim], D[lim], idx)
+            A = closed_loop_matrices(M[o], K[o], P[lim], D[lim], idx, damp(o))
             pk = peak_torques(A, _torque_matrix(P[lim], D[lim], idx, n), X0s[o], Tend[o],
                               samples, budget=Bud[o] * (1 + TORQUE_RTOL))
             ok[lim] = pk <= Bud[o] * (1 + TORQUE_RTOL)
@@ -517,7 +525,8 @@ def damping_bound_batch(models: Sequence[LinearModel], joints: Sequence[str], *,
         kfm = float(kappa_of(bestP[None], bestD[None], np.array([i]), "first_mode")[0])
         pk = np.nan
         if limited[i]:
-            A = closed_loop_matrices(M[i], K[i], bestP[None], bestD[None], idx)
+            A = closed_loop_matrices(M[i], K[i], bestP[None], bestD[None], idx,
+                                     None if Cs is None else Cs[i][None])
             pk = float(peak_torques(A, _torque_matrix(bestP[None], bestD[None], idx, n),
                                     X0s[i], Tend[i], samples)[0])
         fin = f_starts[mine]
@@ -696,7 +705,7 @@ def lqr_reference(model: LinearModel, joints: Sequence[str], x0: np.ndarray,
     idx = model.index(list(joints))
     M, K = model.M, model.K
     Minv = np.linalg.inv(M)
-    A0 = state_matrix(M, K)
+    A0 = state_matrix(M, K, model.C)
     Bq = np.zeros((n, len(idx)))
     Bq[idx, np.arange(len(idx))] = 1.0
     B = np.vstack([np.zeros((n, len(idx))), Minv @ Bq])
@@ -743,7 +752,7 @@ def pd_peak_torque(model: LinearModel, joints: Sequence[str], P: np.ndarray, D: 
     """
     idx = model.index(list(joints))
     n = model.n
-    A = closed_loop_matrices(model.M, model.K, P, D, idx)[0]
+    A = closed_loop_matrices(model.M, model.K, P, D, idx, model.C)[0]
     G = np.zeros((len(idx), 2 * n))
     G[:, idx] = P
     G[:, [n + i for i in idx]] = D

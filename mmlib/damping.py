@@ -419,7 +419,7 @@ def release_kappa(gs: GainSet, base: Sequence[str], q_b0: Sequence[float], *,
     Van Vliet (1997), §4.4 (eq. 4.17-4.18), §5.1.2, §6.2.
     """
     m = gs.plant()
-    cl = closed_loop(m.M, m.K, gs.P, gs.D, m.index(gs.joints), C)
+    cl = closed_loop(m.M, m.K, gs.P, gs.D, m.index(gs.joints), m.C if C is None else C)
     pk = _kappa.reading(cl, m.M, m.K, KAPPA_COLUMNS["kappa_per_s"])
     sk = _kappa.reading(cl, m.M, m.K, KAPPA_COLUMNS["kappa_slowest_per_s"])
     out = dict(kappa_per_s=pk.kappa, freq_hz=pk.freq_hz, kappa_slowest_per_s=sk.kappa,

@@ -70,7 +70,7 @@ def _springs(model: LinearModel, r_idx, P, q0, e_idx):
 
 
 def _poles(model: LinearModel, r_idx, P, D):
-    cl = closed_loop(model.M, model.K, P, D, r_idx)
+    cl = closed_loop(model.M, model.K, P, D, r_idx, model.C)
     pk = kappa_from_poles(cl, model.M, model.K)
     # by order: the strain-carrying pole of smallest |s| (the literal "closest to the real
     # axis" of §3.4.1 can pick a heavily damped joint pole of large |s|)

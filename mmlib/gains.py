@@ -743,10 +743,11 @@ class GainSet:
 
         ``model`` has its micro-manipulator free; the ``locked`` joints are
         dropped (:meth:`plant`) and ``P``, ``D`` act on ``joints``
-        (:func:`closed_loop`).
+        (:func:`closed_loop`), with the model's passive damping
+        (:attr:`mmlib.structures.LinearModel.C`) where it has one.
         """
         m = self.plant(model)
-        return closed_loop(m.M, m.K, self.P, self.D, m.index(self.joints),
+        return closed_loop(m.M, m.K, self.P, self.D, m.index(self.joints), m.C,
                            require_stable=require_stable)
 
 

@@ -172,7 +172,7 @@ def closed_loop_matrix(model: LinearModel, joints: Sequence[str], G: np.ndarray)
     Minv = np.linalg.inv(model.M)
     B = np.zeros((2 * n, len(r)))
     B[n:] = Minv[:, r]
-    return state_matrix(model.M, model.K) - B @ G
+    return state_matrix(model.M, model.K, model.C) - B @ G
 
 
 @dataclass

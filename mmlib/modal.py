@@ -259,8 +259,9 @@ def guyan_model(model: LinearModel, masters: Sequence[str]) -> LinearModel:
     """
     idx = model.index(list(masters))
     Mb, Kb, T = guyan(model.M, model.K, idx)
+    Cb = None if model.C is None else T.T @ model.C @ T  # passive damping, the same map
     return LinearModel(list(masters), Mb, Kb, {}, dict(model.info, guyan_T=T,
-                                                       guyan_from=list(model.names)))
+                                                       guyan_from=list(model.names)), Cb)
 
 
 @dataclass

@@ -230,7 +230,7 @@ class Observer:
     def _AB(self):
         m = self.model
         n = m.n
-        A = state_matrix(m.M, m.K)
+        A = state_matrix(m.M, m.K, m.C)
         B = np.zeros((2 * n, len(self.joints)))
         B[n:] = np.linalg.inv(m.M)[:, m.index(list(self.joints))]
         return A, B
@@ -322,7 +322,7 @@ def kalman_observer(model: LinearModel, joints: Sequence[str], *,
         raise ValueError(f"accel_noise must be positive, got {accel_noise!r}")
     out = rig_outputs(model) if outputs is None else outputs
     n = model.n
-    A = state_matrix(model.M, model.K)
+    A = state_matrix(model.M, model.K, model.C)
     Gw = np.vstack([np.zeros((n, n)), np.eye(n)])
     W = accel_noise * np.eye(n)
     V = np.diag(out.sigma**2 / SAMPLE_RATE_HZ)

@@ -935,3 +935,83 @@ def bound_fraction_map(b, *, system: str = "OLS"):
     ax.set_ylabel(r"$\bar\theta_{S2}$ (deg)")
     ax.set_title(f"{system}: IM as a fraction of the decentralised-PD bound", fontsize=10)
     return fig
+
+
+def calibration_family(band, *, tolerance: float | None = None):
+    """Notebook T: Table 2.5 rms residual against the IM peak κ of each calibration (issue 25).
+
+    One panel per LAURA angle, one point per member of the ``calibration_band`` table:
+    filled where every fitted quantity lies in its plausible range, hollow where not,
+    coloured by family (the members of ``calibrate.ALTERNATIVES`` and the wider ones), the
+    adopted calibration starred; each point numbered, the key below.  Dashed lines are the
+    thesis's measured IM peaks of Figure 6.5 (§6.2.2, :data:`mmlib.thesis.CH6_IM_KAPPA`),
+    shaded by ``tolerance`` (relative) when given.
+
+    Parameters
+    ----------
+    band : pandas.DataFrame
+        The ``calibration_band`` table (``calibration, adopted, family, plausible,
+        table_2_5_rms_pct, im_peak_m15_per_s, im_peak_60_per_s``).
+    tolerance : float, optional
+        Relative uncertainty of the thesis's peaks to shade.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    import textwrap
+
+    import matplotlib.pyplot as plt
+    from matplotlib.lines import Line2D
+    from matplotlib.ticker import NullFormatter
+
+    from . import thesis
+
+    require_columns(band, ("calibration", "adopted", "family", "plausible", "table_2_5_rms_pct",
+                           "im_peak_m15_per_s", "im_peak_60_per_s"), "calibration_band")
+    if band.empty:
+        raise ValueError("calibration_band: no rows")
+    fams = list(dict.fromkeys(band.family))
+    colours = {f: f"C{i}" for i, f in enumerate(fams)}
+    fig, axes = plt.subplots(1, 2, figsize=(11, 5.6), sharey=True)
+    x = band.table_2_5_rms_pct.to_numpy(float)
+    for ax, (a, tag) in zip(axes, ((-15.0, "m15"), (60.0, "60"))):
+        y = band[f"im_peak_{tag}_per_s"].to_numpy(float)
+        lab = thesis.CH6_IM_KAPPA[a][0]
+        if tolerance is not None:
+            ax.axhspan(lab * (1 - tolerance), lab * (1 + tolerance), color="0.9", zorder=0)
+        ax.axhline(lab, color="0.3", ls="--", lw=1.3, gid=f"thesis_peak_{a:g}")
+        for n, (xi, yi, fam, ok, ad) in enumerate(zip(x, y, band.family, band.plausible,
+                                                      band.adopted)):
+            c = colours[fam]
+            ax.plot(xi, yi, "*" if ad else "o", ms=13 if ad else 7, mec=c,
+                    mfc=c if bool(ok) else "none", mew=1.4, zorder=3)
+            ax.annotate(str(n + 1), (xi, yi), xytext=(4, 3), textcoords="offset points",
+                        fontsize=7)
+        ax.set_xscale("log")
+        ax.set_xticks([0.5, 1, 2, 5], ["0.5", "1", "2", "5"])
+        ax.xaxis.set_minor_formatter(NullFormatter())
+        ax.set_xlabel("Table 2.5 rms residual (%)")
+        ax.set_title(f"θL2 = {a:g}°: thesis peak {lab:.2f} 1/s", fontsize=10)
+    axes[0].set_ylabel("IM peak κ, continuous truth poles (1/s)")
+    handles = [Line2D([], [], marker="o", ls="", color=colours[f], label=f"family: {f}")
+               for f in fams]
+    handles += [Line2D([], [], marker="o", ls="", mec="0.3", mfc="0.3",
+                       label="every fitted value plausible"),
+                Line2D([], [], marker="o", ls="", mec="0.3", mfc="none",
+                       label="some fitted value outside its plausible range"),
+                Line2D([], [], marker="*", ms=12, ls="", color="0.3", label="adopted"),
+                Line2D([], [], color="0.3", ls="--",
+                       label="thesis, measured IM peak (Figure 6.5)"
+                       + ("" if tolerance is None else f", ±{tolerance:.0%} shaded"))]
+    fig.legend(handles=handles, loc="lower left", ncol=3, fontsize=8, frameon=False,
+               bbox_to_anchor=(0.01, 0.15))
+    key = "; ".join(f"{n + 1} {c}" for n, c in enumerate(band.calibration))
+    fig.text(0.01, 0.145, "\n".join(textwrap.wrap(key, 170)), fontsize=7, va="top")
+    fig.suptitle("Calibration family: Table 2.5 fit against the Chapter 6 IM peak it implies",
+                 fontsize=11)
+    fig.tight_layout(rect=(0, 0.27, 1, 1))
+    return fig
+
+
+__all__.append("calibration_family")

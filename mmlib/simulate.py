@@ -294,14 +294,15 @@ def simulate_release(model: LinearModel, rigid: Sequence[str], P: np.ndarray, D:
     base, q_b0, shape
         Initial condition, see :func:`base_deflection_state`.
     C : ndarray, optional
-        Passive (structural) damping matrix.
+        Passive (structural) damping matrix; default the model's own
+        (:attr:`mmlib.structures.LinearModel.C`).
 
     References
     ----------
     Van Vliet (1997), §4.4, §5.1.2.
     """
     ri = model.index(list(rigid))
-    cl = closed_loop(model.M, model.K, P, D, ri, C)
+    cl = closed_loop(model.M, model.K, P, D, ri, model.C if C is None else C)
     x0 = base_deflection_state(model, base, q_b0, rigid=rigid, shape=shape)
     X = free_response(cl.A, x0, t)
     n = model.n

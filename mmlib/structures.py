@@ -36,7 +36,7 @@ Macro-Micro Manipulators*, M.A.Sc. thesis, University of Victoria, 1997,
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Sequence
 
 import numpy as np
@@ -321,7 +321,7 @@ class Frame:
 
 @dataclass
 class LinearModel:
-    """Linearised model ``M q'' + K q = tau`` with named coordinates.
+    """Linearised model ``M q'' + C q' + K q = tau`` with named coordinates.
 
     Attributes
     ----------
@@ -334,6 +334,15 @@ class LinearModel:
         for expressing results at named points), with maps over ``names``.
     info : dict
         Free-form description of the build options.
+    C : ndarray, shape (n, n), optional
+        Passive (structural) damping.  None, the default, is the design model of the
+        thesis (eq. 2.4, 3.1: no damping); :func:`mmlib.damping.structural_damping` builds
+        one from measured damping ratios (§2.4.2, Table 2.5) and :meth:`with_damping`
+        attaches it.  Every closed loop built on the model includes it
+        (:meth:`mmlib.gains.GainSet.closed_loop`, :func:`mmlib.sweeps.gain_sets_kappa`,
+        :func:`mmlib.simulate.simulate_release`, :mod:`mmlib.bounds`, :mod:`mmlib.methods`,
+        :mod:`mmlib.observers`); the gain designs read ``M`` and ``K`` only (the gains of
+        the thesis are designed on the undamped model, §3.4, §6.2).
     """
 
     names: list[str]
@@ -341,6 +350,7 @@ class LinearModel:
     K: np.ndarray
     frames: dict = field(default_factory=dict)
     info: dict = field(default_factory=dict)
+    C: np.ndarray | None = None
 
     @property
     def n(self) -> int:
@@ -377,7 +387,23 @@ class LinearModel:
             self.K.take(keep, axis=0).take(keep, axis=1),
             frames,
             dict(self.info, dropped=list(self.info.get("dropped", [])) + list(names)),
+            None if self.C is None else self.C.take(keep, axis=0).take(keep, axis=1),
         )
+
+    def with_damping(self, C: np.ndarray | None) -> "LinearModel":
+        """The same model with passive damping ``C`` (None: none); ``M``, ``K`` shared.
+
+        Raises
+        ------
+        ValueError
+            If ``C`` is not a finite ``(n, n)`` matrix.
+        """
+        if C is not None:
+            C = np.asarray(C, float)
+            if C.shape != (self.n, self.n) or not np.all(np.isfinite(C)):
+                raise ValueError(f"C must be a finite ({self.n}, {self.n}) matrix, "
+                                 f"got shape {C.shape}")
+        return replace(self, C=C)
 
     def partition(self, names: Sequence[str]):
         """Split into ``(M_aa, M_ab, M_bb, K_aa, K_ab, K_bb)`` with ``b`` = ``names``."""

@@ -79,8 +79,9 @@ def gain_sets_kappa(gain_sets: Sequence[GainSet], *, dominant: str = "first_mode
     C : sequence of ndarray or None, optional
         Passive damping of each gain set's plant (shape ``(n, n)`` on the
         plant's coordinates, :func:`mmlib.damping.structural_damping`; None
-        for none), one per gain set; default none at all (the design model
-        of the thesis).
+        for none), one per gain set; default the plants' own
+        (:attr:`mmlib.structures.LinearModel.C`, none in the design model of
+        the thesis).
 
     Returns
     -------
@@ -89,6 +90,8 @@ def gain_sets_kappa(gain_sets: Sequence[GainSet], *, dominant: str = "first_mode
         ``zeta``, ``stable`` (every non-zero pole in the open left half plane).
     """
     plants = [g.plant() for g in gain_sets]
+    if C is None and any(m.C is not None for m in plants):
+        C = [m.C for m in plants]
     if C is not None and len(C) != len(gain_sets):
         raise ValueError(f"C has {len(C)} entries for {len(gain_sets)} gain sets")
     groups: dict = {}

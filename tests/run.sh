@@ -10,8 +10,9 @@
 # The split is measured, not guessed (pytest --durations, fresh clone, cold cache, both streams
 # running on 2 cores, 18 Dec 2026): unit tests 193 s and notebooks 02 and 07 about 26 s make
 # stream A; notebooks 03, 04, 05, 06, 08, C and T (about 210 s) make stream B, T last: it reads the calibration
-# family and the hold's spectral radii that stream A's tests have cached by then
-# (mmlib.testbed.budget). A notebook added later falls into stream A, so none is ever skipped. Stream B prints as it runs; stream A's output follows when both are done. The
+# alternatives that stream A's tests have cached by then (mmlib.testbed.budget; the hold's spectral
+# radii it computes itself: the unit test of the hold reads them from the committed
+# rate_filter_options table). A notebook added later falls into stream A, so none is ever skipped. Stream B prints as it runs; stream A's output follows when both are done. The
 # exit status is non-zero if either stream failed, and the last line names the stream(s).
 set -uo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."

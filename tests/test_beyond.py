@@ -302,7 +302,7 @@ def test_csd_measured_information_on_two_configurations(monkeypatch):
     cases = [c for c in beyond._csd_cases() if c[0] == "OLS" and c[1]["theta_s1_deg"] == 0.0
              and c[1]["theta_s2_deg"] in (0.0, 90.0)]
     assert len(cases) == 2
-    monkeypatch.setattr(beyond, "_csd_cases", lambda: cases)
+    monkeypatch.setattr(beyond, "_csd_cases", lambda damping="none": cases)
     monkeypatch.setenv("MMLIB_CACHE", "0")
     df = beyond.csd_results.__wrapped__()
     assert list(df.information) == ["ideal"] * 6 + ["measured"] * 6
@@ -328,11 +328,11 @@ def test_csd_observer_sensitivity_at_the_default_noise_is_the_measured_informati
     cases = [c for c in beyond._csd_cases() if c[0] == "OLS" and c[1]["theta_s1_deg"] == 0.0
              and c[1]["theta_s2_deg"] in (0.0, 45.0, 90.0)]
     assert len(cases) == 3
-    monkeypatch.setattr(beyond, "_csd_cases", lambda: cases)
+    monkeypatch.setattr(beyond, "_csd_cases", lambda damping="none": cases)
     monkeypatch.setattr(beyond, "CSD_ACCEL_NOISES", (0.1, observers.ACCEL_NOISE))
     monkeypatch.setenv("MMLIB_CACHE", "0")
     cs = beyond.csd_results.__wrapped__()
-    monkeypatch.setattr(beyond, "csd_results", lambda: cs)
+    monkeypatch.setattr(beyond, "csd_results", lambda damping="none": cs)
     sv = beyond.csd_observer_sensitivity.__wrapped__()
     assert len(sv) == 2 * 2 * 2 and set(sv.theta_s2_deg) == {0.0, 90.0}
     keys = ["theta_s1_deg", "theta_s2_deg", "method"]

@@ -8,7 +8,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from mmlib import experiment, gains, kappa, thesis
+from mmlib import experiment, gains, kappa, paths, thesis
 from mmlib.data import Record
 from mmlib.models import SARA_JOINTS, laura_sara
 from mmlib.results import ch6
@@ -31,13 +31,36 @@ def test_the_stiff_hold_keeps_a_6_db_gain_margin_in_the_discrete_loop():
     # gains doubled; one step more loses it, and so did test bed 1.2's zeta = 0.7 unscaled
     s = StiffPD()
     assert experiments.HOLD_GAIN_MARGIN == 2.0 and s.freq_hz == 5.0
-    from mmlib.testbed import budget  # dg.hold_spectral_radius, computed once (notebook T too)
+    # The rule over the whole 45 deg grid at both LAURA angles is the test bed's row of the
+    # committed rate_filter_options (mmlib.testbed.rate_filters.rate_filter_study, which
+    # `make check` regenerates): hold_doubled_radius_max is the largest radius of this hold
+    # with both gains doubled (budget.hold_radius(s, HOLD_GAIN_MARGIN).max() per angle) and
+    # hold_zeta_limit the rule's zeta (rf.hold_zeta_limit; test_rate_filters checks it
+    # against the upward scan). Read, not rebuilt: the two doubled holds over the grid are
+    # 256 eigen-decompositions of the 270-state discrete loop (about 15 s).
+    from mmlib.testbed import rate_filters as rf
 
-    assert budget.hold_radius(s, experiments.HOLD_GAIN_MARGIN).max() < 1.0
-    assert budget.hold_radius(StiffPD(s.freq_hz, round(s.zeta + 0.01, 2)),
-                              experiments.HOLD_GAIN_MARGIN).max() > 1.0
-    old = budget.hold_radius(StiffPD(5.0, 0.7), 1.0)
-    assert (old > 1.0).sum() >= 64  # most of the 128 configurations
+    t = pd.read_csv(paths.TABLES / "rate_filter_options.csv")
+    tb = t[t.test_bed.astype(bool)]
+    assert sorted(tb.laura2_deg) == sorted(float(a) for a in experiments.TABLE_6_1)
+    assert set(tb.option) == {o for o, i in rf.rate_filter_options().items()
+                              if i == Instruments()}  # the records' rate estimate
+    assert (tb.hold_doubled_radius_max < 1.0).all()  # stable at every configuration
+    # zeta + 0.01 is unstable somewhere: the limit is the hold's zeta, not above it
+    assert np.allclose(tb.hold_zeta_limit, s.zeta, rtol=0, atol=1e-12)
+    assert not tb.hold_zeta_capped.astype(bool).any()
+    # test bed 1.2's hold, unscaled: unstable at most of the 128 configurations (counted
+    # here until 64 are found: the same statement without the remaining eigenvalues)
+    old = StiffPD(5.0, 0.7)
+    grid = [(float(a), s1, s2) for a in experiments.TABLE_6_1 for s1 in experiments.GRID_DEG
+            for s2 in experiments.GRID_DEG]
+    assert len(grid) == 128
+    unstable = 0
+    for c in grid:
+        unstable += int(dg.hold_spectral_radius(old, scale=1.0, configurations=[c])[0] > 1.0)
+        if unstable >= 64:
+            break
+    assert unstable >= 64  # most of the 128 configurations
 
 
 def test_design_equivalent_truth_loop_equals_the_design_model():

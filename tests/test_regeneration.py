@@ -175,12 +175,15 @@ def test_a_record_of_the_other_kind_or_length_is_a_difference(tmp_path):
 
 
 @needs_records
-def test_the_ensemble_tells_its_progress_per_batch():
+def test_the_ensemble_tells_its_progress_per_batch(monkeypatch):
     import io
 
-    from mmlib.testbed import sensitivity
+    from mmlib.testbed import experiments, sensitivity
 
     spec = next(s for s in all_specs() if s.record_id == REC)
+    # the batches and their progress lines do not depend on the record's length: records
+    # end 3 s after the switch instead of 20 s (jobs=1 runs the batch in this process)
+    monkeypatch.setattr(experiments, "DEPLOYMENT_END_S", 3.0)
     out = io.StringIO()
     ens = sensitivity.sensitivity_ensemble([spec], members=1, gain_error=0.0, jobs=1,
                                            progress=out)

@@ -195,3 +195,108 @@ def test_measured_zeta_within_the_printed_bounds():
     assert structural.damping_matrix(_locked(), "none") is None
     with pytest.raises(ValueError):
         structural.zeta_measured("guess")
+
+
+# -- the damping carried by the model (LinearModel.C) ------------------------------------
+_Z = (0.0067, 0.0031)
+
+
+def _damped_im(tL2=60.0, s1=45.0, s2=-90.0):
+    from dataclasses import replace
+    g = recipes.laura_sara_gains("im", tL2, s1, s2, 0.0, diagonal=True,
+                                 reduction=recipes.IM_REDUCTION)
+    return g, replace(g, model=g.model.with_damping(damping.structural_damping(g.model, _Z)))
+
+
+def test_model_damping_travels_with_the_model():
+    from mmlib.modal import guyan_model
+    m = laura_sara(60.0, 45.0, -90.0, 0.0)
+    C = damping.structural_damping(m, _Z)
+    d = m.with_damping(C)
+    assert d.M is m.M and d.K is m.K and m.C is None
+    # dropping joints without stiffness keeps the reference structure: the same C as
+    # building it on the dropped model
+    p = d.drop(["theta_S3"])
+    np.testing.assert_allclose(p.C, damping.structural_damping(m.drop(["theta_S3"]), _Z),
+                               rtol=1e-9, atol=1e-12 * np.abs(C).max())
+    # Guyan reduction maps C as it maps K: T^T C T
+    masters = [n for n in m.names if n != "theta_L1"]
+    g = guyan_model(d, masters)
+    T = g.info["guyan_T"]
+    np.testing.assert_allclose(g.C, T.T @ C @ T, rtol=1e-12, atol=0)
+    assert guyan_model(m, masters).C is None
+    with pytest.raises(ValueError, match="finite"):
+        m.with_damping(np.zeros((2, 2)))
+    with pytest.raises(ValueError, match="finite"):
+        m.with_damping(np.full((m.n, m.n), np.nan))
+
+
+def test_every_closed_loop_reads_the_model_damping():
+    from mmlib import bounds, methods, observers, simulate
+    g0, g = _damped_im()
+    m = g.plant()
+    idx = m.index(g.joints)
+    A = state_matrix(m.M, m.K, m.C, P=g.P, D=g.D, idx=idx)
+    assert not np.allclose(A, g0.closed_loop().A)  # the damping is there ...
+    np.testing.assert_array_equal(g.closed_loop().A, A)  # ... and every path has it
+    for rule in ("first_mode", "slowest_strain"):
+        own = sweeps.gain_sets_kappa([g], dominant=rule)
+        given = sweeps.gain_sets_kappa([g0], dominant=rule, C=[m.C])
+        np.testing.assert_allclose(own.kappa_per_s, given.kappa_per_s, rtol=1e-12)
+    r = simulate.simulate_release(m, g.joints, g.P, g.D, [0.0, 0.1], base=["y_S0"],
+                                  q_b0=[0.01])
+    np.testing.assert_allclose(r.A, A, rtol=0, atol=0)
+    x0 = simulate.base_deflection_state(m, ["y_S0"], [0.01], rigid=g.joints)
+    G = np.zeros((len(idx), 2 * m.n))
+    G[:, idx], G[:, [m.n + i for i in idx]] = g.P, g.D
+    t = np.linspace(0.0, 2.0, 400)
+    assert bounds.pd_peak_torque(m, g.joints, g.P, g.D, x0, t_end=2.0, samples=400) == \
+        pytest.approx(simulate.peak_torque(A, G, x0, t), rel=1e-9)
+    Gm = np.zeros((len(idx), 2 * m.n))
+    Gm[0, 0] = 1.0
+    Minv = np.linalg.inv(m.M)
+    B = np.zeros((2 * m.n, len(idx)))
+    B[m.n:] = Minv[:, idx]
+    np.testing.assert_allclose(methods.closed_loop_matrix(m, g.joints, Gm),
+                               state_matrix(m.M, m.K, m.C) - B @ Gm, rtol=1e-12, atol=1e-12)
+    obs = observers.kalman_observer(m, g.joints)
+    Aobs, _ = obs._AB()
+    np.testing.assert_allclose(Aobs, state_matrix(m.M, m.K, m.C), rtol=0, atol=0)
+
+
+def test_bound_search_uses_the_plant_damping():
+    from mmlib import bounds
+    m_b, k_b, mu = 2.0, 50.0, 0.2
+    m_r = mu * m_b
+    plant = LinearModel(["x_b", "q_r"], np.array([[m_b + m_r, m_r], [m_r, m_r]]),
+                        np.diag([k_b, 0.0]))
+    damped = plant.with_damping(np.diag([2 * 0.05 * np.sqrt(k_b * m_b), 0.0]))
+    opts = dict(max_iter=40, min_step=0.25, polish=40)
+    b0 = bounds.damping_bound(plant, ["q_r"], **opts)
+    b1 = bounds.damping_bound(damped, ["q_r"], **opts)
+    # the undamped optimum's gains on the damped plant: a point the damped search can reach
+    A = closed_loop_matrices(damped.M, damped.K, np.atleast_2d(b0.P), np.atleast_2d(b0.D), [1],
+                             damped.C)[0]
+    k_at = kappa.kappa_from_poles(A, damped.M, damped.K, dominant="slowest_strain").kappa
+    assert abs(k_at / b0.kappa - 1) > 0.05   # the base damper moves the kappa at those gains
+    assert b1.kappa >= k_at * (1 - 1e-6)     # the damped search does at least as well there
+    # and what it reports is the damped loop's kappa at its gains (ignoring C it would
+    # report the undamped loop's)
+    A1 = closed_loop_matrices(damped.M, damped.K, np.atleast_2d(b1.P), np.atleast_2d(b1.D),
+                              [1], damped.C)[0]
+    assert b1.kappa == pytest.approx(kappa.kappa_from_poles(
+        A1, damped.M, damped.K, dominant="slowest_strain").kappa, rel=1e-9)
+
+
+def test_beyond_studies_refuse_an_unknown_damping_reading():
+    from mmlib.studies import beyond
+    for study in (beyond.zeta_results, beyond.retuning_results, beyond.bound_results,
+                  beyond.choice_results, beyond.csd_results):
+        with pytest.raises(ValueError, match="damping must be one of"):
+            study("modall")
+    g0, g = _damped_im()
+    d = beyond._damped(g0, "modal")
+    from mmlib.studies import structural
+    np.testing.assert_allclose(d.model.C, structural.damping_matrix(g0.model, "modal"),
+                               rtol=0, atol=0)
+    assert beyond._damped(g0, "none") is g0 and beyond._damped(None, "modal") is None

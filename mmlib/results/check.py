@@ -594,14 +594,18 @@ def tolerance_of(name: str, tolerances: Mapping[str, Tolerance] | None = None) -
                        "state whether it is closed form or a simulation") from None
 
 
-#: Tables built in a unit of their own (:func:`unit_of`): the loss budget's simulated
-#: records share no study with the other test-bed tables.
-UNITS: dict[str, str] = {"testbed_loss_budget": "testbed_budget.loss_budget"}
+#: Tables built in a unit other than their module's (:func:`unit_of`): the loss budget's
+#: simulated records share no study with the other test-bed tables; the structural-damping
+#: comparison of notebook 08's LAURA-SARA results reads the ``beyond`` studies (without
+#: damping) beside their damped runs, so it is built where they are.
+UNITS: dict[str, str] = {"testbed_loss_budget": "testbed_budget.loss_budget",
+                         "structural_beyond": "beyond", "structural_beyond_bound": "beyond"}
 
 #: Seconds each unit took in one cold single-builder build on 2 cores (2026-12-17, with
 #: another process running): used only to balance :func:`partition`.
 UNIT_SECONDS: dict[str, float] = {
-    "testbed_budget": 482.0, "testbed_budget.loss_budget": 431.0, "beyond": 195.0,
+    "testbed_budget": 482.0, "testbed_budget.loss_budget": 431.0,
+    "beyond": 307.0,  # 195 s, and 112 s of the damped LAURA-SARA studies (2026-12-18)
     "ch6": 50.0, "ch5": 42.0, "ch3": 6.0, "appc": 3.0,
     "testbed_filters": 75.0,  # 68 s CPU measured once (2026-12-18, loaded machine)
     "structural": 21.0,  # measured once (2026-12-18, loaded machine)
@@ -806,6 +810,19 @@ MEASURED: dict[str, dict[str, tuple[float, float]]] = {
         "r2_adm_im_60": (0.001, 0.0),
         "r2_mim_im_60": (0.001, 0.0),
         "im_surfaces_r2": (0.00083, 0.0),
+        # issue 25's wider family (added 2026-12-18, not measured on a second machine): the
+        # P-PED means as the IM means above; the fitted values of the same re-fits (the
+        # re-fit of the adopted set moved k_coupler_sara by 0.6 %, test_testbed), 5 % allowed;
+        # the near-rigid root couplers (3.9e5-1.5e6 Nm/rad) lie on flat directions of the
+        # objective and may move by their own size; a count of averages within rounding by one
+        "pped_mean_m15_per_s": (0.0036, 0.0),
+        "pped_mean_60_per_s": (0.0036, 0.0),
+        "table_2_5_n_within_rounding": (0.0, 1.0),
+        "fit_k_coupler_shoulder": (1.0, 0.0),
+        "fit_k_coupler_elbow_out": (1.0, 0.0),
+        **{f"fit_{f}": (0.05, 0.0) for f in (
+            "k_coupler_elbow_in", "k_coupler_sara", "sara0_cg_lateral", "sara_arm_cg_shift",
+            "k_lock_sara", "kg_scale", "link_E_scale", "link_thickness_scale")},
     },
     # not measured across machines: the differences full_matrix_stability measured for the
     # same calibrated truth model in the same discrete loop (kappa 6.8e-5, radii 2.3e-11)
@@ -974,6 +991,13 @@ MEASURED: dict[str, dict[str, tuple[float, float]]] = {
                            "kappa_fit_stderr_per_s": (1.3e-09, 1e-10), "fit_r2": (1.1e-12, 0.0),
                            "first_mode_share_fit_start": (1e-09, 1e-12),
                            "first_mode_share_fit_end": (1e-09, 1e-12)},
+    # notebook 08's LAURA-SARA results without and with structural damping (added 2026-12-18,
+    # not measured on a second machine): means of the columns above, so the largest
+    # measured difference of what they summarise is carried over -- csd_methods' bisection
+    # (0.0049) for the comparison, the search's spread (0.058) for the best PD found
+    "structural_beyond": {"value_none": (0.0049, 1.1e-10), "value_damped": (0.0049, 1.1e-10)},
+    "structural_beyond_bound": {"value_none": (0.058, 1.7e-14),
+                                "value_damped": (0.058, 1.7e-14)},
     "scorecard": {
         "reproduced": (0.0025, 2.9e-12),
         "rel_diff": (0.0, 9.4e-05),
@@ -1034,11 +1058,13 @@ _SPEC: dict[str, str] = {
     'structural_damping_ratios': 'damping ratios of the SARA-locked modes under each damping reading (closed form of the eigenvalues)',
     'structural_slow_mode': "IM's slowest strain-carrying pole: frequency, kappa, energy shares, class",
     'structural_release': 'fits of simulated releases with and without structural damping',
+    'structural_beyond': "means of notebook 08's LAURA-SARA studies (eigenvalue kappa, fits, bisections) without and with structural damping",
+    'structural_beyond_bound': 'means of the best decentralised PD search without and with structural damping (a search: its spread)',
     'ch6_surface_comparison': "r2 and means of the records' kappa fits",
     'truncated_centre': "the records' kappa fits (4e-10 measured)",
     'full_matrix_stability': "the truth model is the calibrated one (an optimiser's fit, issue 20): its poles and kappa move by 7e-5; design_max_real_per_s of full P-PED is a rounding-level real part of a double zero pole (absolute, 3e-6 measured), and design_stable flips with it",
     'testbed_loss_budget': "the calibrated truth model (an optimiser's fit) and simulated records",
-    'calibration_band': "each row is an optimiser's calibration that fits Table 2.5 within 2 %: its residuals move by up to 0.3 of themselves (the flat directions of issue 20's band)",
+    'calibration_band': "each row is an optimiser's calibration (ALTERNATIVES and issue 25's wider family): its residuals move by up to 0.3 of themselves (the flat directions of issue 20's band); fitted near-rigid couplers lie on flat directions",
     'pped_special_configurations': "the calibrated truth model's kappa (an optimiser's fit)",
     'strain_energy_reconstruction': 'simulated records of the calibrated truth model',
     'rate_filter_options': "eigenvalues of the discrete loop of the calibrated truth model (an optimiser's fit): full_matrix_stability's measured differences of the same kappa and radii; delays and rate noise are formulas; shares and the hold's zeta limit count verdicts far from the unit circle",

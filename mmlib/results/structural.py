@@ -26,6 +26,13 @@ Registered tables
     κ, kind, the shares of its strain energy (links, joints) and kinetic energy (SARA
     bodies, links, LAURA joints), the coordinates that carry it, and the strain energy the
     releases put into it relative to the first-mode pole (and when it would overtake it).
+``structural_beyond``, ``structural_beyond_bound``
+    Every LAURA-SARA result notebook 08 prints (the ζ sweep, Den Hartog's tuning, IM
+    retuning, the configuration choice, the Chapter 1 methods with their r² and process-noise
+    sensitivity; ``_bound``: the best decentralised PD found) without (``value_none``) and
+    with (``value_damped``) modal structural damping from Table 2.5
+    (:func:`mmlib.studies.structural_beyond.beyond_comparison`), each over the
+    configurations where both have it, with the κ it is stated in.
 ``structural_release``
     The time-history κ of the Chapter 6 prediction's release (1 cm of ``y_S0``) and of
     notebook 08's (the same with ``x_S0`` and ``theta_S0`` held) with and without damping at
@@ -47,11 +54,14 @@ import pandas as pd
 from ..studies.structural import (DAMPING, LAURA2_DEG, RELEASE_CONFIGS, RELEASES,
                                   damping_ratios, kappa_means, release, slow_mode,
                                   structural_kappa, zeta_measured)
+from ..studies.structural_beyond import BOUND_RESULT, beyond_comparison
+from ..studies.structural_beyond import READING as BEYOND_READING
 from .registry import register
 from .scorecard import claim, claims_group
 
 __all__ = ["DAMPING", "LAURA2_DEG", "RELEASES", "RELEASE_CONFIGS", "structural_damping", "structural_damping_means", "structural_damping_ratios",
-           "structural_slow_mode", "structural_release", "structural_claims"]
+           "structural_slow_mode", "structural_release", "structural_beyond",
+           "structural_beyond_bound", "structural_claims"]
 
 
 @register("structural_damping", description="LAURA-SARA eigenvalue kappa (first-mode and "
@@ -91,6 +101,26 @@ def structural_slow_mode() -> pd.DataFrame:
 def structural_release() -> pd.DataFrame:
     """See :func:`mmlib.studies.structural.release`."""
     return release().copy()
+
+
+@register("structural_beyond", description="Notebook 08's LAURA-SARA results (zeta sweep, Den "
+          "Hartog, IM retuning, configuration choice, Chapter 1 methods) without and with "
+          "modal structural damping from Table 2.5, over the configurations where both have "
+          "them, with the kappa each is stated in")
+def structural_beyond() -> pd.DataFrame:
+    """``result, quantity, laura2_deg, method, information, kappa, unit, configurations,
+    value_none, value_damped`` (:func:`mmlib.studies.structural_beyond.beyond_comparison`)."""
+    c = beyond_comparison(BEYOND_READING)
+    return c[c.result != BOUND_RESULT].reset_index(drop=True)
+
+
+@register("structural_beyond_bound", description="The best decentralised PD found on "
+          "LAURA-SARA (slowest strain-carrying pole at IM's peak torque) without and with modal "
+          "structural damping from Table 2.5")
+def structural_beyond_bound() -> pd.DataFrame:
+    """The ``structural_beyond`` columns for the best decentralised PD found."""
+    c = beyond_comparison(BEYOND_READING)
+    return c[c.result == BOUND_RESULT].reset_index(drop=True)
 
 
 def _angles(values: dict, fmt: str = "{:.3f}") -> str:
@@ -166,6 +196,7 @@ def structural_claims() -> list[dict]:
                 f"over {len(sep)} configurations, largest {ratio.max():.3g}; the time at which "
                 f"it would overtake the first-mode pole's strain energy: median "
                 f"{np.nanmedian(cross):.1f} s, earliest {np.nanmin(cross):.1f} s")))
+    out += _beyond_claims()
     r = release()
     key = ["release", "laura2_deg", "theta_s1_deg", "theta_s2_deg", "method"]
     idx = r.set_index(key + ["damping"])
@@ -190,3 +221,102 @@ def structural_claims() -> list[dict]:
                 "the time-history kappa and that of the first-mode pole: "
                 + (f"{max(diffs):.4f} 1/s over {len(diffs)} cases" if diffs else "none"))))
     return out
+
+
+def _at(r) -> str:
+    """Where a row of the comparison is: LAURA angle, method, information."""
+    parts = [f"theta_L2 = {r.laura2_deg:g} deg" if np.isfinite(r.laura2_deg) else "",
+             r.method, r.information]
+    return ", ".join(p for p in parts if p)
+
+
+def _pairs(rows: pd.DataFrame, fmt: str = "{:.3g}") -> str:
+    return "; ".join(f"{r.quantity}{f' ({_at(r)})' if _at(r) else ''}: "
+                     f"{fmt.format(r.value_none)} -> {fmt.format(r.value_damped)}"
+                     for r in rows.itertuples())
+
+
+def _beyond_claims() -> list[dict]:
+    """One finding per LAURA-SARA result of notebook 08 with modal structural damping.
+
+    The value is the damped one of the result's headline quantity; the note lists the
+    result's other quantities without -> with damping, over the configurations where both
+    readings have them (``structural_beyond``, ``structural_beyond_bound``).
+    """
+    c = beyond_comparison(BEYOND_READING)
+    out = []
+    src = "§2.4.2, Ch. 7"
+    lead = "LAURA-SARA with modal structural damping from Table 2.5: "
+
+    def q(result, quantity, laura2_deg=None, method=None, information=None):
+        m = (c.result == result) & (c.quantity == quantity)
+        if laura2_deg is not None:
+            m &= c.laura2_deg == laura2_deg
+        if method is not None:
+            m &= c.method == method
+        if information is not None:
+            m &= c.information == information
+        return c[m].iloc[0]
+
+    res = "zeta sweep (IM, both LAURA angles)"
+    z = c[c.result.isin([res, "Den Hartog tuning (IM, both LAURA angles)"])]
+    h = q(res, "zeta of the largest mean kappa")
+    out.append(claim(lead + "the zeta of IM's largest mean kappa (first-mode pole, zeta sweep)",
+                     "§5.1.2, " + src, "-", np.nan, h.value_damped, kind="finding",
+                     note=f"{int(h.configurations)} configurations; without -> with damping: "
+                     + _pairs(z)))
+    res = "IM retuning (eigenvalue kappa)"
+    a0 = LAURA2_DEG[0]
+    fp = {a: (q(res, "mean kappa at the fixed point", a).value_damped
+              / q(res, "mean kappa as designed", a).value_damped) for a in LAURA2_DEG}
+    out.append(claim(lead + f"IM's mean kappa at the retuning fixed point / as designed "
+                     f"(first-mode pole), at theta_L2 = {a0:g} deg", "§3.4, " + src, "-",
+                     np.nan, fp[a0], kind="finding", note=(
+                         f"{_angles(fp)}; without -> with damping: "
+                         + _pairs(c[c.result == res]))))
+    res = "IM online retuning (time-history kappa, the online window)"
+    h = q(res, "median time-history kappa as designed / first-mode pole kappa")
+    out.append(claim(lead + "median time-history kappa of the online window / first-mode pole "
+                     "kappa, IM as designed (the online retuning's releases)", "§6.2, " + src,
+                     "-", np.nan, h.value_damped, kind="finding", note=(
+                         f"{int(h.configurations)} releases; without -> with damping: "
+                         + _pairs(c[c.result == res]))))
+    res = BOUND_RESULT
+    f = {a: q(res, "mean IM fraction of the best found", a).value_damped for a in LAURA2_DEG}
+    out.append(claim(lead + "IM's mean fraction of the best decentralised PD found "
+                     f"(slowest strain-carrying pole, IM's peak torque), at theta_L2 = {a0:g} "
+                     "deg", "§5.2, " + src, "-", np.nan, f[a0], kind="finding", note=(
+                         f"{_angles(f)}; without -> with damping: "
+                         + _pairs(c[c.result == res]))))
+    res = "configuration choice (45 deg grid)"
+    ch = c[(c.result == res) & ~c.quantity.str.startswith(("regret of the CM",
+                                                           "regret of the ADM"))]
+    h = q(res, "kappa at the best configuration", a0, "im")
+    out.append(claim(lead + f"IM's kappa at the best configuration of the 45 deg grid "
+                     f"(first-mode pole), at theta_L2 = {a0:g} deg", "§4, " + src, "1/s",
+                     np.nan, h.value_damped, kind="finding",
+                     note="without -> with damping: " + _pairs(ch)))
+    res = "Chapter 1 methods at IM's total peak joint torque"
+    cm = c[(c.result == res) & (c.quantity == "mean kappa")]
+    h = q(res, "mean kappa", a0, "sharf", "ideal")
+    out.append(claim(lead + "Sharf's method's mean kappa at IM's total peak joint torque "
+                     f"(ideal information, first-mode pole), at theta_L2 = {a0:g} deg",
+                     "Ch. 1, " + src, "1/s", np.nan, h.value_damped, kind="finding", note=(
+                         "over the configurations where every method has a result in both "
+                         "readings; without -> with damping: " + _pairs(cm))))
+    r2 = c[c.result == "prediction maps against the Chapter 1 comparison (r2)"]
+    d = (r2.value_damped - r2.value_none).abs()
+    w = r2.loc[d.idxmax()]
+    best = {}
+    for col in ("value_none", "value_damped"):
+        best[col] = r2.loc[r2.groupby(["laura2_deg", "method", "information"])[col].idxmax()]
+    same = (best["value_none"].quantity.to_numpy() == best["value_damped"].quantity.to_numpy())
+    out.append(claim(lead + "largest change of an r2 of CM, ADM or MIM against the Chapter 1 "
+                     "comparison's kappa", "§4, Ch. 1, " + src, "-", np.nan, float(d.max()),
+                     kind="finding", note=(
+                         f"{w.quantity} ({_at(w)}): {w.value_none:.3f} -> {w.value_damped:.3f} "
+                         f"over {int(w.configurations)} configurations; the best map of each "
+                         f"method, angle and information is the same with and without "
+                         f"damping in {int(same.sum())} of {len(same)} cases")))
+    return out
+

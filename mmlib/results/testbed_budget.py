@@ -28,8 +28,10 @@ Registered tables
     records the same experiments (:mod:`mmlib.testbed.campaign`); their κ is
     ``pped_other_experiments`` of :mod:`mmlib.results.ch6`.
 ``calibration_band``
-    Each calibration of :data:`mmlib.testbed.calibrate.ALTERNATIVES`: Table 2.5
-    residuals and the IM peak / mean κ and r2 it implies (continuous truth poles).
+    Each calibration of :data:`mmlib.testbed.calibrate.ALTERNATIVES` and of issue 25's
+    wider family (:data:`mmlib.testbed.calibrate.FAMILY`): Table 2.5 residuals, the
+    plausibility of the fitted values, and the IM peak / mean κ, P-PED mean and r2 it
+    implies (continuous truth poles); the joint-identification row of ``testbed.budget``.
 ``regeneration_ensemble``, ``regeneration_sensitivity``
     How far another machine's rounding moves a record (:mod:`mmlib.testbed.sensitivity`):
     a sample of every series regenerated with its inputs jittered by 1e-12, each
@@ -54,12 +56,13 @@ import pandas as pd
 from .. import thesis
 from ..studies import chapter6 as ch6
 from ..testbed.budget import (BUDGET_ITEMS, BUDGET_RECORD_ONLY, MATRICES, N_SPECIAL,
+                              RESIDUAL_TOLERANCE,
                               RECONSTRUCTION_CASES, RECONSTRUCTION_T0_S, calibration_band_study,
                               full_matrix_stability_study, pole_budget, pped_special_study,
                               reconstruction_study, record_budget, record_summary,
                               regeneration_ensemble_study, regeneration_tolerances)
 from .registry import register
-from .scorecard import claim, claims_group
+from .scorecard import QUANTITIES, claim, claims_group
 
 __all__ = ["full_matrix_stability", "testbed_loss_budget", "calibration_band",
            "regeneration_ensemble", "regeneration_sensitivity",
@@ -146,13 +149,25 @@ def testbed_loss_budget() -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-@register("calibration_band", description="Calibrations that fit Table 2.5 comparably: their "
-          "residuals and the Chapter 6 IM peak / mean kappa and r2 each implies")
+@register("calibration_band", description="Calibrations that fit Table 2.5 comparably, and "
+          "the wider family of other placements: their residuals, plausibility and the Chapter "
+          "6 IM peak / mean kappa and r2 each implies")
 def calibration_band() -> pd.DataFrame:
-    """One row per calibration of :data:`mmlib.testbed.calibrate.ALTERNATIVES`, each with its
-    air-bearing drag refitted to the 0.04 1/s of §6.2: Table 2.5 residuals (%), and from
-    the continuous truth poles the IM peak / mean κ, r2 of ADM / MIM against IM and r2
-    between the two IM surfaces."""
+    """One row per calibration of :data:`mmlib.testbed.calibrate.FAMILY` (the members of
+    :data:`~mmlib.testbed.calibrate.ALTERNATIVES` first), each with its air-bearing drag
+    refitted to the 0.04 1/s of §6.2: Table 2.5 residuals (%), and from the continuous
+    truth poles the IM peak / mean κ, r2 of ADM / MIM against IM and r2 between the two IM
+    surfaces.
+
+    Issue 25's columns, after those: ``family`` (``alternatives``, ``wider``), ``n_free``,
+    ``fields`` (the fitted quantities, ``; ``-separated), ``table_2_5_n_within_rounding``
+    (of the 8 averages, inside :func:`~mmlib.testbed.calibrate.rounding_intervals`),
+    ``plausible`` (every fitted quantity inside its plausible range of
+    :data:`~mmlib.testbed.calibrate.FREE_PARAMETERS`), ``out_of_range`` (those that are not,
+    with the range), ``at_box_edge`` (those stopped by the fit's box),
+    ``pped_mean_m15_per_s``, ``pped_mean_60_per_s`` (diagonal P-PED mean κ) and one
+    ``fit_<quantity>`` column per fitted quantity (NaN where a member does not fit it;
+    stiffnesses Nm/rad, offsets m, scale factors of the design value)."""
     return calibration_band_study().copy()
 
 
@@ -320,7 +335,9 @@ def testbed_claims() -> list[dict]:
             "linearly unstable diagonal P-PED loops in the bounded limit cycles of the records"))
     band = calibration_band()
     adopted = band[band.adopted].iloc[0]
-    comparable = band[band.table_2_5_max_pct <= 2.0]
+    # the members of ALTERNATIVES, as before issue 25 widened the band
+    alternatives = band[band.family == "alternatives"]
+    comparable = alternatives[alternatives.table_2_5_max_pct <= 2.0]
     for tag, a in (("m15", -15.0), ("60", 60.0)):
         col = f"im_peak_{tag}_per_s"
         lo, hi = float(comparable[col].min()), float(comparable[col].max())
@@ -335,7 +352,122 @@ def testbed_claims() -> list[dict]:
             + "; the adopted set is chosen on the Chapter 2 residuals and §2.4.4's suspects, "
             "never on kappa",
             why="'determined by Chapter 2' read as a spread of at most 10 %"))
+    out.append(joint_identification_claim(band))
     return out
+
+
+#: Uncertainty assumed for the laboratory's IM peaks of §6.2.2 in the joint identification:
+#: the scorecard's tolerance of every κ comparison (``QUANTITIES["kappa"]``, relative).
+IM_PEAK_TOLERANCE = QUANTITIES["kappa"].value
+
+
+def joint_identification(band: pd.DataFrame) -> dict:
+    """The evidence of :func:`joint_identification_claim` from a ``calibration_band`` table.
+
+    Returns ``table_2_5`` (members reproducing all 8 Table 2.5 averages within their
+    rounding intervals), ``im_peaks`` (IM peak κ within :data:`IM_PEAK_TOLERANCE` of
+    ``thesis.CH6_IM_KAPPA`` at both LAURA angles), ``plausible``, ``both`` (plausible and
+    both fits), ``chapter_2_choice``: the member the adoption rule picks on Chapter 2
+    evidence -- among the plausible members, the most averages within rounding, then the
+    smallest rms residual (None if no member is plausible) -- and ``tied``: the plausible
+    members Table 2.5 cannot tell apart from it (every residual within
+    :data:`mmlib.testbed.calibrate.RESIDUAL_TOLERANCE`, the choice included), the only ones a
+    Chapter 6 number may then choose among.
+    """
+    lab = thesis.CH6_IM_KAPPA
+    tags = {a: ("m15" if a < 0 else "60") for a in ch6.LAURA2_DEG}
+    im_ok = np.ones(len(band), bool)
+    for a, tag in tags.items():
+        im_ok &= (np.abs(band[f"im_peak_{tag}_per_s"] / lab[a][0] - 1)
+                  <= IM_PEAK_TOLERANCE).to_numpy()
+    t25 = (band.table_2_5_n_within_rounding == 8).to_numpy()
+    plaus = band.plausible.astype(bool).to_numpy()
+    names = band.calibration.to_numpy()
+    cand = band[plaus].sort_values(["table_2_5_n_within_rounding", "table_2_5_rms_pct"],
+                                   ascending=[False, True], kind="stable")
+    choice = cand.calibration.iloc[0] if len(cand) else None
+    res = [c for c in band.columns if c.startswith("residual_")]
+    tied = []
+    if choice is not None:
+        r0 = band[band.calibration == choice][res].to_numpy()[0]
+        tied = [n for n, r in zip(cand.calibration, cand[res].to_numpy())
+                if np.abs(r - r0).max() <= 100 * RESIDUAL_TOLERANCE]
+    return dict(table_2_5=list(names[t25]), im_peaks=list(names[im_ok]),
+                plausible=list(names[plaus]), both=list(names[plaus & t25 & im_ok]),
+                chapter_2_choice=choice, tied=tied)
+
+
+def joint_identification_claim(band: pd.DataFrame) -> dict:
+    """Issue 25: does a plausible calibration fit Table 2.5 and the laboratory's IM peaks both?
+
+    Joint identification, stated as such: Table 2.5 within its rounding intervals
+    (:func:`mmlib.testbed.calibrate.rounding_intervals`, all 8 averages) and the IM peak κ
+    of §6.2.2 (``thesis.CH6_IM_KAPPA``) within :data:`IM_PEAK_TOLERANCE` at both LAURA
+    angles, by a member whose fitted quantities all lie in their plausible ranges
+    (:data:`mmlib.testbed.calibrate.FREE_PARAMETERS`).  The adoption rule: Chapter 2
+    evidence and plausibility first; a Chapter 6 number may only choose among members that
+    Chapter 2 cannot tell apart.  A finding; the adopted calibration is not changed here.
+    """
+    j = joint_identification(band)
+    lab = thesis.CH6_IM_KAPPA
+    tags = {a: ("m15" if a < 0 else "60") for a in ch6.LAURA2_DEG}
+    row = band.set_index("calibration")
+
+    def peaks(name):
+        r = row.loc[name]
+        return " / ".join(f"{r[f'im_peak_{t}_per_s']:.2f}" for t in tags.values())
+
+    def brief(name):
+        r = row.loc[name]
+        return (f"{name}: Table 2.5 rms {r.table_2_5_rms_pct:.2f} %, largest "
+                f"{r.table_2_5_max_pct:.2f} %, {int(r.table_2_5_n_within_rounding)} of 8 within "
+                f"rounding, IM peak {peaks(name)} 1/s"
+                + ("" if r.plausible else f", outside the plausible range: {r.out_of_range}"))
+
+    adopted = band[band.adopted].calibration.iloc[0]
+    best_t25 = band.sort_values("table_2_5_n_within_rounding", ascending=False,
+                                kind="stable").iloc[0]
+    fits_2 = band[band.table_2_5_max_pct <= 1.1]
+    lo = {t: fits_2[f"im_peak_{t}_per_s"].min() for t in tags.values()}
+    hi = {t: fits_2[f"im_peak_{t}_per_s"].max() for t in tags.values()}
+    choice = j["chapter_2_choice"]
+    note = (f"{len(band)} members (calibration_band, {int((band.family == 'wider').sum())} of "
+            "the wider family); Table 2.5 within all 8 rounding intervals: "
+            + (", ".join(j["table_2_5"]) or "none (at most "
+               f"{int(best_t25.table_2_5_n_within_rounding)} of 8, {best_t25.calibration})")
+            + "; IM peak within " + f"{IM_PEAK_TOLERANCE:.0%} of the laboratory's "
+            + " / ".join(f"{lab[a][0]:.2f}" for a in tags) + " 1/s: "
+            + ("; ".join(brief(n) for n in j["im_peaks"]) or "none")
+            + f"; every member with a largest residual of at most 1.1 % ({len(fits_2)}) gives "
+            + " and ".join(f"{lo[t]:.2f}-{hi[t]:.2f}" for t in tags.values())
+            + " 1/s at -15 / 60 deg; plausible members: "
+            + ("; ".join(brief(n) for n in j["plausible"]) or "none")
+            + f". Adopted ({brief(adopted)}). Adoption rule, Chapter 2 and plausibility first: "
+            + (f"{choice}" if choice else "no plausible member")
+            + ("" if choice in (None, adopted) else
+               " would be chosen, not the adopted set (not adopted here: a test-bed "
+               "version of its own; its Chapter 6 IM peaks differ from the adopted ones by "
+               + " / ".join(f"{row.loc[choice, f'im_peak_{t}_per_s'] / row.loc[adopted, f'im_peak_{t}_per_s'] - 1:+.0%}"
+                            for t in tags.values()) + ")")
+            + "; other plausible members Table 2.5 cannot tell apart from it (every residual "
+            f"within {100 * RESIDUAL_TOLERANCE:.2f} %): {len(j['tied']) - 1 if choice else 0}"
+            + (", so no Chapter 6 number chooses. " if len(j["tied"]) <= 1 else
+               ": a Chapter 6 number may choose among them. ")
+            + "Plausibility rests on the stated readings of each quantity's range "
+            "(calibrate.FREE_PARAMETERS; a coupler stiffer than E I / 0.05 m, say). "
+            + ("Under every plausible placement of the missing compliance in this family, "
+               "Table 2.5 and the laboratory's IM kappa disagree" if not j["both"] else
+               "A plausible member fits both: " + ", ".join(j["both"])))
+    return claim(
+        "joint identification: calibrations in the plausible range that fit Table "
+        "2.5 within its rounding intervals and the laboratory's IM peak kappa at both LAURA "
+        "angles (number of members)", "§2.4.4, Table 2.5, §6.2.2", "-", np.nan,
+        float(len(j["both"])), kind="finding", note=note,
+        why=f"IM peak uncertainty {IM_PEAK_TOLERANCE:.0%}: the scorecard's tolerance of every "
+        "kappa comparison (QUANTITIES['kappa']: decay rates of a reconstructed system whose "
+        "geometry and gains are not all printed), the laboratory's peak being the largest of "
+        "64 fitted records printed to two digits; Table 2.5 read to its printed 0.01 Hz "
+        "(rounding_intervals)")
 
 
 # --------------------------------------------------------------------------

@@ -12,6 +12,8 @@ Van Vliet (1997), Chapter 1, §3.4, §5.1-5.2, §6.3, Chapter 7, Appendix B.
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pandas as pd
 
@@ -20,6 +22,7 @@ from .. import observers as _observers
 from .. import performance as pf
 from ..cache import cached
 from ..models import SARA_BASE, VS_SYSTEMS
+from . import structural as _structural
 
 __all__ = ["VS_STEP_DEG", "OLS_STEP_DEG", "LS_STEP_DEG", "LS_LAURA2_DEG", "BOUND_VS_STEP_DEG",
            "BOUND_OLS_STEP_DEG", "BOUND_LS_STEP_DEG", "LQR_STEP_DEG", "ONLINE_OLS_STEP_DEG",
@@ -153,9 +156,44 @@ def _grid(step):
     return grids.circle(step)
 
 
-def _configs():
-    """``(system, config dict, builder(zeta) -> IM GainSet)`` for every system of the sweep."""
+#: The structural-damping readings the LAURA-SARA studies take (``damping=``): the keys of
+#: :data:`mmlib.studies.structural.DAMPING`.  ``"none"`` (default) is the design model of
+#: the thesis and every system; any other reading runs LAURA-SARA alone (Table 2.5
+#: measured its damping, §2.4.2; no other system has a measurement), its plants carrying
+#: the passive damping ``C`` (:attr:`mmlib.structures.LinearModel.C`) and its gains
+#: designed on the undamped model, as the experimenters designed them (§6.2): the damping
+#: enters the plant only (the Kalman filter of the measured information runs on the damped
+#: plant, :func:`mmlib.observers.kalman_observer`).
+DAMPING_READINGS = tuple(_structural.DAMPING)
+
+
+def _check_damping(damping):
+    if damping not in _structural.DAMPING:
+        raise ValueError(f"damping must be one of {DAMPING_READINGS}, got {damping!r}")
+    return damping != "none"
+
+
+def _damped(gs, damping):
+    """``gs`` with its model carrying the passive damping of ``damping`` (None stays None)."""
+    if gs is None or damping == "none":
+        return gs
+    return replace(gs, model=gs.model.with_damping(
+        _structural.damping_matrix(gs.model, damping)))
+
+
+def _configs(damping="none"):
+    """``(system, config dict, builder(zeta) -> IM GainSet)`` for every system of the sweep
+    (LAURA-SARA alone, its plants damped, for a ``damping`` other than ``"none"``)."""
     out = []
+    if _check_damping(damping):
+        for L2 in LS_LAURA2_DEG:
+            for a in _grid(LS_STEP_DEG):
+                for b in _grid(LS_STEP_DEG):
+                    out.append(("LAURA-SARA", dict(laura2_deg=L2, theta_s1_deg=a,
+                                                   theta_s2_deg=b),
+                                lambda z, L2=L2, a=a, b=b: _damped(recipes.laura_sara_gains(
+                                    "im", L2, a, b, 0.0, zeta=z, **_LS_IM), damping)))
+        return out
     for s in VS_SYSTEMS:
         for a in _grid(VS_STEP_DEG):
             out.append((s, dict(theta_r_deg=a),
@@ -197,7 +235,7 @@ def _release(system, g):
 
 
 @cached
-def zeta_results() -> pd.DataFrame:
+def zeta_results(damping: str = "none") -> pd.DataFrame:
     """The ζ sweep and the Den Hartog tuning, with each release's peak joint excursion and rate.
 
     Every row is one gain set at one configuration: its eigenvalue κ (the first-mode pole)
@@ -205,10 +243,12 @@ def zeta_results() -> pd.DataFrame:
     (:func:`mmlib.tuning.release_joint_peaks`, over :data:`ZETA_RELEASE_PERIODS` locked
     periods): the two sides of the trade-off §5.1.2 states ("the best damping is expected as
     ζ → 0, but larger values of ζ are required to limit the magnitude of micro-manipulator
-    joint motions"), summarised by :func:`zeta_pareto`.
+    joint motions"), summarised by :func:`zeta_pareto`.  ``damping``: the structural-damping
+    reading of LAURA-SARA's plants (:data:`DAMPING_READINGS`; not ``"none"``: LAURA-SARA
+    alone).
     """
     rows, sets = [], []
-    for system, cfg, build in _configs():
+    for system, cfg, build in _configs(damping):
         base = _try(build, recipes.IM_ZETA)
         mu = np.nan if base is None else tuning.effective_mass_ratio(base.plant(), base.joints)
         zdh = float(tuning.den_hartog_zeta(mu)) if np.isfinite(mu) else np.nan
@@ -305,7 +345,7 @@ ONLINE_LIMIT_MARGIN = 1.05
 
 
 @cached
-def retuning_results() -> pd.DataFrame:
+def retuning_results(damping: str = "none") -> pd.DataFrame:
     """IM as designed, at the fixed point of retuning, at the oracle scale, and retuned online.
 
     Columns: ``kappa_fixed_per_s`` (IM as designed, first-mode pole); ``kappa_fixed_point_per_s``
@@ -320,10 +360,12 @@ def retuning_results() -> pd.DataFrame:
     energy the first-mode pole holds at the release, at the start and at the end of the online
     fit window (:func:`mmlib.tuning.first_mode_strain_share`) and, for LAURA-SARA, at the
     release of ``ch6_predicted`` (``first_mode_share_ch6_release``), and ``online_at_limit``
-    (:data:`ONLINE_LIMIT_MARGIN`; NA where not simulated).
+    (:data:`ONLINE_LIMIT_MARGIN`; NA where not simulated).  ``damping``: as
+    :func:`zeta_results` (retuning reads the damped loop's poles and records; the designs
+    it retunes are undamped IM's, :func:`mmlib.tuning.retuned_im`).
     """
     rows, sets = [], []
-    for system, cfg, build in _configs():
+    for system, cfg, build in _configs(damping):
         if system not in ("OLS", "LAURA-SARA"):
             continue
         g = _try(build, recipes.IM_ZETA)
@@ -455,9 +497,12 @@ def online_summary(rt: pd.DataFrame, by=None) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def _bound_cases():
+def _bound_cases(damping="none"):
     """``(system, cfg, im GainSet, {pped method: GainSet (diagonal)}, {full pped: GainSet})``."""
     out = []
+    if _check_damping(damping):
+        return [(s, cfg, _damped(im, damping), {k: _damped(g, damping) for k, g in pp.items()},
+                 full) for s, cfg, im, pp, full in _bound_cases() if s == "LAURA-SARA"]
     for s in VS_SYSTEMS:
         for a in _grid(BOUND_VS_STEP_DEG):
             out.append((s, dict(theta_r_deg=a), recipes.vs_gains("im", s, a),
@@ -517,7 +562,7 @@ def _torque_ratio(system, gs, budget, t_end):
 
 
 @cached
-def bound_results() -> pd.DataFrame:
+def bound_results(damping: str = "none") -> pd.DataFrame:
     """The best decentralised joint PD found at IM's peak torque (a lower bound on the optimum).
 
     Per configuration, :func:`mmlib.bounds.damping_bound_batch` maximises the slowest
@@ -532,9 +577,10 @@ def bound_results() -> pd.DataFrame:
     angles multiples of :data:`OUTPUT_FEEDBACK_STEP_DEG`, the same search over full
     (coupled) ``P``, ``D`` -- output feedback of the same joint encoders, angles and rates
     -- at the same torque limit, started from the decentralised best (and the reference
-    multiples), on the plant whose search gave it.
+    multiples), on the plant whose search gave it.  ``damping``: as :func:`zeta_results`
+    (the search runs on the damped plant, the budget is damped IM's peak torque).
     """
-    cases = _bound_cases()
+    cases = _bound_cases(damping)
     ims = [c[2] for c in cases]
     k_im = sweeps.gain_sets_kappa(ims)
     groups: dict = {}
@@ -698,9 +744,15 @@ def _choice(kap: pd.DataFrame, mp: pd.DataFrame, keys, by) -> list[dict]:
 
 
 @cached
-def choice_results() -> pd.DataFrame:
-    """Map picks, their κ, regret and top-10 % overlap (see :func:`configuration_choice`)."""
+def choice_results(damping: str = "none") -> pd.DataFrame:
+    """Map picks, their κ, regret and top-10 % overlap (see :func:`configuration_choice`).
+
+    ``damping``: as :func:`zeta_results` (the κ of the damped loops; the maps are the
+    thesis's, of the undamped design model).
+    """
     rows = []
+    if _check_damping(damping):
+        return _choice_ls(damping, rows)
     th = _grid(VS_STEP_DEG)
     vm = pf.vs_maps(theta_deg=th)
     for s in VS_SYSTEMS:
@@ -714,6 +766,11 @@ def choice_results() -> pd.DataFrame:
     g = _grid(OLS_STEP_DEG)
     k = sweeps.ols_kappa_grid(g, g, progress=False)
     rows += _choice(k, pf.ols_maps(g, g), ["theta_s1_deg", "theta_s2_deg"], dict(system="OLS"))
+    return _choice_ls(damping, rows)
+
+
+def _choice_ls(damping, rows):
+    """:func:`choice_results`' LAURA-SARA rows appended to ``rows``."""
     g = _grid(LS_STEP_DEG)
     for L2 in LS_LAURA2_DEG:
         mp = recipes.laura_sara_grid(L2, g, g, progress=False)
@@ -724,7 +781,7 @@ def choice_results() -> pd.DataFrame:
         for a in g:
             for b in g:
                 for m in recipes.METHODS["laura_sara"]:
-                    gs = _try(recipes.laura_sara_gains, m, L2, a, b, 0.0)
+                    gs = _damped(_try(recipes.laura_sara_gains, m, L2, a, b, 0.0), damping)
                     if gs is not None:
                         sets.append(gs)
                         meta.append(dict(theta_s1_deg=a, theta_s2_deg=b, method=m))
@@ -734,8 +791,11 @@ def choice_results() -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def _csd_cases():
+def _csd_cases(damping="none"):
     out = []
+    if _check_damping(damping):
+        return [(s, cfg, _damped(im, damping), base, q0)
+                for s, cfg, im, base, q0 in _csd_cases() if s == "LAURA-SARA"]
     for a in _grid(CSD_OLS_STEP_DEG):
         for b in _grid(CSD_OLS_STEP_DEG):
             out.append(("OLS", dict(theta_s1_deg=a, theta_s2_deg=b),
@@ -762,7 +822,7 @@ def _csd_release(im, base, q0):
 
 
 @cached
-def csd_results() -> pd.DataFrame:
+def csd_results(damping: str = "none") -> pd.DataFrame:
     """IM, inertial damping and Sharf's method at IM's total peak joint torque, two informations.
 
     One budget for every method: the largest joint torque (all joints) over the release
@@ -787,14 +847,16 @@ def csd_results() -> pd.DataFrame:
     estimator: its measured row repeats the ideal one.  ``common`` marks, per
     information, the configurations where every method has a result; ``common_all``
     those where every method has one in both informations (the set of the comparisons
-    between the two).  The ideal rows come first, then the measured ones.
+    between the two).  The ideal rows come first, then the measured ones.  ``damping``: as
+    :func:`zeta_results` (the methods' feedbacks are designed from ``M`` and ``K``, the
+    budget is damped IM's peak torque, every loop is the damped plant's).
     """
     from .. import observers
     if methods.INERTIAL_BUDGET not in methods.INERTIAL_BUDGETS:  # a misspelt reading is refused
         raise ValueError(f"mmlib.methods.INERTIAL_BUDGET must be one of "
                          f"{tuple(methods.INERTIAL_BUDGETS)}, got {methods.INERTIAL_BUDGET!r}")
     rows, measured = [], []
-    for system, cfg, im, base, q0 in _csd_cases():
+    for system, cfg, im, base, q0 in _csd_cases(damping):
         m, x0, k_im, t_end, budget = _csd_release(im, base, q0)
         t = np.linspace(0.0, t_end, CSD_SAMPLES)
         exc, rate = simulate.joint_peaks(im.closed_loop().A, x0, m.index(im.joints), t)
@@ -854,7 +916,7 @@ def _in_observer_sensitivity(system, cfg) -> bool:
 
 
 @cached
-def csd_observer_sensitivity() -> pd.DataFrame:
+def csd_observer_sensitivity(damping: str = "none") -> pd.DataFrame:
     """The measured information of :func:`csd_results` over the filter's process noise.
 
     For every intensity of :data:`CSD_ACCEL_NOISES` (the white acceleration noise the
@@ -878,13 +940,14 @@ def csd_observer_sensitivity() -> pd.DataFrame:
         (:func:`csd_results`, NaN where it has no result).
     """
     from .. import observers
-    ideal = csd_results()
+    # csd_results() for "none": the call, and the cache entry, of the table
+    ideal = csd_results() if damping == "none" else csd_results(damping)
     ideal = ideal[ideal.information == "ideal"]
     ideal = {(r["system"], float(r["laura2_deg"]) if r["system"] != "OLS" else None,
               float(r["theta_s1_deg"]), float(r["theta_s2_deg"]), r["method"]): r
              for r in ideal.to_dict("records")}
     rows = []
-    for system, cfg, im, base, q0 in _csd_cases():
+    for system, cfg, im, base, q0 in _csd_cases(damping):
         if not _in_observer_sensitivity(system, cfg):
             continue
         m, x0, _, t_end, budget = _csd_release(im, base, q0)
@@ -949,12 +1012,14 @@ def csd_observer_summary(sv: pd.DataFrame | None = None) -> pd.DataFrame:
 
 
 @cached
-def csd_r2_results() -> pd.DataFrame:
+def csd_r2_results(damping: str = "none") -> pd.DataFrame:
     """r² of CM, ADM and MIM against IM, inertial damping and Sharf's method, per information.
 
-    The ideal rows first (``information`` ``"ideal"``), then the measured ones.
+    The ideal rows first (``information`` ``"ideal"``), then the measured ones.  ``damping``:
+    as :func:`csd_results` (LAURA-SARA alone when not ``"none"``).
     """
-    dd = csd_results()
+    damped = _check_damping(damping)
+    dd = csd_results(damping) if damped else csd_results()
     keys = ["theta_s1_deg", "theta_s2_deg"]
     g = _grid(CSD_LS_STEP_DEG)
     ls_maps = {}
@@ -969,10 +1034,11 @@ def csd_r2_results() -> pd.DataFrame:
     out = []
     for info in ("ideal", "measured"):
         d = dd[dd.information == info]
-        o = pf.correlations(d[d.system == "OLS"], ols_maps, keys)
-        o.insert(0, "system", "OLS")
-        o["information"] = info
-        out.append(o)
+        if not damped:
+            o = pf.correlations(d[d.system == "OLS"], ols_maps, keys)
+            o.insert(0, "system", "OLS")
+            o["information"] = info
+            out.append(o)
         for L2 in LS_LAURA2_DEG:
             sub = d[(d.system == "LAURA-SARA") & (d.laura2_deg == L2)]
             r = pf.correlations(sub, ls_maps[L2], keys)

@@ -96,7 +96,7 @@ def im_mode_change() -> pd.DataFrame:
                     rows.append(dict(laura2_deg=tL2, theta_s1_deg=s1, theta_s2_deg=s2))
                     continue
                 ch = maps.dominant_mode_change(m, SARA_JOINTS[:2], P)
-                cl = gains.closed_loop(m.M, m.K, P, D, m.index(SARA_JOINTS[:2]))
+                cl = gains.closed_loop(m.M, m.K, P, D, m.index(SARA_JOINTS[:2]), m.C)
                 pk = kappa.kappa_from_poles(cl, m.M, m.K)
                 rows.append(dict(laura2_deg=tL2, theta_s1_deg=s1, theta_s2_deg=s2,
                                  omega_locked=ch.omega_locked, omega_gains=ch.omega_gains,
@@ -139,7 +139,7 @@ def design_pped_kappa(tL2: float, s1: float, s2: float) -> tuple[float, float]:
     for diagonal in (True, False):
         g = recipes.laura_sara_gains("pped", tL2, s1, s2, 0.0, diagonal=diagonal)
         m = g.model
-        cl = gains.closed_loop(m.M, m.K, g.P, g.D, m.index(list(SARA_JOINTS)))
+        cl = gains.closed_loop(m.M, m.K, g.P, g.D, m.index(list(SARA_JOINTS)), m.C)
         out.append(kappa.kappa_from_poles(cl, m.M, m.K).kappa)
     return out[0], out[1]
 

@@ -11,7 +11,9 @@ test bed's side of the rule that the analysis never imports it; read by
   addition switched off alone and on alone (first-mode poles), and each instrument
   effect switched off alone in simulated records;
 * :func:`calibration_band_study` -- each calibration of
-  :data:`mmlib.testbed.calibrate.ALTERNATIVES` and the Chapter 6 κ it implies;
+  :data:`mmlib.testbed.calibrate.ALTERNATIVES` and the wider family of
+  :data:`mmlib.testbed.calibrate.FAMILY` (issue 25), with its plausibility and the Chapter 6
+  κ it implies;
 * :func:`pped_special_study` -- §6.2.1's other experiments predicted on the design model;
 * :func:`reconstruction_study` -- the two-gauge strain energy against the truth model's;
 * :func:`regeneration_ensemble_study` -- how far another machine's rounding moves a record.
@@ -24,6 +26,7 @@ Van Vliet (1997), §2.4.4, §3.3.4, §3.4.1-3.4.2, §6.2.1-6.2.2, Chapter 7.
 from __future__ import annotations
 
 import contextlib
+import functools
 import os
 import tempfile
 from dataclasses import replace
@@ -50,9 +53,11 @@ from .experiments import strain_energy_check
 from .instruments import ENCODER_PPR, Instruments
 from .truth import TruthParameters
 
-__all__ = ["calibration_alternatives", "hold_radius", "MATRICES", "BUDGET_ITEMS", "ADOPTED", "BUDGET_RECORD_ONLY", "BUDGET_JOBS",
+__all__ = ["calibration_alternatives", "hold_radius", "MATRICES", "BUDGET_ITEMS", "ADOPTED",
+           "RESIDUAL_TOLERANCE", "BUDGET_RECORD_ONLY", "BUDGET_JOBS",
            "full_matrix_stability_study", "budget_case", "pole_budget", "record_variant",
            "record_budget_specs", "record_budget", "record_summary", "calibration_band_study", "N_SPECIAL",
+           "calibration_family", "member_kappa_points",
            "pped_special_study", "RECONSTRUCTION_CASES", "RECONSTRUCTION_T0_S",
            "reconstruction_study", "regeneration_ensemble_study", "regeneration_tolerances"]
 
@@ -61,6 +66,9 @@ __all__ = ["calibration_alternatives", "hold_radius", "MATRICES", "BUDGET_ITEMS"
 MATRICES = dg.MATRICES
 BUDGET_ITEMS = dg.BUDGET_ITEMS
 ADOPTED = calibrate.ADOPTED
+#: How far a Table 2.5 residual may move in a re-fit (:data:`mmlib.testbed.calibrate.RESIDUAL_TOLERANCE`):
+#: calibrations closer than this Table 2.5 cannot tell apart.
+RESIDUAL_TOLERANCE = calibrate.RESIDUAL_TOLERANCE
 
 
 _GRID = grids.EXPERIMENT_DEG
@@ -135,20 +143,10 @@ def full_matrix_stability_study() -> pd.DataFrame:
 
 def budget_case(tp: TruthParameters, item: str, switched: str, discrete: bool) -> list[dict]:
     """κ of diagonal P-PED and IM at every configuration of the 45 deg grid on truth parameters ``tp``."""
-    rows = []
-    for tL2, s1, s2 in _cases():
-        for meth in ("pped", "im"):
-            try:
-                g = dg.deployment_gains(meth, tL2, s1, s2)
-            except ValueError:
-                continue
-            if discrete:
-                k, _ = dg.discrete_kappa(tL2, s1, s2, g.P, g.D, params=tp)
-            else:
-                k, _ = dg.first_mode_kappa(tL2, s1, s2, g.P, g.D, params=tp)
-            rows.append(dict(item=item, switched=switched, laura2_deg=tL2, theta_s1_deg=s1,
-                             theta_s2_deg=s2, method=meth, kappa_per_s=k))
-    return rows
+    kap = dg.discrete_kappa if discrete else dg.first_mode_kappa
+    return [dict(item=item, switched=switched, laura2_deg=tL2, theta_s1_deg=s1,
+                 theta_s2_deg=s2, method=meth, kappa_per_s=kap(tL2, s1, s2, P, D, params=tp)[0])
+            for tL2, s1, s2, meth, P, D in _deployment_gain_cases()]
 
 
 @cached
@@ -278,15 +276,56 @@ def hold_radius(stiff: tb_experiments.StiffPD, scale: float) -> np.ndarray:
 
 
 @cached
+def calibration_family() -> dict:
+    """The wider members of :data:`mmlib.testbed.calibrate.FAMILY` (issue 25), each fitted
+    to Table 2.5 by :func:`mmlib.testbed.calibrate.fit_member` (label ->
+    :class:`~mmlib.testbed.calibrate.MemberFit`), computed once for ``calibration_band``."""
+    return calibrate.fit_family()
+
+
+@functools.lru_cache(maxsize=1)
+def _deployment_gain_cases() -> tuple:
+    """``(theta_L2, theta_S1, theta_S2, method, P, D)`` of diagonal P-PED and IM on the 45 deg
+    grid: the design-model gains of the recorded experiments, the same for every calibration
+    and every budget item (computed once per process)."""
+    out = []
+    for tL2, s1, s2 in _cases():
+        for meth in ("pped", "im"):
+            try:
+                g = dg.deployment_gains(meth, tL2, s1, s2)
+            except ValueError:
+                continue
+            out.append((tL2, s1, s2, meth, g.P, g.D))
+    return tuple(out)
+
+
+def member_kappa_points(tp: TruthParameters) -> pd.DataFrame:
+    """κ of diagonal P-PED and IM (first-mode pole of the continuous truth loop) at every
+    configuration of the 45 deg grid on truth parameters ``tp``: :func:`budget_case` with
+    ``discrete=False``, without its item columns."""
+    return pd.DataFrame(budget_case(tp, "", "", False)).drop(columns=["item", "switched"])
+
+
+def _fmt_range(p) -> str:
+    lo, hi = p.plausible
+    return f"{lo:.4g}-{hi:.4g}" if np.isfinite(hi) else f">= {lo:.4g}"
+
+
+@cached
 def calibration_band_study() -> pd.DataFrame:
-    """Per calibration: Table 2.5 residuals and the Chapter 6 IM κ and r2 of its continuous truth poles."""
-    fits = calibration_alternatives()
+    """Per calibration: Table 2.5 residuals and the Chapter 6 IM κ and r2 of its continuous
+    truth poles; the members of :data:`mmlib.testbed.calibrate.ALTERNATIVES` first, then the
+    wider ones of :data:`mmlib.testbed.calibrate.FAMILY` with their plausibility."""
+    fits = {label: calibrate.assess_member(label, fit)
+            for label, fit in calibration_alternatives().items()}
+    fits.update(calibration_family())
     rows = []
     bar = Progress("calibration band", len(fits))
-    for label, fit in fits.items():
-        tp = replace(TruthParameters(), **fit.values)
+    for label, mf in fits.items():
+        fit = mf.fit
+        tp = mf.params
         tp = replace(tp, c_air_bearing=calibrate.fit_air_bearing_drag(tp))
-        pts = pd.DataFrame(budget_case(tp, label, "", discrete=False))
+        pts = member_kappa_points(tp)
         sc = ch6.surface_claims(pts)
         row = dict(calibration=label, adopted=label == calibrate.ADOPTED,
                    table_2_5_rms_pct=100 * fit.rms, table_2_5_max_pct=100 * fit.max_abs,
@@ -301,9 +340,47 @@ def calibration_band_study() -> pd.DataFrame:
             row[f"r2_adm_im_{tag}"] = sc["r2"][(a, "adm", "im")]
             row[f"r2_mim_im_{tag}"] = sc["r2"][(a, "mim", "im")]
         row["im_surfaces_r2"] = sc["same_r2"]
+        # issue 25: the member, its plausibility and the rest of the Chapter 6 numbers
+        member = calibrate.FAMILY[label]
+        ps = [calibrate.FREE_PARAMETERS[f] for f in fit.values]
+        row["family"] = member.family
+        row["n_free"] = len(fit.values)
+        row["fields"] = "; ".join(fit.values)
+        row["table_2_5_n_within_rounding"] = mf.n_within
+        row["plausible"] = mf.plausible
+        row["out_of_range"] = "; ".join(f"{p.name} (plausible {_fmt_range(p)} {p.unit})"
+                                        for p in ps if not mf.in_range[p.name])
+        row["at_box_edge"] = "; ".join(
+            p.name for p in ps
+            if min(abs(_x(p, fit.values[p.name]) - _x(p, b)) for b in _box(member, p)) < 1e-3)
+        for a in ch6.LAURA2_DEG:
+            tag = "m15" if a < 0 else "60"
+            row[f"pped_mean_{tag}_per_s"] = sc["mean"][(a, "pped")]
+        for f in _band_fields():
+            row[f"fit_{f}"] = fit.values.get(f, np.nan)
         rows.append(row)
         bar.step()
     return pd.DataFrame(rows)
+
+
+def _band_fields() -> list:
+    """The quantities some :data:`mmlib.testbed.calibrate.FAMILY` member fits, in the order
+    of :data:`mmlib.testbed.calibrate.FREE_PARAMETERS` (``calibration_band``'s ``fit_*``)."""
+    used = {f for m in calibrate.FAMILY.values() for f in m.fields}
+    return [f for f in calibrate.FREE_PARAMETERS if f in used]
+
+
+def _box(member, p) -> tuple:
+    """The fit box of quantity ``p`` in ``member``'s fit (:func:`mmlib.testbed.calibrate.fit_table_2_5`
+    bounds an offset by its plausible range)."""
+    if member.family == "alternatives" and p.name in calibrate.OFFSET_BOUNDS:
+        return calibrate.OFFSET_BOUNDS[p.name]
+    return p.box
+
+
+def _x(p, v: float) -> float:
+    """A fitted quantity in the fit's variable (``log`` or linear), for the box-edge test."""
+    return float(np.log(v)) if p.log else float(v)
 
 
 #: Special configurations per LAURA angle (smallest share of the stiff direction): the

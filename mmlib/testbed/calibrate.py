@@ -49,6 +49,20 @@ With both offsets the largest residual is 0.79 % (rms 0.45 %).  The Table 2.5
 rounding intervals (:func:`rounding_intervals`) are +-1.0-1.2 % for the first
 modes and only +-0.1-0.2 % for the second.
 
+**The wider family (issue 25).**  Every set of :data:`ALTERNATIVES` places compliance in
+a coupler between link 2 and the SARA base, between the damper and the structure it damps.
+:data:`FAMILY` holds those sets by reference and adds other placements that §2.4.4 leaves open
+("unmodelled compliance in many bodies"): couplers at the link roots only or at every
+harmonic-drive coupler, the gearbox stiffness ``k_g`` of [26] (§2.3.1), the links' modulus or
+thickness (§2.1), SARA's lock stiffness (§2.4.1), the SARA mass corrections alone, and
+combinations with at most four free quantities.  Each quantity of :data:`FREE_PARAMETERS` has a
+fit box and, inside it, a *plausible range* whose reasoning its entry states;
+:func:`fit_member` fits a member within the box, so that a best fit outside the plausible range
+shows as such (:class:`MemberFit`: residuals, plausibility, the averages inside their
+:func:`rounding_intervals`).  ``calibration_band`` (:mod:`mmlib.testbed.budget`) adds the Chapter
+6 numbers each implies.  The adopted set stays :data:`ADOPTED`; nothing here changes
+:data:`~mmlib.testbed.truth.CALIBRATED`.
+
 The printed values are copied into :data:`mmlib.testbed.truth.CALIBRATED`;
 ``tests/test_testbed.py`` re-runs the fit and checks that it reaches the same objective
 and Table 2.5 residuals (within :data:`RESIDUAL_TOLERANCE`) with parameters inside
@@ -59,7 +73,7 @@ a re-fit on another machine stops elsewhere in that valley (measured on an AMD E
 
 References
 ----------
-Van Vliet (1997), §2.4.1-2.4.4, Table 2.5, §4.4, §6.2.
+Van Vliet (1997), §2.1, §2.3.1, §2.4.1-2.4.4, Table 2.5, §4.4, §6.2.
 """
 
 from __future__ import annotations
@@ -79,7 +93,11 @@ __all__ = ["FrequencyFit", "fit_table_2_5", "kappa_locked", "fit_air_bearing_dra
            "frequency_table", "main", "FITTED", "FITTED_COUPLERS", "OFFSET_BOUNDS",
            "KAPPA_STRUCTURAL", "MEASURED_HZ", "TABLE_2_5_GAUGES_HZ", "rounding_intervals",
            "ALTERNATIVES", "ADOPTED", "fit_alternatives", "stored_fit", "RESIDUAL_TOLERANCE",
-           "identifiability_band", "parameter_moves"]
+           "identifiability_band", "parameter_moves", "FreeParameter", "FREE_PARAMETERS",
+           "FamilyMember", "FAMILY", "MemberFit", "fit_member", "fit_family", "assess_member",
+           "member_params", "apply_values", "wider_base", "within_rounding",
+           "K_COUPLER_PLAUSIBLE_MIN", "K_LOCK_PLAUSIBLE_MIN", "COUPLER_EXTRA_LENGTH_MAX_M",
+           "LOCK_MODE_MIN_HZ"]
 
 #: §6.2: "kappa = 0.04 1/s is near the small observed structural damping".
 KAPPA_STRUCTURAL = 0.04
@@ -388,6 +406,385 @@ def fit_alternatives(base: TruthParameters | None = None) -> dict:
     """
     base = base if base is not None else TruthParameters()
     return {label: fit_table_2_5(base, which=which) for label, which in ALTERNATIVES.items()}
+
+
+# --------------------------------------------------------------------------
+# the wider calibration family (issue 25): where else the missing compliance may sit
+# --------------------------------------------------------------------------
+
+def _design_link_EI() -> float:
+    """In-plane bending stiffness ``E I`` of a LAURA link in the design model (N m^2)."""
+    link = TruthParameters().design.link1
+    return float(link.E * link.I)
+
+
+def _sara_arm_inertia() -> float:
+    """Inertia of SARA1-SARA3 about the SARA shoulder axis, arm straight (kg m^2, Table 2.4)."""
+    b = TruthParameters().design.bodies
+    x, inertia = 0.0, 0.0
+    for name in ("SARA1", "SARA2", "SARA3"):
+        body = b[name]
+        inertia += body.I_cg + body.mass * (x + body.r_cg) ** 2
+        x += body.L
+    return float(inertia)
+
+
+#: Largest plausible compliance of a link coupler, as an equivalent extra flexible length of
+#: the link (m).  The "standard input and output couplers" of §2.3.1 clamp the 50 x 6.35 mm
+#: bar with bolts; the root rotation of a clamped bar is commonly equivalent to lengthening
+#: it by about one to a few section depths (6-20 mm here).  50 mm -- the bar's width, eight
+#: thicknesses, a tenth of the 0.5 m link -- is taken as the generous limit, so a coupler
+#: stiffer than ``E I / 0.05 m`` (:data:`K_COUPLER_PLAUSIBLE_MIN`) is plausible.  The
+#: thesis prints no coupler stiffness; this is a reading.
+COUPLER_EXTRA_LENGTH_MAX_M = 0.05
+#: ``E I / COUPLER_EXTRA_LENGTH_MAX_M`` of the design link (Nm/rad; about 1.5e3).
+K_COUPLER_PLAUSIBLE_MIN = _design_link_EI() / COUPLER_EXTRA_LENGTH_MAX_M
+#: Lowest plausible frequency of SARA's arm rocking on its mechanical locks (Hz).  §2.4.2
+#: reports three DFT peaks, 0.5, 2.8 and 10.9 Hz; a lock mode between the second mode and
+#: 10 Hz would have been a fourth.  With the inertia of the straight arm about the SARA
+#: shoulder (:func:`_sara_arm_inertia`, Table 2.4) this bounds the lock stiffness from below
+#: (:data:`K_LOCK_PLAUSIBLE_MIN`; the elbow and wrist locks carry less inertia).
+LOCK_MODE_MIN_HZ = 10.0
+#: ``I_arm (2 pi LOCK_MODE_MIN_HZ)^2`` (Nm/rad; about 0.6e3).
+K_LOCK_PLAUSIBLE_MIN = _sara_arm_inertia() * (2 * np.pi * LOCK_MODE_MIN_HZ) ** 2
+
+
+@dataclass(frozen=True)
+class FreeParameter:
+    """One fitted quantity of a :data:`FAMILY` member.
+
+    Attributes
+    ----------
+    name : str
+        A :class:`~mmlib.testbed.truth.TruthParameters` field, or a scale factor of a
+        design-model number (``kg_scale``: both gearbox stiffnesses ``k_g``;
+        ``kg_shoulder_scale``, ``kg_elbow_scale``: one each; ``link_E_scale``: both
+        links' modulus; ``link_thickness_scale``: both links' thickness, so ``I``, ``A``
+        and the mass follow).
+    unit : str
+    log : bool
+        Fitted in ``log`` (stiffnesses, scale factors) or linearly (offsets).
+    box : tuple
+        Bounds of the fit, wider than ``plausible`` so that a best fit outside the
+        plausible range shows as such.
+    plausible : tuple
+        The physically plausible range (reasoning in ``reading``).
+    reading : str
+        Why that range (thesis section, source).
+    """
+
+    name: str
+    unit: str
+    log: bool
+    box: tuple
+    plausible: tuple
+    reading: str
+
+    def in_range(self, value: float) -> bool:
+        """Whether ``value`` lies in :attr:`plausible` (closed)."""
+        lo, hi = self.plausible
+        return bool(lo <= value <= hi)
+
+    def start_values(self) -> tuple:
+        """Starting values of :func:`fit_member`: a coupler at 3e3 Nm/rad, the lock at its
+        nominal 1e3 Nm/rad, a scale factor at 1, an offset on both sides of zero (at a
+        quarter of its plausible bounds, as :func:`fit_table_2_5` starts them)."""
+        if self.name in COUPLERS:
+            return (3e3,)
+        if self.name == "k_lock_sara":
+            return (1e3,)
+        if not self.log:
+            lo, hi = self.plausible
+            return (0.25 * lo, 0.25 * hi)
+        return (1.0,)
+
+
+_INF = float("inf")
+_COUPLER_READING = ("§2.3.1 'standard input and output couplers', §2.4.4 'the cantilevered "
+                    "link assumption is suspect': plausible when stiffer than E I / "
+                    f"{COUPLER_EXTRA_LENGTH_MAX_M:g} m (an extra flexible length of at most "
+                    "the bar's width; K_COUPLER_PLAUSIBLE_MIN)")
+_OFFSET_READING = "§2.4.4 'a problem with the SARA mass model'; plausible within OFFSET_BOUNDS"
+
+#: Every quantity a :data:`FAMILY` member may fit, with its fit box and plausible range.
+FREE_PARAMETERS = {
+    **{f: FreeParameter(f, "Nm/rad", True, (10.0, 1e9), (K_COUPLER_PLAUSIBLE_MIN, _INF),
+                        _COUPLER_READING) for f in COUPLERS},
+    "sara0_cg_lateral": FreeParameter(
+        "sara0_cg_lateral", "m", False, (-0.16, 0.16), OFFSET_BOUNDS["sara0_cg_lateral"],
+        _OFFSET_READING + " (+-8 cm: the footprint of the SARA base and its flotation arm, "
+        "§2.2.3)"),
+    "sara_arm_cg_shift": FreeParameter(
+        "sara_arm_cg_shift", "m", False, (-0.06, 0.06), OFFSET_BOUNDS["sara_arm_cg_shift"],
+        _OFFSET_READING + " (+-3 cm: about 20 % of the arm's 0.157 m centre-of-mass radius, "
+        "Table 2.4)"),
+    "k_lock_sara": FreeParameter(
+        "k_lock_sara", "Nm/rad", True, (1.0, 1e8), (K_LOCK_PLAUSIBLE_MIN, _INF),
+        "§2.4.1 'the micro-manipulator joints were mechanically locked': a lock mode of "
+        f"SARA's arm below {LOCK_MODE_MIN_HZ:g} Hz would have been a fourth DFT peak in "
+        "§2.4.2 (0.5, 2.8, 10.9 Hz); K_LOCK_PLAUSIBLE_MIN"),
+    **{f: FreeParameter(
+        f, "-", True, (0.02, 50.0), (0.5, 1.25),
+        "§2.3.1: k_g = 18000 / 10000 Nm/rad 'experimentally determined' by Wright [26]; a "
+        "harmonic drive's torque-deflection curve softens at small torque (the catalogue's "
+        "three-segment curves put the low-torque slope at about one half to two thirds of "
+        "the high-torque one), the torque level of [26] is not printed, and an impact test "
+        "loads the gearbox lightly: plausible from one half of the printed value; +25 % "
+        "allows for compliance of [26]'s fixture in series with the gearbox")
+       for f in ("kg_scale", "kg_shoulder_scale", "kg_elbow_scale")},
+    "link_E_scale": FreeParameter(
+        "link_E_scale", "-", True, (0.3, 3.0), (67.5e9 / 70.05e9, 71.0e9 / 70.05e9),
+        "§2.1: 6061-T6 aluminium (Appendix A); the handbook modulus is 68.9 GPa (MIL-HDBK-5: "
+        "68.3 GPa in tension, 69.6 GPa in compression) and the design model's 70.05 GPa is "
+        "implied by eq. 3.25: plausible 67.5-71.0 GPa.  The modulus of wrought aluminium "
+        "alloys varies by a few percent with composition and hardly with temper or working, "
+        "so a 15 % deficit (59.5 GPa) is below every aluminium alloy and not plausible"),
+    "link_thickness_scale": FreeParameter(
+        "link_thickness_scale", "-", True, (0.7, 1.3), (1 - 0.2 / 6.35, 1 + 0.2 / 6.35),
+        "§2.1: a 50 x 6.35 mm (1/4 in) bar; +-0.2 mm (about +-0.008 in, the order of the "
+        "commercial thickness tolerance of 1/4 in aluminium bar, ANSI H35.2): E I within "
+        "-9 / +10 % (I ~ t^3), the mass within +-3 %"),
+}
+
+
+def _scaled_design(tp: TruthParameters, name: str, v: float) -> TruthParameters:
+    d = tp.design
+    if name == "kg_scale":
+        d = replace(d, shoulder=replace(d.shoulder, k_g=d.shoulder.k_g * v),
+                    elbow=replace(d.elbow, k_g=d.elbow.k_g * v))
+    elif name == "kg_shoulder_scale":
+        d = replace(d, shoulder=replace(d.shoulder, k_g=d.shoulder.k_g * v))
+    elif name == "kg_elbow_scale":
+        d = replace(d, elbow=replace(d.elbow, k_g=d.elbow.k_g * v))
+    elif name == "link_E_scale":
+        d = replace(d, link1=replace(d.link1, E=d.link1.E * v),
+                    link2=replace(d.link2, E=d.link2.E * v))
+    elif name == "link_thickness_scale":
+        d = replace(d, link1=replace(d.link1, thickness=d.link1.thickness * v),
+                    link2=replace(d.link2, thickness=d.link2.thickness * v))
+    else:
+        raise ValueError(f"no free parameter {name!r}; known: {tuple(FREE_PARAMETERS)}")
+    return replace(tp, design=d)
+
+
+def apply_values(tp: TruthParameters, values: dict) -> TruthParameters:
+    """``tp`` with the :data:`FREE_PARAMETERS` ``values`` set (fields replaced, scales applied
+    to ``tp.design``; a coupler value switches ``coupler_compliance`` on)."""
+    for name, v in values.items():
+        if name not in FREE_PARAMETERS:
+            raise ValueError(f"no free parameter {name!r}; known: {tuple(FREE_PARAMETERS)}")
+        if name in COUPLERS:
+            tp = replace(tp, coupler_compliance=True, **{name: float(v)})
+        elif name in OFFSET_BOUNDS:
+            tp = replace(tp, sara_mass_correction=True, **{name: float(v)})
+        elif name == "k_lock_sara":
+            tp = replace(tp, sara_lock_compliance=True, k_lock_sara=float(v))
+        else:
+            tp = _scaled_design(tp, name, float(v))
+    return tp
+
+
+def wider_base() -> TruthParameters:
+    """Starting truth model of the wider members: ``TruthParameters()`` with every coupler
+    rigid and no mass offsets (the lock compliance at its nominal 1000 Nm/rad), so that a
+    member's fitted quantities are the only compliance or mass change it adds."""
+    return replace(TruthParameters(), **{f: _INF for f in COUPLERS},
+                   sara0_cg_lateral=0.0, sara_arm_cg_shift=0.0)
+
+
+@dataclass(frozen=True)
+class FamilyMember:
+    """A named calibration of :data:`FAMILY`: the quantities it fits and its physical reading.
+
+    ``family`` is ``"alternatives"`` (a member of :data:`ALTERNATIVES`, fitted by
+    :func:`fit_table_2_5` from ``TruthParameters()``) or ``"wider"`` (issue 25, fitted by
+    :func:`fit_member` from :func:`wider_base` within the boxes of :data:`FREE_PARAMETERS`).
+    """
+
+    fields: tuple
+    reading: str
+    family: str = "wider"
+
+
+_ROOTS = ("k_coupler_shoulder", "k_coupler_elbow_out")
+_LAURA_JOINTS = ("k_coupler_shoulder", "k_coupler_elbow_in", "k_coupler_elbow_out")
+_OFFSETS = ("sara0_cg_lateral", "sara_arm_cg_shift")
+
+#: The calibration family of issue 25: label -> :class:`FamilyMember`.  The members of
+#: :data:`ALTERNATIVES` by reference (their fields are that dict's), then the wider members,
+#: none with more free parameters than :data:`ADOPTED` (4).  Two more were measured and left
+#: out of ``calibration_band`` to keep its build short (each member costs about 4 s):
+#: the two gearbox stiffnesses scaled each (``kg_shoulder_scale``, ``kg_elbow_scale``) ran
+#: to the edges of their box (0.08 and 48) with rms 1.58 %, largest 3.37 %; the lock with the
+#: SARA offsets reached rms 5.26 %, largest 8.52 % (``k_lock_sara`` 75 Nm/rad).  Both can be
+#: fitted with :func:`fit_member` after adding them here.
+FAMILY = {
+    **{label: FamilyMember(fields, "couplers at the link ends and/or the SARA mass model, "
+                           "§2.4.4 (ALTERNATIVES)", "alternatives")
+       for label, fields in ALTERNATIVES.items()},
+    "link-root couplers": FamilyMember(
+        _ROOTS, "compliance at the roots of the two cantilevered links only (link 1 at the "
+        "LAURA1 output, link 2 at the LAURA2 output; no coupler at the LAURA2 input or the "
+        "SARA base): §2.3.1 'modelled as cantilevered beams', §2.4.4"),
+    "LAURA-joint couplers": FamilyMember(
+        _LAURA_JOINTS, "compliance at every coupler on a harmonic-drive joint (shoulder output, "
+        "elbow input and output), none between link 2 and SARA: §2.3.1, §2.4.4"),
+    "gearbox k_g": FamilyMember(
+        ("kg_scale",), "both harmonic-drive gearbox stiffnesses times one factor: §2.3.1 "
+        "(k_g of [26]), §2.1 'more flexibility' of harmonic drives"),
+    "link modulus": FamilyMember(
+        ("link_E_scale",), "both links' Young's modulus scaled (bending and axial): §2.1, "
+        "6061-T6"),
+    "link thickness": FamilyMember(
+        ("link_thickness_scale",), "both links' thickness scaled (I, A and mass follow): "
+        "§2.1, 50 x 6.35 mm bar"),
+    "SARA lock": FamilyMember(
+        ("k_lock_sara",), "the stiffness of SARA's mechanical joint locks of §2.4.1 (it acts "
+        "in the impact tests only, not in Chapter 6, where SARA's joints are servoed)"),
+    "SARA offsets": FamilyMember(
+        _OFFSETS, "the two SARA mass-model corrections alone, no added compliance: §2.4.4 'a "
+        "problem with the SARA mass model'"),
+    "link-root couplers + SARA offsets": FamilyMember(
+        _ROOTS + _OFFSETS, "link-root compliance and the SARA mass model: §2.4.4's two "
+        "suspects with the compliance at the cantilever roots"),
+    "gearbox k_g + SARA offsets": FamilyMember(
+        ("kg_scale",) + _OFFSETS, "gearbox stiffness and the SARA mass model: §2.3.1, §2.4.4"),
+    "link modulus + SARA offsets": FamilyMember(
+        ("link_E_scale",) + _OFFSETS, "link modulus and the SARA mass model: §2.1, §2.4.4"),
+    "link modulus + gearbox k_g + SARA offsets": FamilyMember(
+        ("link_E_scale", "kg_scale") + _OFFSETS, "every distributed source of §2.4.4's "
+        "'compliance in many bodies' at once, with the SARA mass model"),
+}
+
+
+@dataclass
+class MemberFit:
+    """A :data:`FAMILY` member fitted to Table 2.5 (:func:`fit_member`, :func:`assess_member`).
+
+    Attributes
+    ----------
+    label : str
+    fit : FrequencyFit
+        Residuals against Table 2.5; ``fit.values`` the fitted quantities.
+    params : TruthParameters
+        The fitted truth model (air-bearing drag not refitted).
+    in_range : dict
+        Quantity -> whether its fitted value lies in its plausible range.
+    within : ndarray of bool, shape (4, 2)
+        Truth frequency inside the Table 2.5 rounding interval (:func:`rounding_intervals`).
+    """
+
+    label: str
+    fit: FrequencyFit
+    params: TruthParameters
+    in_range: dict
+    within: np.ndarray
+
+    @property
+    def plausible(self) -> bool:
+        """Every fitted quantity in its plausible range."""
+        return all(self.in_range.values())
+
+    @property
+    def n_within(self) -> int:
+        """How many of the 8 Table 2.5 averages the member reproduces within rounding."""
+        return int(self.within.sum())
+
+
+def within_rounding(truth_hz: np.ndarray) -> np.ndarray:
+    """Whether each truth frequency (Hz, shape (4, 2)) lies in its :func:`rounding_intervals`."""
+    lo, hi = rounding_intervals()
+    f = np.asarray(truth_hz)
+    return (f >= lo) & (f <= hi)
+
+
+def member_params(label: str, values: dict) -> TruthParameters:
+    """The truth model of :data:`FAMILY` member ``label`` with fitted ``values``."""
+    m = FAMILY[label]
+    if m.family == "alternatives":
+        return replace(TruthParameters(), **values)
+    return apply_values(wider_base(), values)
+
+
+def assess_member(label: str, fit: FrequencyFit) -> MemberFit:
+    """:class:`MemberFit` of a fit of member ``label`` (plausibility, rounding intervals)."""
+    in_range = {k: FREE_PARAMETERS[k].in_range(v) for k, v in fit.values.items()}
+    return MemberFit(label, fit, member_params(label, fit.values), in_range,
+                     within_rounding(fit.truth_hz))
+
+
+def fit_member(label: str, *, measured: np.ndarray | None = None,
+               base: TruthParameters | None = None) -> MemberFit:
+    """Least-squares fit of :data:`FAMILY` member ``label`` to Table 2.5.
+
+    The same 8 relative residuals as :func:`fit_table_2_5` (SARA locked, LAURA gains as
+    springs), each quantity within the fit box of :data:`FREE_PARAMETERS` (wider than its
+    plausible range), stiffnesses and scales in ``log``.  Multi-start: the product of each
+    quantity's :meth:`FreeParameter.start_values`; the best is kept.  A member of
+    :data:`ALTERNATIVES` is fitted by :func:`fit_table_2_5` from ``TruthParameters()``,
+    as :func:`fit_alternatives` does.
+
+    Parameters
+    ----------
+    label : str
+        A key of :data:`FAMILY`.
+    measured : ndarray, shape (4, 2), optional
+        Frequencies to fit (Hz); default the Table 2.5 averages (:data:`MEASURED_HZ`).
+        A synthetic table tests the fit (``tests/test_calibration_family.py``).
+    base : TruthParameters, optional
+        Default :func:`wider_base`.
+
+    Returns
+    -------
+    MemberFit
+        ``within`` is all False for a synthetic ``measured`` (the rounding intervals are
+        Table 2.5's).
+    """
+    m = FAMILY[label]
+    meas = MEASURED_HZ if measured is None else np.asarray(measured, dtype=float)
+    if m.family == "alternatives" and measured is None and base is None:
+        return assess_member(label, fit_table_2_5(TruthParameters(), which=m.fields))
+    base = wider_base() if base is None else base
+    ps = [FREE_PARAMETERS[f] for f in m.fields]
+    is_log = np.array([p.log for p in ps])
+
+    def values(x):
+        return {p.name: float(np.exp(v) if p.log else v) for p, v in zip(ps, x)}
+
+    def res(x):
+        return (_freqs(apply_values(base, values(x))) / meas - 1.0).ravel()
+
+    # central differences with absolute steps, as identifiability_band takes them: the
+    # truth frequencies carry noise of about 1e-8 relative, and scipy's relative steps
+    # shrink with |x|, which is near 0 for a scale factor in log
+    h = np.where(is_log, 1e-3, 1e-4)
+
+    def jac(x):
+        return np.column_stack([(res(x + h[i] * e) - res(x - h[i] * e)) / (2 * h[i])
+                                for i, e in enumerate(np.eye(len(ps)))])
+
+    lo = np.array([np.log(p.box[0]) if p.log else p.box[0] for p in ps])
+    hi = np.array([np.log(p.box[1]) if p.log else p.box[1] for p in ps])
+    best = None
+    for x0 in itertools.product(*[p.start_values() for p in ps]):
+        x0 = np.where(is_log, np.log(np.where(is_log, x0, 1.0)), x0)
+        sol = least_squares(res, np.clip(x0, lo + h, hi - h), jac=jac, bounds=(lo, hi))
+        if best is None or sol.cost < best.cost:
+            best = sol
+    vals = values(best.x)
+    tp = apply_values(base, vals)
+    th = _freqs(tp)
+    r = th / meas - 1.0
+    fit = FrequencyFit(vals, th, _freqs(TruthParameters.design_equivalent()), meas.copy(), r,
+                       float(np.sqrt(np.mean(r**2))), float(np.abs(r).max()))
+    return MemberFit(label, fit, tp, {k: FREE_PARAMETERS[k].in_range(v) for k, v in vals.items()},
+                     within_rounding(th) if measured is None else np.zeros((4, 2), bool))
+
+
+def fit_family(labels=None) -> dict:
+    """:func:`fit_member` of each :data:`FAMILY` member (default: every ``"wider"`` one)."""
+    labels = [k for k, m in FAMILY.items() if m.family == "wider"] if labels is None else labels
+    return {k: fit_member(k) for k in labels}
 
 
 def main() -> int:
