@@ -55,9 +55,9 @@ from typing import Sequence
 import numpy as np
 import scipy.linalg as sla
 
-from .closedloop import state_matrix, verdict
+from .closedloop import state_matrix
 from .kappa import kappa_from_poles
-from .simulate import free_response
+from .simulate import joint_peaks
 from .structures import LinearModel, rotation_2d
 
 __all__ = ["SAMPLE_RATE_HZ", "ENCODER_PULSES_PER_REV", "GAUGE_FRACTIONS",
@@ -287,15 +287,8 @@ class Observer:
         ``inf`` for an unstable loop or an overflowing response, as
         :func:`mmlib.simulate.joint_peaks`.
         """
-        n = self.model.n
-        r = np.asarray(self.model.index(list(self.joints)), int)
-        if verdict(np.linalg.eigvals(A_aug)) == "unstable":
-            return float("inf"), float("inf")
-        with np.errstate(over="ignore", invalid="ignore"):
-            X = free_response(A_aug, x_aug0, t)
-        if not np.all(np.isfinite(X)):
-            return float("inf"), float("inf")
-        return float(np.abs(X[:, r]).max()), float(np.abs(X[:, n + r]).max())
+        return joint_peaks(A_aug, x_aug0, self.model.index(list(self.joints)), t,
+                           n=self.model.n)
 
 
 def kalman_observer(model: LinearModel, joints: Sequence[str], *,

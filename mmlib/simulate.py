@@ -469,7 +469,8 @@ def peak_torque(A: np.ndarray, G: np.ndarray, x0: np.ndarray, t) -> float:
     return float(np.abs(tau).max())
 
 
-def joint_peaks(A: np.ndarray, x0: np.ndarray, joint_index: Sequence[int], t) -> tuple:
+def joint_peaks(A: np.ndarray, x0: np.ndarray, joint_index: Sequence[int], t, *,
+                n: int | None = None) -> tuple:
     """Peak joint excursion ``|q_r|`` and rate ``|q_r'|`` of the free response on ``t``.
 
     The two release metrics beside the peak torque (:func:`peak_torque`) for any joint
@@ -479,13 +480,17 @@ def joint_peaks(A: np.ndarray, x0: np.ndarray, joint_index: Sequence[int], t) ->
 
     Parameters
     ----------
-    A : ndarray, shape (2n, 2n)
-        Closed-loop state matrix, ``x = [q, q']``.
-    x0 : ndarray, shape (2n,)
+    A : ndarray, shape (N, N)
+        Closed-loop state matrix, ``x = [q, q', ...]``.
+    x0 : ndarray, shape (N,)
     joint_index : sequence of int
         Indices of the joint coordinates in ``q``.
     t : array_like
         Sample times (s).
+    n : int, optional
+        Number of coordinates ``q``, the rates ``q'`` following them; default ``N / 2``
+        (the state ``[q, q']``).  A larger state carries more after ``q'`` (the estimate
+        of a plant-plus-observer loop, :meth:`mmlib.observers.Observer.joint_peaks`).
 
     Returns
     -------
@@ -494,7 +499,7 @@ def joint_peaks(A: np.ndarray, x0: np.ndarray, joint_index: Sequence[int], t) ->
         overflows, as :func:`peak_torque`.
     """
     A, x0 = _check_system(A, x0)
-    n = x0.size // 2
+    n = x0.size // 2 if n is None else int(n)
     r = np.asarray(joint_index, int)
     if r.size == 0 or r.min() < 0 or r.max() >= n:
         raise ValueError(f"joint_index must index the {n} coordinates, got {list(r)}")

@@ -33,3 +33,21 @@ def table_registry(monkeypatch):
 
     monkeypatch.setattr(registry, "REGISTRY", registry.Registry())
     return registry
+
+
+@pytest.fixture
+def ols_im_release():
+    """``make(theta_s1_deg, theta_s2_deg)`` -> ``(IM GainSet, its plant, release state)`` on OLS.
+
+    The release of §5.1.2 (1 cm of ``y_b``, ``theta_b`` held at zero, Guyan shape), IM's
+    joints rigid at ``t = 0``: the case several tests take their closed loops from.
+    """
+    from mmlib import recipes, simulate
+
+    def make(a=30.0, b=60.0):
+        g = recipes.ols_gains("im", a, b, 0.0)
+        m = g.plant()
+        x0 = simulate.base_deflection_state(m, ["y_b", "theta_b"], (0.01, 0.0), rigid=g.joints)
+        return g, m, x0
+
+    return make

@@ -171,28 +171,21 @@ def test_online_retuning_settles_on_the_fixed_point_where_one_exists():
     assert_rel_close(r.final_scale, fp.scale, 5e-3, "scale")
 
 
-def _ols_im(a=30.0, b=60.0):
-    g = recipes.ols_gains("im", a, b, 0.0)
-    m = g.plant()
-    x0 = simulate.base_deflection_state(m, ["y_b", "theta_b"], (0.01, 0.0), rigid=g.joints)
-    return g, m, x0
-
-
-def test_inertial_damping_feedback_damps_the_first_mode():
+def test_inertial_damping_feedback_damps_the_first_mode(ols_im_release):
     from mmlib import methods
 
-    g, m, _ = _ols_im()
+    g, m, _ = ols_im_release(30.0, 60.0)
     k = [kappa.kappa_from_poles(methods.closed_loop_matrix(
         m, g.joints, methods.inertial_damping_feedback(m, g.joints, x)), m.M, m.K).kappa
         for x in (0.0, 0.5)]
     assert k[1] > k[0]
 
 
-def test_sharf_accelerations_apply_the_damping_wrench():
+def test_sharf_accelerations_apply_the_damping_wrench(ols_im_release):
     # reaction of the commanded accelerations on the base: -M_br q_r'' = -c v_b (M_br invertible)
     from mmlib import methods
 
-    g, m, _ = _ols_im()
+    g, m, _ = ols_im_release(30.0, 60.0)
     c = 2.0
     G = methods.sharf_feedback(m, g.joints, ["y_b", "theta_b"], c)
     r, b = m.index(g.joints), m.index(["y_b", "theta_b"])
@@ -200,10 +193,10 @@ def test_sharf_accelerations_apply_the_damping_wrench():
     np.testing.assert_allclose(-m.M[np.ix_(b, r)] @ acc_gain, -c * np.eye(2), atol=1e-10)
 
 
-def test_match_torque_meets_the_budget():
+def test_match_torque_meets_the_budget(ols_im_release):
     from mmlib import methods
 
-    g, m, x0 = _ols_im()
+    g, m, x0 = ols_im_release(30.0, 60.0)
     budget = bounds.pd_peak_torque(m, g.joints, g.P, g.D, x0, t_end=30.0)
     d = methods.match_torque(m, g.joints, lambda x: methods.sharf_feedback(
         m, g.joints, ["y_b", "theta_b"], x), x0, budget, t_end=30.0)
@@ -211,13 +204,13 @@ def test_match_torque_meets_the_budget():
     assert_rel_close(d.peak_torque, budget, 0.011, "peak torque")
 
 
-def test_inertial_damping_scaled_to_the_total_budget():
+def test_inertial_damping_scaled_to_the_total_budget(ols_im_release):
     """The reading "total" of INERTIAL_BUDGETS: the whole feedback (stiff PD included) scaled by
     one factor s so that the total peak joint torque is IM's; its excursion and rate are those
     of the same release (independent check: the response's joint rows on the same samples)."""
     from mmlib import methods
 
-    g, m, x0 = _ols_im()
+    g, m, x0 = ols_im_release(30.0, 60.0)
     budget = bounds.pd_peak_torque(m, g.joints, g.P, g.D, x0, t_end=30.0, samples=4000)
     G0 = methods.inertial_damping_feedback(m, g.joints, 0.0)   # the stiff PD alone ...
     t = np.linspace(0.0, 30.0, 4000)

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from mmlib import bounds, msd, recipes, simulate
+from mmlib import bounds, msd, simulate
 from mmlib.gains import closed_loop_matrices
 from mmlib.structures import LinearModel
 
@@ -31,15 +31,8 @@ def test_search_finds_the_appendix_b_optimum(mu):
     assert b.D[0, 0] == pytest.approx(g.c_r, rel=1e-2)
 
 
-def _ols_case(a=-165.0, b=120.0):
-    g = recipes.ols_gains("im", a, b, 0.0)
-    m = g.plant()
-    x0 = simulate.base_deflection_state(m, ["y_b", "theta_b"], (0.01, 0.0), rigid=g.joints)
-    return g, m, x0
-
-
-def test_peak_torques_are_the_exact_response():
-    g, m, x0 = _ols_case()
+def test_peak_torques_are_the_exact_response(ols_im_release):
+    g, m, x0 = ols_im_release(-165.0, 120.0)
     idx = m.index(g.joints)
     rng = np.random.default_rng(3)
     sc = np.exp(rng.uniform(-2.0, 2.0, (12, 2, 2)))
@@ -75,8 +68,8 @@ def test_peak_torque_at_coalescing_poles():
     assert got == pytest.approx(ref, rel=1e-9)
 
 
-def test_torque_limited_search_keeps_the_limit_and_beats_im():
-    g, m, x0 = _ols_case()
+def test_torque_limited_search_keeps_the_limit_and_beats_im(ols_im_release):
+    g, m, x0 = ols_im_release(-165.0, 120.0)
     budget = bounds.pd_peak_torque(m, g.joints, g.P, g.D, x0, t_end=20.0, samples=2000)
     lim = bounds.TorqueLimit(x0, 20.0, 2000, budget)
     b = bounds.damping_bound(m, g.joints, starts=[(g.P, g.D)], torque=lim,
@@ -93,8 +86,8 @@ def test_torque_limited_search_keeps_the_limit_and_beats_im():
     assert free.kappa > b.kappa_first_mode
 
 
-def test_starts_over_the_budget_are_scaled_or_dropped():
-    g, m, x0 = _ols_case()
+def test_starts_over_the_budget_are_scaled_or_dropped(ols_im_release):
+    g, m, x0 = ols_im_release(-165.0, 120.0)
     budget = bounds.pd_peak_torque(m, g.joints, g.P, g.D, x0, t_end=20.0, samples=1000)
     lim = bounds.TorqueLimit(x0, 20.0, 1000, 1e-3 * budget)  # IM's gains are over it
     b = bounds.damping_bound(m, g.joints, starts=[(g.P, g.D)], torque=lim, max_iter=3,
@@ -106,8 +99,8 @@ def test_starts_over_the_budget_are_scaled_or_dropped():
         assert pk <= 1e-3 * budget * (1 + 1e-8)
 
 
-def test_coupled_output_feedback_is_at_least_the_decentralised_start():
-    g, m, x0 = _ols_case(0.0, -90.0)
+def test_coupled_output_feedback_is_at_least_the_decentralised_start(ols_im_release):
+    g, m, x0 = ols_im_release(0.0, -90.0)
     budget = bounds.pd_peak_torque(m, g.joints, g.P, g.D, x0, t_end=20.0, samples=1000)
     lim = bounds.TorqueLimit(x0, 20.0, 1000, budget)
     dec = bounds.damping_bound(m, g.joints, starts=[(g.P, g.D)], torque=lim, max_iter=6,
@@ -121,8 +114,8 @@ def test_coupled_output_feedback_is_at_least_the_decentralised_start():
     assert pk <= budget * (1 + 1e-8)
 
 
-def test_bad_options_are_refused():
-    g, m, _ = _ols_case()
+def test_bad_options_are_refused(ols_im_release):
+    g, m, _ = ols_im_release(-165.0, 120.0)
     with pytest.raises(ValueError, match="structure"):
         bounds.damping_bound(m, g.joints, structure="full")
     with pytest.raises(ValueError, match="objective"):

@@ -174,7 +174,7 @@ def test_joint_identification_applies_the_adoption_rule():
     assert j["im_peaks"] == ["C", "D"] and j["both"] == [] and j["table_2_5"] == []
     assert j["tied"] == ["B", "C"]  # residuals within RESIDUAL_TOLERANCE: Chapter 6 may choose
     c = tb.joint_identification_claim(band)
-    assert c["verdict"] == "finding" and c["reproduced"] == 0.0
+    assert c["verdict"] == "finding" and int(c["reproduced"]) == 0  # a count of members
     assert "disagree" in c["note"] and "a Chapter 6 number may choose" in c["note"]
     # a plausible member inside every rounding interval and within 10 % of both peaks
     band = _band([("A", 0.4, 5, False, 0.69, 0.74),

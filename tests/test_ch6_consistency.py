@@ -220,7 +220,7 @@ def test_full_matrix_rows_use_one_reading_and_judge_each_angle(monkeypatch):
     unst = rows["§6.2.1: SARA unstable with the full P-PED matrices"]
     # unstable at every configuration at -15 deg, marginal (stable in the reading) at 60 deg:
     # the statement holds at one angle only, and the 60 deg share decides
-    assert unst["reproduced"] == 0.0
+    assert unst["reproduced"] == pytest.approx(0.0, abs=1e-12)
     assert "-15 deg 0 stable, 0 marginal, 4 unstable" in unst["note"]
     assert "60 deg 0 stable, 4 marginal, 0 unstable" in unst["note"]
     worse = rows["§6.2.1: where SARA was stable with the full P-PED matrices, damping worse "

@@ -8,13 +8,6 @@ from mmlib.closedloop import state_matrix
 from mmlib.testing import assert_rel_close
 
 
-def _ols(a=30.0, b=60.0):
-    g = recipes.ols_gains("im", a, b, 0.0)
-    m = g.plant()
-    x0 = simulate.base_deflection_state(m, ["y_b", "theta_b"], (0.01, 0.0), rigid=g.joints)
-    return g, m, x0
-
-
 def test_kalman_gain_of_a_double_integrator_is_the_closed_form():
     """x'' = w, y = x + v (intensities W, V): L = [sqrt(2) r, r^2], r = (W/V)^(1/4), and the
     error poles r (-1 +- i)/sqrt(2) in the left half plane."""
@@ -37,10 +30,10 @@ def test_kalman_gain_refuses_an_undetectable_system():
                               np.eye(1))
 
 
-def test_ols_observer_converges():
+def test_ols_observer_converges(ols_im_release):
     """The filter from the OLS encoders and gauges: error poles in the left half plane, and the
     estimation error of a release from x_hat = 0 decays (below 1e-6 of its start in 1 s)."""
-    g, m, x0 = _ols()
+    g, m, x0 = ols_im_release(30.0, 60.0)
     ob = observers.kalman_observer(m, g.joints)
     A = state_matrix(m.M, m.K)
     assert np.all(np.linalg.eigvals(A - ob.L @ ob.C).real < 0)
@@ -53,9 +46,9 @@ def test_ols_observer_converges():
     assert np.linalg.norm(err[1]) < 1e-6 * np.linalg.norm(err[0])
 
 
-def test_augmented_poles_are_controller_and_observer_poles():
+def test_augmented_poles_are_controller_and_observer_poles(ols_im_release):
     """Separation: the plant-plus-observer poles are those of A - B G and of A - L C."""
-    g, m, _ = _ols()
+    g, m, _ = ols_im_release(30.0, 60.0)
     ob = observers.kalman_observer(m, g.joints)
     G = methods.sharf_feedback(m, g.joints, ["y_b", "theta_b"], 1.0)
     s = np.sort_complex(np.linalg.eigvals(ob.closed_loop(G)))
@@ -65,11 +58,11 @@ def test_augmented_poles_are_controller_and_observer_poles():
     np.testing.assert_allclose(s, ref, rtol=1e-7, atol=1e-7 * np.abs(ref).max())
 
 
-def test_exact_initial_estimate_reproduces_the_ideal_release():
+def test_exact_initial_estimate_reproduces_the_ideal_release(ols_im_release):
     """Started at the true state the estimate stays exact: the plant's response, its peak joint
     torque and the matched scale equal the ideal ones (1e-7 relative: two matrix exponentials
     of different size)."""
-    g, m, x0 = _ols()
+    g, m, x0 = ols_im_release(30.0, 60.0)
     ob = observers.kalman_observer(m, g.joints, start="exact")
     G = methods.inertial_damping_feedback(m, g.joints, 0.5)
     t = np.linspace(0.0, 10.0, 2000)
@@ -87,10 +80,10 @@ def test_exact_initial_estimate_reproduces_the_ideal_release():
     assert_rel_close(dm.peak_excursion, di.peak_excursion, 1e-6, "excursion")
 
 
-def test_observer_from_zero_holds_the_torque_budget():
+def test_observer_from_zero_holds_the_torque_budget(ols_im_release):
     """The measured variant matched to a budget: the total peak joint torque -G x_hat of the
     plant-plus-observer release is the budget within the 1 % of the match."""
-    g, m, x0 = _ols()
+    g, m, x0 = ols_im_release(30.0, 60.0)
     ob = observers.kalman_observer(m, g.joints)
     G = methods.sharf_feedback(m, g.joints, ["y_b", "theta_b"], 1.0)
     t = np.linspace(0.0, 10.0, 2000)
@@ -144,13 +137,13 @@ def test_encoder_channels_and_their_quantisation():
         observers.rig_outputs(m, fractions=(0.5, 0.5))
 
 
-def test_augmented_kappa_reads_the_plant_part_of_each_pole():
+def test_augmented_kappa_reads_the_plant_part_of_each_pole(ols_im_release):
     """The controller's poles reappear in the plant-plus-observer loop with the estimate equal
     to the state, so their strain share and first-mode overlap read from the plant part equal
     those of the ideal loop (1e-6), and the augmented kappa is 2 sigma of one of its poles."""
     from mmlib import kappa
 
-    g, m, _ = _ols()
+    g, m, _ = ols_im_release(30.0, 60.0)
     ob = observers.kalman_observer(m, g.joints)
     G = methods.sharf_feedback(m, g.joints, ["y_b", "theta_b"], 1.0)
     ideal = kappa.kappa_from_poles(methods.closed_loop_matrix(m, g.joints, G), m.M, m.K)

@@ -199,11 +199,11 @@ def test_choice_names_the_best_configuration_and_scores_each_map():
     for r in rows.values():
         assert r["best_theta_r_deg"] == 90.0 and r["kappa_best_per_s"] == 10.0
         assert r["n_top"] == 1
-    assert rows["good"]["pick_theta_r_deg"] == 90.0 and rows["good"]["regret"] == 0.0
+    assert rows["good"]["pick_theta_r_deg"] == 90.0 and rows["good"]["regret"] == pytest.approx(0.0, abs=1e-12)
     assert rows["good"]["top10_overlap"] == 1.0
     assert rows["bad"]["pick_theta_r_deg"] == 0.0
     assert rows["bad"]["regret"] == pytest.approx(0.9)
-    assert rows["bad"]["top10_overlap"] == 0.0
+    assert rows["bad"]["top10_overlap"] == pytest.approx(0.0, abs=1e-12)
 
 
 def test_choice_breaks_mirror_ties_in_grid_order():

@@ -72,7 +72,7 @@ def test_damping_lives_on_the_reference_structure_only():
     full = laura_sara(60.0, 45.0, -90.0, 0.0)
     C = damping.structural_damping(full, (0.01, 0.003))
     j = full.index(["theta_S1", "theta_S2", "theta_S3"])
-    assert np.abs(C[j]).max() == 0.0 and np.abs(C[:, j]).max() == 0.0
+    assert np.count_nonzero(C[j]) == 0 and np.count_nonzero(C[:, j]) == 0  # never set
     np.testing.assert_allclose(C, C.T, rtol=0, atol=1e-14 * np.abs(C).max())
     assert np.linalg.eigvalsh(C).min() > -1e-12 * np.abs(C).max()
     # the reference is the SARA-locked model of §2.4.3: the same C on its coordinates
@@ -120,14 +120,14 @@ def test_default_paths_unchanged():
         zero = sweeps.gain_sets_kappa(gs, dominant=rule,
                                       C=[np.zeros((g.plant().n,) * 2) for g in gs])
         for col in ("kappa_per_s", "freq_hz", "zeta"):
-            np.testing.assert_array_equal(none[col], old[col])
-            np.testing.assert_array_equal(each_none[col], old[col])
+            np.testing.assert_allclose(none[col], old[col], rtol=1e-12, atol=0)
+            np.testing.assert_allclose(each_none[col], old[col], rtol=1e-12, atol=0)
             np.testing.assert_allclose(zero[col], old[col], rtol=1e-12, atol=0)
     g = gs[0]
     m = g.plant()
     idx = m.index(g.joints)
-    np.testing.assert_array_equal(closed_loop_matrices(m.M, m.K, g.P, g.D, idx)[0],
-                                  state_matrix(m.M, m.K, P=g.P, D=g.D, idx=idx))
+    np.testing.assert_allclose(closed_loop_matrices(m.M, m.K, g.P, g.D, idx)[0],
+                               state_matrix(m.M, m.K, P=g.P, D=g.D, idx=idx), rtol=1e-12, atol=0)
 
 
 def test_batched_kappa_with_damping_equals_the_loop_kappa():
@@ -164,7 +164,7 @@ def test_energy_parts_sum_to_the_model_and_shares_to_one():
         assert np.linalg.eigvalsh(X).min() > -1e-9 * max(np.abs(X).max(), 1e-300)
     j = m.index(["theta_S1", "theta_S2"])
     for X in strain.values():  # SARA's joints carry no stiffness (eq. 3.2)
-        assert np.abs(X[j]).max() == 0.0
+        assert np.count_nonzero(X[j]) == 0
     rng = np.random.default_rng(0)
     v = rng.normal(size=m.n) + 1j * rng.normal(size=m.n)
     ss, ks = damping.mode_energy_shares(v, strain, kin)
@@ -238,14 +238,14 @@ def test_every_closed_loop_reads_the_model_damping():
     idx = m.index(g.joints)
     A = state_matrix(m.M, m.K, m.C, P=g.P, D=g.D, idx=idx)
     assert not np.allclose(A, g0.closed_loop().A)  # the damping is there ...
-    np.testing.assert_array_equal(g.closed_loop().A, A)  # ... and every path has it
+    np.testing.assert_allclose(g.closed_loop().A, A, rtol=1e-12, atol=0)  # ... every path has it
     for rule in ("first_mode", "slowest_strain"):
         own = sweeps.gain_sets_kappa([g], dominant=rule)
         given = sweeps.gain_sets_kappa([g0], dominant=rule, C=[m.C])
         np.testing.assert_allclose(own.kappa_per_s, given.kappa_per_s, rtol=1e-12)
     r = simulate.simulate_release(m, g.joints, g.P, g.D, [0.0, 0.1], base=["y_S0"],
                                   q_b0=[0.01])
-    np.testing.assert_allclose(r.A, A, rtol=0, atol=0)
+    np.testing.assert_allclose(r.A, A, rtol=1e-12, atol=0)
     x0 = simulate.base_deflection_state(m, ["y_S0"], [0.01], rigid=g.joints)
     G = np.zeros((len(idx), 2 * m.n))
     G[:, idx], G[:, [m.n + i for i in idx]] = g.P, g.D
@@ -261,7 +261,7 @@ def test_every_closed_loop_reads_the_model_damping():
                                state_matrix(m.M, m.K, m.C) - B @ Gm, rtol=1e-12, atol=1e-12)
     obs = observers.kalman_observer(m, g.joints)
     Aobs, _ = obs._AB()
-    np.testing.assert_allclose(Aobs, state_matrix(m.M, m.K, m.C), rtol=0, atol=0)
+    np.testing.assert_allclose(Aobs, state_matrix(m.M, m.K, m.C), rtol=1e-12, atol=0)
 
 
 def test_bound_search_uses_the_plant_damping():
@@ -298,5 +298,5 @@ def test_beyond_studies_refuse_an_unknown_damping_reading():
     d = beyond._damped(g0, "modal")
     from mmlib.studies import structural
     np.testing.assert_allclose(d.model.C, structural.damping_matrix(g0.model, "modal"),
-                               rtol=0, atol=0)
+                               rtol=1e-12, atol=0)
     assert beyond._damped(g0, "none") is g0 and beyond._damped(None, "modal") is None

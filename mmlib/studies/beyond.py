@@ -185,20 +185,12 @@ def _configs(damping="none"):
     """``(system, config dict, builder(zeta) -> IM GainSet)`` for every system of the sweep
     (LAURA-SARA alone, its plants damped, for a ``damping`` other than ``"none"``)."""
     out = []
-    if _check_damping(damping):
-        for L2 in LS_LAURA2_DEG:
-            for a in _grid(LS_STEP_DEG):
-                for b in _grid(LS_STEP_DEG):
-                    out.append(("LAURA-SARA", dict(laura2_deg=L2, theta_s1_deg=a,
-                                                   theta_s2_deg=b),
-                                lambda z, L2=L2, a=a, b=b: _damped(recipes.laura_sara_gains(
-                                    "im", L2, a, b, 0.0, zeta=z, **_LS_IM), damping)))
-        return out
-    for s in VS_SYSTEMS:
+    ls_only = _check_damping(damping)
+    for s in () if ls_only else VS_SYSTEMS:
         for a in _grid(VS_STEP_DEG):
             out.append((s, dict(theta_r_deg=a),
                         lambda z, s=s, a=a: recipes.vs_gains("im", s, a, zeta=z)))
-    for a in _grid(OLS_STEP_DEG):
+    for a in () if ls_only else _grid(OLS_STEP_DEG):
         for b in _grid(OLS_STEP_DEG):
             out.append(("OLS", dict(theta_s1_deg=a, theta_s2_deg=b),
                         lambda z, a=a, b=b: recipes.ols_gains("im", a, b, 0.0, diagonal=True,
@@ -207,8 +199,8 @@ def _configs(damping="none"):
         for a in _grid(LS_STEP_DEG):
             for b in _grid(LS_STEP_DEG):
                 out.append(("LAURA-SARA", dict(laura2_deg=L2, theta_s1_deg=a, theta_s2_deg=b),
-                            lambda z, L2=L2, a=a, b=b: recipes.laura_sara_gains(
-                                "im", L2, a, b, 0.0, zeta=z, **_LS_IM)))
+                            lambda z, L2=L2, a=a, b=b: _damped(recipes.laura_sara_gains(
+                                "im", L2, a, b, 0.0, zeta=z, **_LS_IM), damping)))
     return out
 
 
@@ -225,13 +217,18 @@ def _try(build, *args, **kwargs):
 ZETA_RELEASE_PERIODS = 10.0
 
 
-def _release(system, g):
-    """Initial state of the release of ``g``'s plant: 1 cm of ``y_b`` (§5.1.2), or of ``y_S0``."""
+def _base_release(system, plant, joints):
+    """The release of §5.1.2 on ``plant``: 1 cm of ``y_b`` (``theta_b`` held), on LAURA-SARA 1 cm
+    of ``y_S0`` (``x_S0``, ``theta_S0`` held), ``joints`` rigid at ``t = 0``; every study here
+    releases from it (the csd study passes the same base and deflection)."""
     if system == "LAURA-SARA":
-        base, q0 = list(SARA_BASE), _LS_Q0
-    else:
-        base, q0 = ["y_b", "theta_b"], _Q_B0
-    return simulate.base_deflection_state(g.plant(), base, q0, rigid=g.joints)
+        return simulate.base_deflection_state(plant, list(SARA_BASE), _LS_Q0, rigid=joints)
+    return simulate.base_deflection_state(plant, ["y_b", "theta_b"], _Q_B0, rigid=joints)
+
+
+def _release(system, g):
+    """:func:`_base_release` of ``g``'s plant and joints."""
+    return _base_release(system, g.plant(), g.joints)
 
 
 @cached
@@ -500,14 +497,12 @@ def online_summary(rt: pd.DataFrame, by=None) -> pd.DataFrame:
 def _bound_cases(damping="none"):
     """``(system, cfg, im GainSet, {pped method: GainSet (diagonal)}, {full pped: GainSet})``."""
     out = []
-    if _check_damping(damping):
-        return [(s, cfg, _damped(im, damping), {k: _damped(g, damping) for k, g in pp.items()},
-                 full) for s, cfg, im, pp, full in _bound_cases() if s == "LAURA-SARA"]
-    for s in VS_SYSTEMS:
+    ls_only = _check_damping(damping)
+    for s in () if ls_only else VS_SYSTEMS:
         for a in _grid(BOUND_VS_STEP_DEG):
             out.append((s, dict(theta_r_deg=a), recipes.vs_gains("im", s, a),
                         {m: recipes.vs_gains(m, s, a) for m in ("pped_a", "pped_b")}, {}))
-    for a in _grid(BOUND_OLS_STEP_DEG):
+    for a in () if ls_only else _grid(BOUND_OLS_STEP_DEG):
         for b in _grid(BOUND_OLS_STEP_DEG):
             gs = recipes.ols_gain_sets(a, b, 0.0)
             full = recipes.ols_gain_sets(a, b, 0.0, methods=("pped_a", "pped_b"),
@@ -517,21 +512,15 @@ def _bound_cases(damping="none"):
     for L2 in BOUND_LS_LAURA2_DEG:
         for a in _grid(BOUND_LS_STEP_DEG):
             for b in _grid(BOUND_LS_STEP_DEG):
-                im = _try(recipes.laura_sara_gains, "im", L2, a, b, 0.0, **_LS_IM)
+                im = _damped(_try(recipes.laura_sara_gains, "im", L2, a, b, 0.0, **_LS_IM),
+                             damping)
                 if im is None:
                     continue
-                pp = recipes.laura_sara_gains("pped", L2, a, b, 0.0, diagonal=True)
+                pp = _damped(recipes.laura_sara_gains("pped", L2, a, b, 0.0, diagonal=True),
+                             damping)
                 out.append(("LAURA-SARA", dict(laura2_deg=L2, theta_s1_deg=a, theta_s2_deg=b),
                             im, {"pped": pp}, {}))
     return out
-
-
-def _bound_release(system, plant, joints):
-    """The release of §5.1.2 on ``plant`` (the csd study's: 1 cm of the base; LAURA-SARA's
-    along y of the SARA base), the searched joints rigid at ``t = 0``."""
-    if system == "LAURA-SARA":
-        return simulate.base_deflection_state(plant, list(SARA_BASE), _LS_Q0, rigid=joints)
-    return simulate.base_deflection_state(plant, ["y_b", "theta_b"], _Q_B0, rigid=joints)
 
 
 def _bound_over(groups, structure="decentralised"):
@@ -556,7 +545,7 @@ def _bound_over(groups, structure="decentralised"):
 def _torque_ratio(system, gs, budget, t_end):
     """Peak torque of ``gs`` after its release over ``budget`` (same samples); NaN unstable."""
     m = gs.plant()
-    x0 = _bound_release(system, m, gs.joints)
+    x0 = _base_release(system, m, gs.joints)
     pk = bounds.pd_peak_torque(m, gs.joints, gs.P, gs.D, x0, t_end=t_end, samples=CSD_SAMPLES)
     return pk / budget if np.isfinite(pk) else np.nan
 
@@ -588,7 +577,7 @@ def bound_results(damping: str = "none") -> pd.DataFrame:
     for c, (system, cfg, im, pp, full) in enumerate(cases):
         m = im.plant()
         t_end = 10.0 / max(float(k_im.freq_hz.iloc[c]), 1e-3)
-        x0 = _bound_release(system, m, im.joints)
+        x0 = _base_release(system, m, im.joints)
         budget = bounds.pd_peak_torque(m, im.joints, im.P, im.D, x0, t_end=t_end,
                                        samples=CSD_SAMPLES)
         lim = bounds.TorqueLimit(x0, t_end, CSD_SAMPLES, budget)
@@ -602,7 +591,7 @@ def bound_results(damping: str = "none") -> pd.DataFrame:
                       lim)]
         else:
             search = system in BOUND_SEARCH_PPED_PLANT
-            limp = bounds.TorqueLimit(_bound_release(system, mp, g0.joints), t_end, CSD_SAMPLES,
+            limp = bounds.TorqueLimit(_base_release(system, mp, g0.joints), t_end, CSD_SAMPLES,
                                       budget)
             items = [((tuple(m.names), tuple(im.joints), True), m, [(im.P, im.D)], lim),
                      ((tuple(mp.names), tuple(g0.joints), search), mp, pp_starts, limp)]
@@ -793,17 +782,15 @@ def _choice_ls(damping, rows):
 
 def _csd_cases(damping="none"):
     out = []
-    if _check_damping(damping):
-        return [(s, cfg, _damped(im, damping), base, q0)
-                for s, cfg, im, base, q0 in _csd_cases() if s == "LAURA-SARA"]
-    for a in _grid(CSD_OLS_STEP_DEG):
+    for a in () if _check_damping(damping) else _grid(CSD_OLS_STEP_DEG):
         for b in _grid(CSD_OLS_STEP_DEG):
             out.append(("OLS", dict(theta_s1_deg=a, theta_s2_deg=b),
                         recipes.ols_gains("im", a, b, 0.0), ["y_b", "theta_b"], _Q_B0))
     for L2 in LS_LAURA2_DEG:
         for a in _grid(CSD_LS_STEP_DEG):
             for b in _grid(CSD_LS_STEP_DEG):
-                im = _try(recipes.laura_sara_gains, "im", L2, a, b, 0.0, **_LS_IM)
+                im = _damped(_try(recipes.laura_sara_gains, "im", L2, a, b, 0.0, **_LS_IM),
+                             damping)
                 if im is not None:
                     out.append(("LAURA-SARA", dict(laura2_deg=L2, theta_s1_deg=a,
                                                    theta_s2_deg=b), im, list(SARA_BASE), _LS_Q0))
