@@ -6,6 +6,8 @@ Each test takes seconds: no whole-study builds (the ``calibration_band`` table i
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pandas as pd
 import pytest
@@ -20,10 +22,12 @@ def test_family_keeps_the_alternatives_by_reference_and_the_adopted_set():
     for label, fields in calibrate.ALTERNATIVES.items():
         assert calibrate.FAMILY[label].fields is fields
         assert calibrate.FAMILY[label].family == "alternatives"
-    assert calibrate.ALTERNATIVES[calibrate.ADOPTED] == calibrate.FITTED
+    assert calibrate.ALTERNATIVES[calibrate.PREVIOUS_ADOPTED] == calibrate.FITTED_DISTAL
+    assert calibrate.FAMILY[calibrate.ADOPTED].fields == calibrate.FITTED
+    assert calibrate.FAMILY[calibrate.ADOPTED].family == "wider"
     wider = [m for m in calibrate.FAMILY.values() if m.family == "wider"]
     assert len(wider) >= 8
-    n_adopted = len(calibrate.ALTERNATIVES[calibrate.ADOPTED])
+    n_adopted = len(calibrate.FITTED)
     for m in calibrate.FAMILY.values():
         assert len(m.fields) <= n_adopted  # no more free parameters than the adopted set
         assert m.reading and "§" in m.reading  # a physical reading citing the thesis
@@ -63,21 +67,40 @@ def test_plausible_ranges_follow_their_stated_reasoning():
         assert calibrate.FREE_PARAMETERS[f].plausible == (lo, hi)
 
 
-def test_adopted_member_matches_stored_fit_and_is_flagged_out_of_range():
+def test_adopted_member_matches_stored_fit_and_is_plausible():
     stored = calibrate.stored_fit()
     mf = calibrate.assess_member(calibrate.ADOPTED, stored)
     np.testing.assert_allclose(mf.fit.residuals, stored.residuals, rtol=0, atol=1e-12)
-    # the member's truth model (TruthParameters() with the fitted values) has the stored
+    # the member's truth model (the wider base with the fitted values) has the stored
     # calibration's frequencies: they differ only in the air-bearing drag
     again = calibrate.stored_fit(mf.params)
     np.testing.assert_allclose(again.residuals, stored.residuals, rtol=0,
                                atol=calibrate.RESIDUAL_TOLERANCE / 100)
+    assert mf.in_range == {f: True for f in calibrate.FITTED}
+    assert mf.plausible
+    assert mf.n_within == int(calibrate.within_rounding(stored.truth_hz).sum())
+    for f in ("k_coupler_shoulder", "k_coupler_elbow_out"):
+        assert CALIBRATED[f] > calibrate.K_COUPLER_PLAUSIBLE_MIN
+
+
+# the calibration of test beds 1.1-1.3 (truth.CALIBRATED's comment): distal couplers
+PREVIOUS_VALUES = dict(k_coupler_elbow_in=495.919, k_coupler_sara=549.037,
+                       sara0_cg_lateral=-0.0379659, sara_arm_cg_shift=-0.0149266)
+
+
+def test_previous_calibration_fits_table_2_5_better_but_is_out_of_range():
+    tp = replace(TruthParameters(), **PREVIOUS_VALUES)
+    prev = calibrate.stored_fit(tp)
+    mf = calibrate.assess_member(calibrate.PREVIOUS_ADOPTED, replace(prev, values=PREVIOUS_VALUES))
     # couplers of about 500 Nm/rad: an extra flexible length of about 0.15 m per link
     assert mf.in_range == {"k_coupler_elbow_in": False, "k_coupler_sara": False,
                            "sara0_cg_lateral": True, "sara_arm_cg_shift": True}
     assert not mf.plausible
-    assert mf.n_within == int(calibrate.within_rounding(stored.truth_hz).sum())
-    assert CALIBRATED["k_coupler_sara"] < calibrate.K_COUPLER_PLAUSIBLE_MIN
+    # the adoption rule traded Table 2.5 evidence for plausibility: the rms residual rose
+    # (0.45 % -> 0.67 %) and one average fewer lies within its rounding interval
+    adopted = calibrate.stored_fit()
+    assert prev.rms < adopted.rms < 0.01
+    assert mf.n_within == int(calibrate.within_rounding(adopted.truth_hz).sum()) + 1
 
 
 # -- residuals against the rounding intervals --------------------------------------------------

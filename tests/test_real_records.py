@@ -9,6 +9,7 @@ import gzip
 import io
 import json
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -356,12 +357,19 @@ def test_tables_with_a_corrupted_record_no_traceback(tmp_path):
 def test_fit_impact_modes_and_band(capsys):
     code, out, err = _run(capsys, "fit-impact", IMPACT, "--modes", "1", "--band", "2", "4",
                           "--json", "--gauges", "S1")
-    assert code == 1 and "not 'ok'" in err  # one mode of two explains 80 %: flagged, exit 1
+    assert code == 1 and "not 'ok'" in err  # one mode of two: a poor fit, flagged, exit 1
     (row,) = json.loads(out)
-    # the second mode of configuration IV (Table 2.5: 2.82 Hz) found alone in 2-4 Hz, and the
-    # first (0.52 Hz), left out, named in the flag
-    assert row["mode1_hz"] == pytest.approx(2.82, abs=0.02) and "mode2_hz" not in row
-    assert "poor fit: r2 0.8" in row["flag"] and "residual peak at 0.51" in row["flag"]
+    # the second mode of configuration IV found alone in 2-4 Hz (the truth model's, 2.84 Hz,
+    # calibrated to Table 2.5's 2.82 Hz within 0.9 %), and the first (0.52 Hz), left out,
+    # named in the flag
+    from mmlib.testbed import calibrate
+
+    truth_hz = calibrate.stored_fit().truth_hz[3, 1]  # IV mode 2, SARA locked, undamped
+    assert row["mode1_hz"] == pytest.approx(truth_hz, abs=0.02) and "mode2_hz" not in row
+    from mmlib.fitting import R2_MIN
+
+    r2 = float(re.search(r"poor fit: r2 ([0-9.]+)", row["flag"]).group(1))
+    assert r2 < R2_MIN and "residual peak at 0.51" in row["flag"]
     code, out, _ = _run(capsys, "fit-impact", IMPACT, "--modes", "1", "--band", "2", "4",
                         "--json", "--gauges", "S1", "--accept-poor")
     assert code == 0 and json.loads(out)[0]["ok"] is False

@@ -155,6 +155,23 @@ def test_every_series_is_sampled():
     want = {(s.kind, s.series, s.method, s.theta_L2) for s in all_specs()}
     assert got == want
     assert sum(s.kind == "impact" for s in specs) == 4
+    # the special series and the saturated grid P-PED records are sampled whole
+    ids = {s.record_id for s in specs}
+    special = [s for s in all_specs() if s.series == "special"]
+    assert special and all(s.record_id in ids for s in special)
+    sat = [r for r in DATA_RAW.glob("deployment/deploy_*_pped_S1*.csv.gz")
+           if compare.regime(data.read_record(r, verify=False)) == "saturated"]
+    assert sat and all(r.name[:-len(".csv.gz")] in ids for r in sat)
+
+
+@pytest.mark.parametrize("size", [1, 5, 6, 8, 9, 38, 39, 64])
+@pytest.mark.parametrize("n", [1, 3, 8, 52])
+def test_spread_picks_distinct_members_in_order(size, n):
+    g = list(range(size))
+    got = sensitivity._spread(g, n)
+    assert len(got) == min(n, size) and len(set(got)) == len(got) and got == sorted(got)
+    if n >= size:
+        assert got == g
 
 
 def test_perturbation_rejects_nonsense():

@@ -68,7 +68,7 @@ def table_2_5_claims() -> list[dict]:
     t = impact_fit_table()
     avg = t[t.gauge == "avg"].set_index("config")
     synth = ("records from the virtual test bed, whose truth model (couplers, SARA mass model) "
-             "was calibrated to these Table 2.5 averages (residuals below 1 %): agreement is "
+             "was calibrated to these Table 2.5 averages (residuals within 1.1 %): agreement is "
              "expected by construction and checks the fit, not the thesis; printed to 0.01 Hz")
     out = []
     for cfg in thesis.IMPACT_CONFIGS:

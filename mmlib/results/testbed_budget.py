@@ -335,8 +335,8 @@ def testbed_claims() -> list[dict]:
             "linearly unstable diagonal P-PED loops in the bounded limit cycles of the records"))
     band = calibration_band()
     adopted = band[band.adopted].iloc[0]
-    # the members of ALTERNATIVES, as before issue 25 widened the band
-    alternatives = band[band.family == "alternatives"]
+    # the members of ALTERNATIVES, as before issue 25 widened the band, and the adopted set
+    alternatives = band[(band.family == "alternatives") | band.adopted.astype(bool)]
     comparable = alternatives[alternatives.table_2_5_max_pct <= 2.0]
     for tag, a in (("m15", -15.0), ("60", 60.0)):
         col = f"im_peak_{tag}_per_s"
@@ -349,8 +349,8 @@ def testbed_claims() -> list[dict]:
             f"adopted {adopted[col]:.2f}; Table 2.5 "
             + ("pins the Chapter 6 kappa down" if hi / lo <= 1.1 else
                "cannot tell apart calibrations that predict different Chapter 6 kappa")
-            + "; the adopted set is chosen on the Chapter 2 residuals and §2.4.4's suspects, "
-            "never on kappa",
+            + "; the adopted set is chosen on the Chapter 2 residuals, §2.4.4's suspects and "
+            "the plausibility of the fitted values (joint identification), never on kappa",
             why="'determined by Chapter 2' read as a spread of at most 10 %"))
     out.append(joint_identification_claim(band))
     return out
@@ -406,7 +406,9 @@ def joint_identification_claim(band: pd.DataFrame) -> dict:
     angles, by a member whose fitted quantities all lie in their plausible ranges
     (:data:`mmlib.testbed.calibrate.FREE_PARAMETERS`).  The adoption rule: Chapter 2
     evidence and plausibility first; a Chapter 6 number may only choose among members that
-    Chapter 2 cannot tell apart.  A finding; the adopted calibration is not changed here.
+    Chapter 2 cannot tell apart.  A finding; test bed 1.4 adopted the rule's choice
+    (:data:`mmlib.testbed.calibrate.ADOPTED`), so the note says whether it still is the
+    adopted set.
     """
     j = joint_identification(band)
     lab = thesis.CH6_IM_KAPPA
@@ -444,9 +446,9 @@ def joint_identification_claim(band: pd.DataFrame) -> dict:
             + ("; ".join(brief(n) for n in j["plausible"]) or "none")
             + f". Adopted ({brief(adopted)}). Adoption rule, Chapter 2 and plausibility first: "
             + (f"{choice}" if choice else "no plausible member")
-            + ("" if choice in (None, adopted) else
-               " would be chosen, not the adopted set (not adopted here: a test-bed "
-               "version of its own; its Chapter 6 IM peaks differ from the adopted ones by "
+            + (" (the adopted set)" if choice == adopted else "" if choice is None else
+               " would be chosen, not the adopted set (its Chapter 6 IM peaks differ from the "
+               "adopted ones by "
                + " / ".join(f"{row.loc[choice, f'im_peak_{t}_per_s'] / row.loc[adopted, f'im_peak_{t}_per_s'] - 1:+.0%}"
                             for t in tags.values()) + ")")
             + "; other plausible members Table 2.5 cannot tell apart from it (every residual "

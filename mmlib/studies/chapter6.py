@@ -146,9 +146,9 @@ def design_pped_kappa(tL2: float, s1: float, s2: float) -> tuple[float, float]:
 
 #: Stiff PD reference of the ``stiff`` reading: the deployment phase's gains of §6.1,
 #: ``P_i = J_i w^2``, ``D_i = 2 zeta J_i w`` with ``J_i`` the diagonal of ``M_rr``; the
-#: same numbers as :class:`mmlib.testbed.experiments.StiffPD` (5 Hz, 0.05, the hold with a
-#: 6 dB gain margin in the discrete loop; a test checks).
-STIFF_REFERENCE = (5.0, 0.05)
+#: same numbers as :class:`mmlib.testbed.experiments.StiffPD` (5 Hz, 0.06, the hold with a
+#: 6 dB gain margin in the discrete loop of test bed 1.4; a test checks).
+STIFF_REFERENCE = (5.0, 0.06)
 
 
 #: Roots of eq. 3.37 read (see :func:`mmlib.gains.im_gains_diagonal`).

@@ -3,21 +3,19 @@
 Two steps, each an explicit fit of named physical parameters:
 
 1. **Coupler compliance and SARA mass model against Table 2.5**
-   (:func:`fit_table_2_5`).  Four parameters, two for each suspect of §2.4.4:
-   the rotational stiffness of the distal coupler of each link (link 1 at
-   the LAURA2 input, link 2 at the SARA base; "the cantilevered link
-   assumption is suspect"), fitted in ``log k``, and two centre-of-mass
-   offsets of the SARA mass model ("a problem with the SARA mass model"),
-   fitted linearly within :data:`OFFSET_BOUNDS`: ``sara0_cg_lateral``, the
-   sideways offset of the SARA base's centre of mass from the link-2 axis,
-   and ``sara_arm_cg_shift``, a common shift of the SARA1-SARA3 centres of
-   mass along the arm.  Non-linear least squares
+   (:func:`fit_member` of :data:`ADOPTED`, test bed 1.4).  Four parameters, two for each
+   suspect of §2.4.4: the rotational stiffness of the root coupler of each cantilevered
+   link (link 1 at the LAURA1 output, link 2 at the LAURA2 output; "the cantilevered link
+   assumption is suspect"), fitted in ``log k``, and two centre-of-mass offsets of the SARA
+   mass model ("a problem with the SARA mass model"), fitted linearly within
+   :data:`OFFSET_BOUNDS`: ``sara0_cg_lateral``, the sideways offset of the SARA base's
+   centre of mass from the link-2 axis, and ``sara_arm_cg_shift``, a common shift of the
+   SARA1-SARA3 centres of mass along the arm.  Non-linear least squares
    (:func:`scipy.optimize.least_squares`) minimises the relative residuals
-   ``f_truth / f_meas - 1`` of the first two undamped frequencies in
-   configurations I-IV (8 residuals) against the "avg" rows of Table 2.5.
-   The truth model is evaluated as in §2.4.3: SARA locked, LAURA gains
-   8000 / 4000 Nm/rad as springs (eq. 2.3).  The fit is started from several
-   points (both signs of each offset) and the best is kept.
+   ``f_truth / f_meas - 1`` of the first two undamped frequencies in configurations I-IV
+   (8 residuals) against the "avg" rows of Table 2.5.  The truth model is evaluated as in
+   §2.4.3: SARA locked, LAURA gains 8000 / 4000 Nm/rad as springs (eq. 2.3).  The fit is
+   started from several points (:meth:`FreeParameter.start_values`) and the best is kept.
 2. **Air-bearing drag against the structural damping of §6.2.**  The
    viscous drag ``c_air_bearing`` of each air bearing (one under the LAURA
    elbow, two SARA pads, §2.2.3) is the root of
@@ -32,44 +30,45 @@ Two steps, each an explicit fit of named physical parameters:
    against §2.4.2; the ground-referenced drag of the air films damps the
    low, large-motion first mode most, as observed.
 
-Why these parameters (:data:`ALTERNATIVES` compares the sets; notebook
-T-Virtual-Test-Bed shows the table).  The couplers alone (the first
-calibration of the test bed) leave 1.9 % (IV mode 1) and 1.7 % (III mode 2);
-the proximal couplers fit to rigid.  With SARA locked, turning the shoulder
-by 180 deg (I/III -> II/IV) only reverses the arm's first moment about the
-shoulder axis, so the arm shift is the mass-model error that separates I/III
-from II/IV; alone with the couplers it leaves 1.55 %.  The residual pattern
-that remains separates theta_L2 = 0 from 45 deg, which §2.4.4 reads as "problems
-with the LAURA model"; but with the elbow straight the locked manipulator is
-mirror-symmetric about link 2, so any sideways offset acts there only at
-second order and at first order once the elbow is bent.  The SARA base
-carries the flotation arm whose two air pads form a tripod with the LAURA
-elbow bearing (§2.2.3), while Table 2.4 gives one distance ``r_cg`` per body.
-With both offsets the largest residual is 0.79 % (rms 0.45 %).  The Table 2.5
-rounding intervals (:func:`rounding_intervals`) are +-1.0-1.2 % for the first
-modes and only +-0.1-0.2 % for the second.
+Why these parameters (:data:`FAMILY` compares the placements; notebook T-Virtual-Test-Bed
+shows the table).  The couplers alone leave 1.9 % (IV mode 1) and 1.7 % (III mode 2).  With
+SARA locked, turning the shoulder by 180 deg (I/III -> II/IV) only reverses the arm's first
+moment about the shoulder axis, so the arm shift is the mass-model error that separates I/III
+from II/IV.  The residual pattern that remains separates theta_L2 = 0 from 45 deg, which
+§2.4.4 reads as "problems with the LAURA model"; but with the elbow straight the locked
+manipulator is mirror-symmetric about link 2, so any sideways offset acts there only at
+second order and at first order once the elbow is bent.  The SARA base carries the
+flotation arm whose two air pads form a tripod with the LAURA elbow bearing (§2.2.3), while
+Table 2.4 gives one distance ``r_cg`` per body.
 
-**The wider family (issue 25).**  Every set of :data:`ALTERNATIVES` places compliance in
-a coupler between link 2 and the SARA base, between the damper and the structure it damps.
-:data:`FAMILY` holds those sets by reference and adds other placements that §2.4.4 leaves open
-("unmodelled compliance in many bodies"): couplers at the link roots only or at every
-harmonic-drive coupler, the gearbox stiffness ``k_g`` of [26] (§2.3.1), the links' modulus or
-thickness (§2.1), SARA's lock stiffness (§2.4.1), the SARA mass corrections alone, and
-combinations with at most four free quantities.  Each quantity of :data:`FREE_PARAMETERS` has a
-fit box and, inside it, a *plausible range* whose reasoning its entry states;
-:func:`fit_member` fits a member within the box, so that a best fit outside the plausible range
-shows as such (:class:`MemberFit`: residuals, plausibility, the averages inside their
-:func:`rounding_intervals`).  ``calibration_band`` (:mod:`mmlib.testbed.budget`) adds the Chapter
-6 numbers each implies.  The adopted set stays :data:`ADOPTED`; nothing here changes
-:data:`~mmlib.testbed.truth.CALIBRATED`.
+**Which couplers (issue 25).**  Test beds 1.1-1.3 put the compliance in the *distal*
+couplers (link 1 at the LAURA2 input, link 2 at the SARA base; :data:`PREVIOUS_ADOPTED`,
+:data:`ALTERNATIVES`): the best Table 2.5 fit (rms 0.45 %, largest 0.78 %), but with
+couplers of about 500 Nm/rad, an extra flexible length of about 0.15 m per link, and the
+link-2-to-SARA spring sits exactly between the damper and the structure it damps.
+:data:`FAMILY` adds the other placements §2.4.4 leaves open ("unmodelled compliance in many
+bodies"): couplers at the link roots only or at every harmonic-drive coupler, the gearbox
+stiffness ``k_g`` of [26] (§2.3.1), the links' modulus or thickness (§2.1), SARA's lock
+stiffness (§2.4.1), the SARA mass corrections alone, and combinations with at most four free
+quantities.  Each quantity of :data:`FREE_PARAMETERS` has a fit box and, inside it, a
+*plausible range* whose reasoning its entry states; :func:`fit_member` fits a member within
+the box, so that a best fit outside the plausible range shows as such (:class:`MemberFit`:
+residuals, plausibility, the averages inside their :func:`rounding_intervals`).
+``calibration_band`` (:mod:`mmlib.testbed.budget`) adds the Chapter 6 numbers each implies.
+The adoption rule (Chapter 2 evidence and plausibility first) picks :data:`ADOPTED`, the
+link-root couplers with both SARA offsets: the only member whose fitted quantities are all
+plausible (rms 0.67 %, largest 1.07 %), its shoulder coupler 4 % stiffer than
+:data:`K_COUPLER_PLAUSIBLE_MIN`.  The Table 2.5 rounding intervals (:func:`rounding_intervals`)
+are +-1.0-1.2 % for the first modes and only +-0.1-0.2 % for the second.
 
 The printed values are copied into :data:`mmlib.testbed.truth.CALIBRATED`;
 ``tests/test_testbed.py`` re-runs the fit and checks that it reaches the same objective
 and Table 2.5 residuals (within :data:`RESIDUAL_TOLERANCE`) with parameters inside
 their :func:`identifiability_band`: the objective is flat along some directions, and
-a re-fit on another machine stops elsewhere in that valley (measured on an AMD EPYC:
-``k_coupler_sara`` 545.6 against the stored 549.0 Nm/rad, the rms residual the same to
-5e-7).  :func:`stored_fit` gives the stored calibration's residuals without a fit.
+a re-fit on another machine may stop elsewhere in that valley (measured on an AMD EPYC for
+the calibration of test bed 1.3: ``k_coupler_sara`` 545.6 against the stored 549.0 Nm/rad,
+the rms residual the same to 5e-7).  :func:`stored_fit` gives the stored calibration's
+residuals without a fit.
 
 References
 ----------
@@ -92,7 +91,8 @@ from .truth import CALIBRATED, COUPLERS, TruthParameters, truth_frequencies, tru
 __all__ = ["FrequencyFit", "fit_table_2_5", "kappa_locked", "fit_air_bearing_drag",
            "frequency_table", "main", "FITTED", "FITTED_COUPLERS", "OFFSET_BOUNDS",
            "KAPPA_STRUCTURAL", "MEASURED_HZ", "TABLE_2_5_GAUGES_HZ", "rounding_intervals",
-           "ALTERNATIVES", "ADOPTED", "fit_alternatives", "stored_fit", "RESIDUAL_TOLERANCE",
+           "ALTERNATIVES", "ADOPTED", "PREVIOUS_ADOPTED", "FITTED_DISTAL", "fit_alternatives",
+           "stored_fit", "RESIDUAL_TOLERANCE",
            "identifiability_band", "parameter_moves", "FreeParameter", "FREE_PARAMETERS",
            "FamilyMember", "FAMILY", "MemberFit", "fit_member", "fit_family", "assess_member",
            "member_params", "apply_values", "wider_base", "within_rounding",
@@ -140,14 +140,20 @@ def frequency_table(params: TruthParameters | None = None) -> np.ndarray:
     return _freqs(params if params is not None else TruthParameters.calibrated())
 
 
-#: Parameters fitted by default (step 1): the distal coupler of each link
-#: (§2.4.4 "the cantilevered link assumption is suspect") and the two SARA
-#: mass-model corrections (§2.4.4 "a problem with the SARA mass model").  A fit
-#: of all four couplers drives the two proximal ones to rigid (> 5e5 Nm/rad)
-#: without improving the residuals; see notebook T-Virtual-Test-Bed.
-FITTED = ("k_coupler_elbow_in", "k_coupler_sara", "sara0_cg_lateral", "sara_arm_cg_shift")
-#: The two couplers alone (the first calibration of the test bed, max residual 1.9 %).
-FITTED_COUPLERS = FITTED[:2]
+#: Parameters of the adopted calibration (step 1, test bed 1.4): the root coupler of each
+#: cantilevered link (§2.3.1 "modelled as cantilevered beams", §2.4.4 "the cantilevered
+#: link assumption is suspect": link 1 at the LAURA1 output, link 2 at the LAURA2 output) and
+#: the two SARA mass-model corrections (§2.4.4 "a problem with the SARA mass model"); the
+#: :data:`FAMILY` member :data:`ADOPTED`, chosen by the adoption rule (Chapter 2 evidence
+#: and plausibility; :func:`mmlib.results.testbed_budget.joint_identification`).
+FITTED = ("k_coupler_shoulder", "k_coupler_elbow_out", "sara0_cg_lateral", "sara_arm_cg_shift")
+#: The distal couplers of each link (link 1 at the LAURA2 input, link 2 at the SARA base)
+#: with both SARA corrections: the calibration of test beds 1.1-1.3 (:data:`PREVIOUS_ADOPTED`).
+#: A fit of all four couplers drives the two proximal ones to rigid (> 5e5 Nm/rad) from
+#: its starting point without improving the residuals; see notebook T-Virtual-Test-Bed.
+FITTED_DISTAL = ("k_coupler_elbow_in", "k_coupler_sara", "sara0_cg_lateral", "sara_arm_cg_shift")
+#: The two distal couplers alone (the first calibration of the test bed, max residual 1.9 %).
+FITTED_COUPLERS = FITTED_DISTAL[:2]
 #: Bounds of the fitted centre-of-mass offsets (m).  ``sara0_cg_lateral``:
 #: +-8 cm, inside the footprint of the SARA base and its flotation arm (§2.2.3);
 #: ``sara_arm_cg_shift``: +-3 cm, about 20 % of the 0.157 m centre-of-mass
@@ -377,16 +383,26 @@ def fit_air_bearing_drag(base: TruthParameters | None = None, *,
     return float(brentq(g, 1e-4, 1e2, xtol=1e-9, rtol=1e-12))
 
 
-#: Label of the adopted parameter set in :data:`ALTERNATIVES` (its fields are :data:`FITTED`).
-ADOPTED = "distal couplers + both SARA offsets"
-#: Parameter sets compared in notebook T-Virtual-Test-Bed and by :func:`main`
-#: (label -> fields).
+#: Label of the adopted calibration, a wider member of :data:`FAMILY` (its fields are
+#: :data:`FITTED`; fitted by :func:`fit_member`).  Test bed 1.4 adopted it by the adoption
+#: rule of issue 25: among the members whose fitted quantities are all plausible
+#: (:data:`FREE_PARAMETERS`), the most Table 2.5 averages within rounding, then the smallest
+#: rms residual.  It replaced :data:`PREVIOUS_ADOPTED`, whose link-2-to-SARA coupler of
+#: 549 Nm/rad is more compliant than :data:`K_COUPLER_PLAUSIBLE_MIN` allows.
+ADOPTED = "link-root couplers + SARA offsets"
+#: Label of the calibration of test beds 1.1-1.3 in :data:`ALTERNATIVES` (fields
+#: :data:`FITTED_DISTAL`): the best Table 2.5 fit of the family (rms 0.45 %) but with both
+#: distal couplers below the plausible stiffness.
+PREVIOUS_ADOPTED = "distal couplers + both SARA offsets"
+#: Parameter sets with compliance in the distal couplers, compared in notebook
+#: T-Virtual-Test-Bed and by :func:`main` (label -> fields), fitted from ``TruthParameters()``
+#: by :func:`fit_table_2_5`.
 ALTERNATIVES = {
     "distal couplers": FITTED_COUPLERS,
     "all four couplers": COUPLERS,
     "distal couplers + SARA arm shift": FITTED_COUPLERS + ("sara_arm_cg_shift",),
     "distal couplers + SARA base lateral": FITTED_COUPLERS + ("sara0_cg_lateral",),
-    ADOPTED: FITTED,
+    PREVIOUS_ADOPTED: FITTED_DISTAL,
 }
 
 
@@ -402,7 +418,8 @@ def fit_alternatives(base: TruthParameters | None = None) -> dict:
     Returns
     -------
     dict
-        Label -> :class:`FrequencyFit`; ``[ADOPTED]`` is the calibration.
+        Label -> :class:`FrequencyFit`; ``[PREVIOUS_ADOPTED]`` is the calibration of test
+        beds 1.1-1.3 (the adopted one is :data:`ADOPTED`, :func:`fit_member`).
     """
     base = base if base is not None else TruthParameters()
     return {label: fit_table_2_5(base, which=which) for label, which in ALTERNATIVES.items()}
@@ -789,13 +806,13 @@ def fit_family(labels=None) -> dict:
 
 def main() -> int:
     """Run both steps and print the values for :data:`CALIBRATED`."""
-    start = TruthParameters()
     print("step 1: least squares against Table 2.5 (8 relative residuals)")
-    print("  alternatives: fields -> rms / max residual (%)")
-    fits = fit_alternatives(start)
-    for label, alt in fits.items():
+    print("  distal-coupler alternatives (test beds 1.1-1.3): fields -> rms / max residual (%)")
+    for label, alt in fit_alternatives(TruthParameters()).items():
         print(f"    {label}: rms {100 * alt.rms:.2f}, max {100 * alt.max_abs:.2f}")
-    fit = fits[ADOPTED]
+    mf = fit_member(ADOPTED)
+    fit = mf.fit
+    print(f"  adopted: {ADOPTED} (plausible: {mf.plausible})")
     for k, v in fit.values.items():
         print(f"  {k} = {v:.6g}")
     print("  config mode measured truth design residual_pct")
@@ -804,7 +821,7 @@ def main() -> int:
             print(f"  {c:>4} {m + 1} {fit.measured_hz[i, m]:.2f} {fit.truth_hz[i, m]:.4f} "
                   f"{fit.design_hz[i, m]:.4f} {100 * fit.residuals[i, m]:+.2f}")
     print(f"  rms {100 * fit.rms:.2f} %, max {100 * fit.max_abs:.2f} %")
-    tp = replace(start, **fit.values)
+    tp = mf.params
     c = fit_air_bearing_drag(tp)
     print(f"step 2: c_air_bearing = {c:.6g} N s/m (mean kappa_1 = {KAPPA_STRUCTURAL} 1/s)")
     tp = replace(tp, c_air_bearing=c)

@@ -123,28 +123,27 @@ def regime(rec: data_mod.Record) -> str:
 #: against +-1.36 Nm), so it is not checked there; κ and the sidecar still are.
 TOLERANCES: dict[str, dict[str, float]] = {
     "impact": {
-        "S1_microstrain": 1, "S2_microstrain": 0.8, "S3_microstrain": 0.7,
-        "S4_microstrain": 2, "theta_L1_deg": 0.006, "theta_L2_deg": 0.006,
-        "tau_L1_Nm": 0.8, "tau_L2_Nm": 0.4, "mode1_hz": 7e-05, "zeta1": 0.0002,
-        "mode2_hz": 0.0004, "zeta2": 3e-05,
+        "S1_microstrain": 2, "S2_microstrain": 0.8, "S3_microstrain": 1, "S4_microstrain": 2,
+        "theta_L1_deg": 0.006, "theta_L2_deg": 0.006, "tau_L1_Nm": 0.8, "tau_L2_Nm": 0.4,
+        "mode1_hz": 0.0002, "zeta1": 8e-05, "mode2_hz": 0.0002, "zeta2": 3e-05,
     },
     "linear": {
-        "S1_microstrain": 30, "S2_microstrain": 30, "S3_microstrain": 70,
-        "S4_microstrain": 30, "theta_S1_deg": 0.7, "theta_S2_deg": 0.8, "theta_S3_deg": 2,
-        "theta_L1_deg": 0.02, "theta_L2_deg": 0.02, "tau_S1_Nm": 3, "tau_S2_Nm": 4,
-        "tau_S3_Nm": 0.03, "tau_L1_Nm": 3, "tau_L2_Nm": 2, "kappa_se": 4,
+        "S1_microstrain": 30, "S2_microstrain": 50, "S3_microstrain": 50, "S4_microstrain": 50,
+        "theta_S1_deg": 0.7, "theta_S2_deg": 1, "theta_S3_deg": 2, "theta_L1_deg": 0.02,
+        "theta_L2_deg": 0.02, "tau_S1_Nm": 3, "tau_S2_Nm": 4, "tau_S3_Nm": 0.03,
+        "tau_L1_Nm": 3, "tau_L2_Nm": 2, "kappa_se": 8,
     },
     "saturated": {
-        "S1_microstrain": 300, "S2_microstrain": 300, "S3_microstrain": 600,
-        "S4_microstrain": 200, "theta_S1_deg": 4, "theta_S2_deg": 4, "theta_S3_deg": 6,
-        "theta_L1_deg": 0.1, "theta_L2_deg": 0.2, "tau_S1_Nm": 9, "tau_S2_Nm": 6,
-        "tau_S3_Nm": 0.03, "tau_L1_Nm": 20, "tau_L2_Nm": 10, "kappa_se": 20,
+        "S1_microstrain": 200, "S2_microstrain": 500, "S3_microstrain": 500,
+        "S4_microstrain": 500, "theta_S1_deg": 3, "theta_S2_deg": 4, "theta_S3_deg": 5,
+        "theta_L1_deg": 0.2, "theta_L2_deg": 0.2, "tau_S1_Nm": 9, "tau_S2_Nm": 6,
+        "tau_S3_Nm": 0.03, "tau_L1_Nm": 20, "tau_L2_Nm": 9, "kappa_se": 8,
     },
     "marginal": {
-        "S1_microstrain": 20, "S2_microstrain": 30, "S3_microstrain": 60,
-        "S4_microstrain": 20, "theta_S1_deg": 20, "theta_S2_deg": 20, "theta_S3_deg": 2,
-        "theta_L1_deg": 0.02, "theta_L2_deg": 0.02, "tau_S1_Nm": 3, "tau_S2_Nm": 4,
-        "tau_S3_Nm": 0.2, "tau_L1_Nm": 2, "tau_L2_Nm": 0.8, "kappa_se": 4,
+        "S1_microstrain": 7, "S2_microstrain": 30, "S3_microstrain": 30, "S4_microstrain": 30,
+        "theta_S1_deg": 20, "theta_S2_deg": 20, "theta_S3_deg": 2, "theta_L1_deg": 0.02,
+        "theta_L2_deg": 0.02, "tau_S1_Nm": 3, "tau_S2_Nm": 4, "tau_S3_Nm": 0.2, "tau_L1_Nm": 2,
+        "tau_L2_Nm": 0.8, "kappa_se": 4,
     },
 }
 

@@ -134,8 +134,10 @@ class StiffPD:
     discrete loop (:func:`mmlib.testbed.diagnostics.discrete_closed_loop`)
     stays stable at every configuration of the 45 degree grid at both LAURA
     angles with **both hold gains doubled** (a 6 dB gain margin):
-    :data:`HOLD_GAIN_MARGIN`.  That is 0.05; the loop with the gains as they
-    are loses stability only at ``zeta`` = 0.16.
+    :data:`HOLD_GAIN_MARGIN`.  That is 0.06 on the truth model of test bed 1.4
+    (0.07 loses it at 3 configurations); the loop with the gains as they are
+    loses stability only at ``zeta`` = 0.18.  With the distal couplers of test
+    bed 1.3 the rule gave 0.05 (and 0.16 without the margin).
 
     Test-bed version 1.2 used ``zeta = 0.7`` (textbook, no margin check); the
     discrete loop was then unstable near 51 Hz at 80 of the 128
@@ -147,11 +149,11 @@ class StiffPD:
     freq_hz : float
         5 Hz.
     zeta : float
-        0.05 (the 6 dB rule above).
+        0.06 (the 6 dB rule above).
     """
 
     freq_hz: float = 5.0
-    zeta: float = 0.05
+    zeta: float = 0.06
 
     def gains(self, J: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Diagonal ``P`` (Nm/rad) and ``D`` (Nm s/rad) for joint inertias ``J``."""

@@ -57,7 +57,7 @@ __all__ = ["TESTBED_VERSION", "MANIFEST", "REQUIRED_META", "record_path", "write
            "terminate_on_sigterm"]
 
 #: Version of the test bed; changes whenever the records would change.
-TESTBED_VERSION = "1.3.0"
+TESTBED_VERSION = "1.4.0"
 #: Manifest file name.
 MANIFEST = "MANIFEST.sha256"
 #: Sidecar fields every test-bed record has (:data:`mmlib.data.REQUIRED_FIELDS` and

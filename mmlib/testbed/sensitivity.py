@@ -58,7 +58,8 @@ ENSEMBLE_REL = 1e-12
 ENSEMBLE_MEMBERS = 1
 #: Records sampled per (LAURA angle, method, series) group, and saturated grid P-PED
 #: records per LAURA angle (:func:`ensemble_specs`): the saturated records and the
-#: special series, whose differences have the longest tails, are sampled whole.
+#: special series, whose differences have the longest tails, are sampled whole
+#: (:func:`_spread` returns every member when asked for at least as many).
 PER_GROUP, SATURATED = 8, 52
 #: The deliberate damping-gain error simulated beside the ensemble (relative), on every
 #: :data:`GAIN_ERROR_EVERY`-th sampled deployment.
@@ -103,10 +104,26 @@ def ensemble_specs(per_group: int = PER_GROUP, saturated: int = SATURATED,
 
 
 def _spread(g: list, n: int) -> list:
+    """``min(n, len(g))`` distinct members of ``g`` spread through it, in ``g``'s order.
+
+    Pick ``i`` is ``i * (step + 1)`` (``step = len(g) // n``), each step one further;
+    where that wraps onto a pick already made, the first unpicked member after it is
+    taken, so that ``n >= len(g)`` returns all of ``g`` (before test bed 1.4 the wrap
+    collapsed picks: 3 of the 6 special records of a LAURA angle, half of the
+    saturated ones).
+    """
     if not g or n <= 0:
         return []
-    step = max(len(g) // n, 1)
-    return [g[i] for i in sorted({(i * step + i) % len(g) for i in range(min(n, len(g)))})]
+    if n >= len(g):
+        return list(g)
+    step = len(g) // n
+    picked: set = set()
+    for i in range(n):
+        j = (i * step + i) % len(g)
+        while j in picked:
+            j = (j + 1) % len(g)
+        picked.add(j)
+    return [g[i] for i in sorted(picked)]
 
 
 #: The record channels' units (the other quantities are analysis results).

@@ -16,11 +16,13 @@ switchable field of :class:`TruthParameters`:
     input and output couplers" of §2.3.1).  §2.4.4 attributes the 6-9 %
     over-estimate of the measured frequencies to "unmodelled compliance in many
     bodies of the physical system.  In particular, the cantilevered link
-    assumption is suspect."  Four stiffnesses (:data:`COUPLERS`); the distal
-    ones of each link (``k_coupler_elbow_in``, ``k_coupler_sara``) are
-    calibrated once, with the two SARA mass corrections below, by the
-    least-squares fit of :mod:`mmlib.testbed.calibrate` against the Table 2.5
-    averages; the proximal ones are rigid (a fit drives them there).
+    assumption is suspect."  Four stiffnesses (:data:`COUPLERS`); the root
+    ones of each cantilevered link (``k_coupler_shoulder``,
+    ``k_coupler_elbow_out``) are calibrated once, with the two SARA mass
+    corrections below, by the least-squares fit of
+    :mod:`mmlib.testbed.calibrate` against the Table 2.5 averages; the distal
+    ones are rigid (test bed 1.4; test beds 1.1-1.3 calibrated the distal ones,
+    :data:`mmlib.testbed.calibrate.PREVIOUS_ADOPTED`).
 ``sara_mass_correction`` (default True)
     Two corrections of the SARA mass model, the second suspect of §2.4.4 ("a
     problem with the SARA mass model"), calibrated with the couplers:
@@ -107,12 +109,18 @@ COUPLERS = ("k_coupler_shoulder", "k_coupler_elbow_in", "k_coupler_elbow_out", "
 #: ``python -m mmlib.testbed.calibrate`` to recompute; the notebook
 #: T-Virtual-Test-Bed shows the fit and its residuals).  Coupler stiffnesses
 #: in Nm/rad, centre-of-mass offsets in m, air-bearing drag in N s/m.
+#: Test bed 1.4 (issue 25's adoption rule): compliance at the roots of the two cantilevered
+#: links, the distal couplers rigid.  Test beds 1.1-1.3 had ``k_coupler_elbow_in=495.919``,
+#: ``k_coupler_sara=549.037`` (the proximal ones rigid), ``sara0_cg_lateral=-0.0379659``,
+#: ``sara_arm_cg_shift=-0.0149266``, ``c_air_bearing=0.168937``.
 CALIBRATED = dict(
-    k_coupler_elbow_in=495.919,
-    k_coupler_sara=549.037,
-    sara0_cg_lateral=-0.0379659,
-    sara_arm_cg_shift=-0.0149266,
-    c_air_bearing=0.168937,
+    k_coupler_shoulder=1556.40,
+    k_coupler_elbow_in=float("inf"),
+    k_coupler_elbow_out=1728.65,
+    k_coupler_sara=float("inf"),
+    sara0_cg_lateral=-0.0522136,
+    sara_arm_cg_shift=-0.0127433,
+    c_air_bearing=0.170708,
 )
 
 
@@ -132,10 +140,17 @@ class TruthParameters:
     k_coupler_shoulder, k_coupler_elbow_in, k_coupler_elbow_out : float
         Couplers of link 1 at the LAURA1 output and at the LAURA2 input, and
         of link 2 at the LAURA2 output (Nm/rad; ``inf`` is rigid;
-        ``k_coupler_elbow_in`` calibrated, the others rigid).
+        ``k_coupler_shoulder`` and ``k_coupler_elbow_out`` calibrated,
+        ``k_coupler_elbow_in`` rigid in :data:`CALIBRATED`).
     k_coupler_sara : float
         Stiffness of the coupler between link 2 and the SARA base (Nm/rad;
-        calibrated).
+        rigid in :data:`CALIBRATED`).
+    sara_lock_compliance : bool
+        With ``sara="locked"`` (the impact tests of §2.4.1), SARA's mechanical
+        joint locks as stiff springs instead of dropped coordinates.
+    k_lock_sara : float
+        Stiffness of each SARA joint lock (Nm/rad; nominal 1000, not fitted:
+        §2.4.1 prints none; it acts in the impact tests only).
     sara_mass_correction : bool
         Apply :attr:`sara0_cg_lateral` and :attr:`sara_arm_cg_shift` (§2.4.4).
     sara0_cg_lateral : float
@@ -157,11 +172,17 @@ class TruthParameters:
         Viscous friction at the LAURA and SARA joints.
     c_joint_laura : float
         Viscous friction at each LAURA joint between input and rotor, output
-        referred (Nm s/rad; calibrated to the structural damping of §6.2).
+        referred (Nm s/rad; nominal, not calibrated: the structural damping of
+        §6.2 is fitted by :attr:`c_air_bearing`).
     c_joint_sara : float
         Viscous friction of each SARA joint (Nm s/rad); nominal 0.005, small
         against the damping gains (direct drive, "low static and viscous
         friction", §2.2.1).
+    air_bearing_drag : bool
+        Viscous drag of the three air films (LAURA elbow, two SARA pads, §2.2.3).
+    c_air_bearing : float
+        Drag of each air film (N s/m; calibrated to the structural damping
+        ``kappa = 0.04 1/s`` of §6.2, :func:`mmlib.testbed.calibrate.fit_air_bearing_drag`).
     torque_limits : bool
         Saturate SARA torques at :attr:`sara_torque_limits`.
     sara_torque_limits : tuple of float
