@@ -14,7 +14,7 @@ import pytest
 
 from mmlib import thesis
 from mmlib.testbed import budget, calibrate
-from mmlib.testbed.truth import CALIBRATED, COUPLERS, TruthParameters
+from mmlib.testbed.truth import CALIBRATED, COUPLERS, PREVIOUS_CALIBRATED, TruthParameters
 
 
 # -- the family ------------------------------------------------------------------------------
@@ -83,9 +83,8 @@ def test_adopted_member_matches_stored_fit_and_is_plausible():
         assert CALIBRATED[f] > calibrate.K_COUPLER_PLAUSIBLE_MIN
 
 
-# the calibration of test beds 1.1-1.3 (truth.CALIBRATED's comment): distal couplers
-PREVIOUS_VALUES = dict(k_coupler_elbow_in=495.919, k_coupler_sara=549.037,
-                       sara0_cg_lateral=-0.0379659, sara_arm_cg_shift=-0.0149266)
+# the calibration of test beds 1.1-1.3: distal couplers, without the air-bearing drag
+PREVIOUS_VALUES = {k: v for k, v in PREVIOUS_CALIBRATED.items() if k != "c_air_bearing"}
 
 
 def test_previous_calibration_fits_table_2_5_better_but_is_out_of_range():

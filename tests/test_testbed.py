@@ -124,7 +124,9 @@ def test_offsets_are_needed_and_couplers_alone_fall_short(fits):
 
 @pytest.fixture(scope="module")
 def adopted_refit():
-    return calibrate.fit_member(calibrate.ADOPTED)  # about 4 s
+    from mmlib.testbed import budget
+
+    return budget.adopted_refit()  # calibrate.fit_member(ADOPTED), about 4 s, computed once
 
 
 def test_calibration_reproduces_stored_values(adopted_refit):

@@ -57,7 +57,7 @@ __all__ = ["calibration_alternatives", "hold_radius", "MATRICES", "BUDGET_ITEMS"
            "RESIDUAL_TOLERANCE", "BUDGET_RECORD_ONLY", "BUDGET_JOBS",
            "full_matrix_stability_study", "budget_case", "pole_budget", "record_variant",
            "record_budget_specs", "record_budget", "record_summary", "calibration_band_study", "N_SPECIAL",
-           "calibration_family", "member_kappa_points",
+           "calibration_family", "adopted_refit", "member_kappa_points",
            "pped_special_study", "RECONSTRUCTION_CASES", "RECONSTRUCTION_T0_S",
            "reconstruction_study", "regeneration_ensemble_study", "regeneration_tolerances"]
 
@@ -276,11 +276,23 @@ def hold_radius(stiff: tb_experiments.StiffPD, scale: float) -> np.ndarray:
 
 
 @cached
+def adopted_refit():
+    """The adopted calibration (:data:`mmlib.testbed.calibrate.ADOPTED`) fitted again to
+    Table 2.5 by :func:`mmlib.testbed.calibrate.fit_member` (a
+    :class:`~mmlib.testbed.calibrate.MemberFit`), computed once for ``calibration_band``,
+    notebook T and the calibration tests."""
+    return calibrate.fit_member(calibrate.ADOPTED)
+
+
+@cached
 def calibration_family() -> dict:
     """The wider members of :data:`mmlib.testbed.calibrate.FAMILY` (issue 25), each fitted
     to Table 2.5 by :func:`mmlib.testbed.calibrate.fit_member` (label ->
-    :class:`~mmlib.testbed.calibrate.MemberFit`), computed once for ``calibration_band``."""
-    return calibrate.fit_family()
+    :class:`~mmlib.testbed.calibrate.MemberFit`; the adopted one is :func:`adopted_refit`),
+    computed once for ``calibration_band``."""
+    labels = [k for k, m in calibrate.FAMILY.items() if m.family == "wider"]
+    return {k: adopted_refit() if k == calibrate.ADOPTED else calibrate.fit_member(k)
+            for k in labels}
 
 
 @functools.lru_cache(maxsize=1)

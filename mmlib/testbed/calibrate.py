@@ -181,7 +181,7 @@ def _parameterisation(base: TruthParameters, which: tuple):
     return is_k, params, res
 
 
-def fit_table_2_5(base: TruthParameters | None = None, *, which=FITTED,
+def fit_table_2_5(base: TruthParameters | None = None, *, which=FITTED_DISTAL,
                   starts=(1e3, 3e3, 1e4)) -> FrequencyFit:
     """Least-squares fit of truth-model parameters to Table 2.5 (step 1).
 
@@ -196,7 +196,8 @@ def fit_table_2_5(base: TruthParameters | None = None, *, which=FITTED,
         Other truth-model settings (default :meth:`TruthParameters.calibrated`);
         the fields of ``which`` are replaced.
     which : sequence of str
-        Fields to fit: coupler stiffnesses of
+        Fields to fit (default :data:`FITTED_DISTAL`, the calibration of test beds 1.1-1.3;
+        the adopted set is fitted by :func:`fit_member`): coupler stiffnesses of
         :data:`mmlib.testbed.truth.COUPLERS` (fitted in ``log k`` between 10
         and 1e9 Nm/rad; ``inf`` elsewhere is rigid) and centre-of-mass offsets
         of :data:`OFFSET_BOUNDS` (fitted linearly within those bounds).

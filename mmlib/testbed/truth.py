@@ -93,6 +93,7 @@ __all__ = [
     "ACTUATORS",
     "ENCODERS",
     "CALIBRATED",
+    "PREVIOUS_CALIBRATED",
 ]
 
 #: Strain gauge names: S1, S2 on link 1, S3, S4 on link 2 (Figure 2.6).
@@ -110,9 +111,7 @@ COUPLERS = ("k_coupler_shoulder", "k_coupler_elbow_in", "k_coupler_elbow_out", "
 #: T-Virtual-Test-Bed shows the fit and its residuals).  Coupler stiffnesses
 #: in Nm/rad, centre-of-mass offsets in m, air-bearing drag in N s/m.
 #: Test bed 1.4 (issue 25's adoption rule): compliance at the roots of the two cantilevered
-#: links, the distal couplers rigid.  Test beds 1.1-1.3 had ``k_coupler_elbow_in=495.919``,
-#: ``k_coupler_sara=549.037`` (the proximal ones rigid), ``sara0_cg_lateral=-0.0379659``,
-#: ``sara_arm_cg_shift=-0.0149266``, ``c_air_bearing=0.168937``.
+#: links, the distal couplers rigid (test beds 1.1-1.3: :data:`PREVIOUS_CALIBRATED`).
 CALIBRATED = dict(
     k_coupler_shoulder=1556.40,
     k_coupler_elbow_in=float("inf"),
@@ -121,6 +120,15 @@ CALIBRATED = dict(
     sara0_cg_lateral=-0.0522136,
     sara_arm_cg_shift=-0.0127433,
     c_air_bearing=0.170708,
+)
+#: The calibration of test beds 1.1-1.3 (:data:`mmlib.testbed.calibrate.PREVIOUS_ADOPTED`):
+#: the distal couplers of each link, the proximal ones rigid (``TruthParameters`` defaults).
+PREVIOUS_CALIBRATED = dict(
+    k_coupler_elbow_in=495.919,
+    k_coupler_sara=549.037,
+    sara0_cg_lateral=-0.0379659,
+    sara_arm_cg_shift=-0.0149266,
+    c_air_bearing=0.168937,
 )
 
 
