@@ -1,32 +1,31 @@
 """Benchmark: the time loop of the virtual test bed (mmlib.testbed.experiments.simulate).
 
 A deployment record is 100 040 control periods (4000 Hz from -5 s to 20 s, plus the
-first gauge window); :func:`~mmlib.testbed.experiments.simulate` runs the records of a
-batch together, one step of Python and numpy per period: the encoder quantisation, LAURA
-P control, SARA PD with the FIR rate filter, the torque limits, the gauge averaging, and
-one batched ``np.matmul(Phi_big, [x, w])`` that advances the discretised truth plant and
-gives its outputs.  This times ``simulate`` on batches of 1, 8 and 64 deployment records
-(``deploy_L2-015_im``, the committed settings; the time includes the few per-record
-set-up operations, under 2 % of it), per record and per step.
+first gauge window).  The loop (the encoder quantisation, LAURA P control, SARA PD with
+the FIR rate filter, the torque limits, the gauge averaging, and the plant's dense step
+``[x, y] = Phi_big [x, w]``) is compiled, one call per record
+(:mod:`mmlib.testbed._loop`, numba, issue 24 item 4).  This times ``simulate`` on
+batches of 1, 8 and 64 deployment records (``deploy_L2-015_im``, the committed settings;
+the time includes the per-record set-up: the truth model, its discretisation, the gains),
+per record and per period.
 
-The floor (issue 24): the plant's dense step is the only arithmetic that grows with the
-state, ``(2n + n_out) x (2n + n_act + 1)`` multiply-adds per record and period
-(123 x 120 for n = 57); the same batched matmul alone, on arrays of the loop's shapes,
-over the same number of steps, is timed in the same run.  ``floor_ratio`` is the loop's
-time over that floor at batch 64 (the regeneration's batches have up to 64 records) and
-``overhead`` the share of the loop's time outside the floor; at batch 1 the loop is
-the per-call cost of some twenty numpy calls per step, at batch 64 it is the matmul.
+The floor: the plant's dense step is the only arithmetic that grows with the state,
+``(2n + n_out) x (2n + n_act + 1)`` multiply-adds per record and period (123 x 120 for
+n = 57).  ``floor_s_per_record`` is that step alone, compiled the same way (the same loops
+over a matrix of the loop's shape), over the same number of periods; ``floor_ratio`` the
+loop's time per record at batch 64 over it.  ``numpy_floor_s_per_record`` is the floor of
+the numpy loop this replaced: its batched ``np.matmul`` alone at batch 64 (the batch's
+matrices, 7.5 MB, streamed from memory every period), for comparison.
 
-Targets (issue 24 item 4): floor_ratio at most 1.4 at batch 64 (1.5 before the loop
-worked in preallocated buffers), under 25 us per step at batch 1 (45 us before).  A compiled loop or a modal reduction of
-the plant would go below this floor; neither is in the compendium (see issue 24).
+Targets (issue 24 item 4): floor_ratio at most 1.4 at batch 64; the numpy loop was at
+0.46 / 0.62 / 1.9 s per record at batch 64 / 8 / 1 (its floor 0.38 s per record).
 
 The last line is (one line)
 
     testbed_loop_s_per_record_b64=<x> s_per_record_b8=<x8> s_per_record_b1=<x1>
-    per_step_us=<y> floor_s_per_record=<f> floor_ratio=<x/f>
+    per_step_us=<y> floor_s_per_record=<f> floor_ratio=<x/f> numpy_floor_s_per_record=<g>
 
-(``per_step_us``: batch 64, the whole batch's step).  Run with
+(``per_step_us``: one record's period at batch 64).  Run with
 ``.venv/bin/python benchmarks/testbed_loop.py`` (single-threaded BLAS is set here);
 ``--sizes 1,8`` for a quicker run.
 """
@@ -42,6 +41,7 @@ import argparse  # noqa: E402
 import time  # noqa: E402
 
 import numpy as np  # noqa: E402
+from numba import njit  # noqa: E402
 
 from mmlib.testbed import experiments, records  # noqa: E402
 from mmlib.testbed.truth import truth_model  # noqa: E402
@@ -57,8 +57,8 @@ def n_steps(inst) -> int:
     return k_last - (k_first - dec + 1) + 1
 
 
-def floor_time(nb: int, shape: tuple[int, int], steps: int) -> float:
-    """The batched plant step alone: ``np.matmul(Phi_big, xw, out=z)`` ``steps`` times."""
+def numpy_floor_time(nb: int, shape: tuple[int, int], steps: int) -> float:
+    """The numpy loop's plant step alone: ``np.matmul(Phi_big, xw, out=z)`` ``steps`` times."""
     rng = np.random.default_rng(0)
     Phi = rng.standard_normal((nb, *shape)) * 1e-2
     xw = rng.standard_normal((nb, shape[1], 1))
@@ -66,6 +66,32 @@ def floor_time(nb: int, shape: tuple[int, int], steps: int) -> float:
     t0 = time.perf_counter()
     for _ in range(steps):
         np.matmul(Phi, xw, out=z)
+    return time.perf_counter() - t0
+
+
+@njit(cache=False)
+def _plant_steps(phiT, xw, z, n_x, steps):
+    n_in, n_z = phiT.shape
+    for _ in range(steps):
+        for i in range(n_z):
+            z[i] = 0.0
+        for j in range(n_in):
+            a = xw[j]
+            for i in range(n_z):
+                z[i] += phiT[j, i] * a
+        for i in range(n_x):
+            xw[i] = z[i]
+
+
+def floor_time(shape: tuple[int, int], n_x: int, steps: int) -> float:
+    """One record's plant step alone, compiled as :mod:`mmlib.testbed._loop` does it."""
+    rng = np.random.default_rng(0)
+    phiT = np.ascontiguousarray(rng.standard_normal(shape).T * 1e-2)
+    xw = rng.standard_normal(shape[1])
+    z = np.empty(shape[0])
+    _plant_steps(phiT, xw.copy(), z, n_x, 10)  # compile
+    t0 = time.perf_counter()
+    _plant_steps(phiT, xw, z, n_x, steps)
     return time.perf_counter() - t0
 
 
@@ -87,24 +113,27 @@ def main() -> int:
     flops = 2 * shape[0] * shape[1] * steps  # per record
     print(f"deployment record: {steps} steps, plant step {shape[0]} x {shape[1]} "
           f"({flops / 1e9:.2f} GFLOP per record)")
+    experiments.simulate(specs[:1], **st)  # the loop compiled (or read from numba's cache)
+    tf = floor_time(shape, n_x, steps)
     res = {}
     for nb in sizes:
         t0 = time.perf_counter()
         experiments.simulate(specs[:nb], **st)
         t = time.perf_counter() - t0
-        tf = floor_time(nb, shape, steps)
-        res[nb] = (t, tf)
-        print(f"batch {nb:3d}: {t:6.2f} s, {t / nb:.3f} s per record, {t / steps * 1e6:6.1f} us "
-              f"per step; floor (batched matmul alone) {tf:6.2f} s = {tf / steps * 1e6:6.1f} us "
-              f"per step ({flops * nb / tf / 1e9:.1f} GFLOP/s); loop / floor {t / tf:.2f}, "
-              f"overhead {1 - tf / t:.0%}")
+        res[nb] = t
+        print(f"batch {nb:3d}: {t:6.2f} s, {t / nb:.3f} s per record, "
+              f"{t / nb / steps * 1e6:5.2f} us per record and period; loop / floor "
+              f"{t / nb / tf:.2f}")
     big = max(sizes)
-    t, tf = res[big]
+    tn = numpy_floor_time(64, shape, steps) / 64
+    print(f"floor: the plant step alone {tf:.3f} s per record ({flops / tf / 1e9:.1f} GFLOP/s); "
+          f"the numpy loop's floor (batched matmul at 64) {tn:.3f} s per record")
+    t = res[big]
     line = f"testbed_loop_s_per_record_b{big}={t / big:.3f}"
     for nb in sorted(sizes, reverse=True)[1:]:
-        line += f" s_per_record_b{nb}={res[nb][0] / nb:.3f}"
-    line += (f" per_step_us={t / steps * 1e6:.1f} floor_s_per_record={tf / big:.3f} "
-             f"floor_ratio={t / tf:.2f}")
+        line += f" s_per_record_b{nb}={res[nb] / nb:.3f}"
+    line += (f" per_step_us={t / big / steps * 1e6:.2f} floor_s_per_record={tf:.3f} "
+             f"floor_ratio={t / big / tf:.2f} numpy_floor_s_per_record={tn:.3f}")
     print(line)
     return 0
 

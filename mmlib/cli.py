@@ -116,6 +116,11 @@ def _add_tables(sub: argparse._SubParsersAction) -> None:
     p.add_argument("-q", "--quiet", action="store_true",
                    help="print only the paths written (no progress lines)")
     p.add_argument("--show", action="store_true", help="also print each table's text")
+    p.add_argument("--jobs", type=int, default=2, metavar="N",
+                   help="processes that build tables at the same time (default 2; they "
+                   "share the cache, so 1 is used when MMLIB_CACHE=0)")
+    # internal: a builder process of --jobs (mmlib.results.check.build_in_processes)
+    p.add_argument("--frames-to", metavar="DIR", default=None, help=argparse.SUPPRESS)
     p.set_defaults(func=_run_tables)
 
 
@@ -126,11 +131,31 @@ def _run_tables(args: argparse.Namespace) -> int:
         for name in results.available():
             print(f"{name}\t{results.describe(name)}")
         return 0
-    from .data import DataError
+    import functools
 
+    from . import cache
+    from .data import DataError
+    from .results import check
+
+    if args.jobs < 1:
+        raise CLIError("--jobs must be at least 1", exit_code=2)
+    # builders in processes share the studies through the cache: one process without it
+    many = (functools.partial(check.build_in_processes, jobs=args.jobs)
+            if args.jobs > 1 and cache.enabled() else None)
     try:
+        if args.frames_to is not None:
+            import pandas as pd
+
+            for i, name in enumerate(results.REGISTRY.check(args.names), 1):
+                if not args.quiet:
+                    print(f"building {name} ({i}/{len(args.names)})", file=sys.stderr,
+                          flush=True)
+                pd.to_pickle(results.build(name), Path(args.frames_to) / f"{name}.pkl")
+            return 0
         written = results.write(args.names or None, args.out, echo=not args.quiet,
-                                show=args.show)
+                                show=args.show, build_many=many)
+    except check.BuildError as exc:
+        raise CLIError(f"{exc}; nothing written", exit_code=1) from exc
     except results.UnknownTableError as exc:
         raise CLIError(exc.message, exit_code=2) from exc
     except DataError as exc:  # a bad record under data/raw: names the file and the field

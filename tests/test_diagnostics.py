@@ -94,6 +94,21 @@ def test_delay_margin_shrinks_with_the_derivative_gain():
     assert 0 < m2 < m1 < np.inf
 
 
+def test_delay_margin_reads_a_response_computed_once():
+    # the plant's response does not depend on the gains: passing it gives the same margin
+    w = dg.MARGIN_OMEGA[::3]
+    G = dg.sara_response(*CFG, omega=w)
+    assert G.shape == (w.size, 3, 3)
+    for meth in ("im", "pped"):
+        g = dg.deployment_gains(meth, *CFG)
+        for ctl in ("continuous", "discrete"):
+            m = dg.delay_margin(*CFG, g.P, g.D, omega=w, controller=ctl)
+            assert dg.delay_margin(*CFG, g.P, g.D, omega=w, controller=ctl,
+                                   response=G) == pytest.approx(m, rel=1e-12)
+    with pytest.raises(ValueError, match="response of shape"):
+        dg.delay_margin(*CFG, g.P, g.D, omega=w[:-1], response=G)
+
+
 def test_full_pped_has_a_direction_without_gains():
     # P = J^T K J with a 2 x 3 Jacobian (eq. 3.24): rank 2 at most
     g = dg.deployment_gains("pped", -15.0, 45.0, 90.0, matrices="full")
@@ -133,3 +148,31 @@ def test_record_budget_switches_exactly_one_effect_off():
     tp, inst = tb.record_variant("gauge_noise")
     assert tp == tp0 and inst == replace(inst0, gauge_noise_microstrain=0.0)
     assert len(tb.record_budget_specs()) == 254  # the whole grid, both methods
+
+
+def test_a_record_without_gauge_noise_is_the_committed_one_minus_its_noise():
+    # the premise: the noise is added after the loop and never fed back, so switching it off
+    # changes the strains by exactly experiments.gauge_noise and nothing else
+    from mmlib.testbed import budget as tb
+
+    spec = next(s for s in tb.record_budget_specs() if s.theta_L2 == 60.0 and s.method == "im")
+    tp, quiet = tb.record_variant("gauge_noise")
+    noisy, = experiments.simulate([spec], params=tp, inst=Instruments())
+    clean, = experiments.simulate([spec], params=tp, inst=quiet)
+    cols = [c for c in noisy.data.columns if c.endswith("_microstrain")]
+    others = [c for c in noisy.data.columns if c not in cols]
+    assert len(cols) == 4
+    noise = experiments.gauge_noise(spec, Instruments(), len(noisy.data))
+    np.testing.assert_allclose(noisy.data[cols].to_numpy() - clean.data[cols].to_numpy(),
+                               noise, rtol=0, atol=1e-9)
+    pd.testing.assert_frame_equal(noisy.data[others], clean.data[others])
+    assert noise.std() == pytest.approx(Instruments().gauge_noise_microstrain
+                                        / np.sqrt(Instruments().decimation), rel=0.05)
+    # the budget's noise-free record: the committed one minus that noise, each rounded to
+    # the record's 0.01 ue (so within one digit), every other channel as committed
+    rec = tb.noise_free_record(spec)
+    committed = tb.read_record(tb.tb_records.record_path(paths.DATA_RAW, spec.record_id,
+                                                         spec.kind)[0])
+    assert np.abs(committed.frame[cols].to_numpy() - rec.frame[cols].to_numpy()
+                  - noise).max() <= 0.0101
+    pd.testing.assert_frame_equal(rec.frame[others], committed.frame[others])

@@ -7,8 +7,6 @@ themselves must not import the test bed, which (d) checks.
 import gzip
 import json
 import shutil
-import subprocess
-import sys
 
 import numpy as np
 import pytest

@@ -2,7 +2,6 @@
 their licences, re-importable from their originals, fitted within stated tolerances of the
 values their sources state."""
 
-import gzip
 import json
 
 import numpy as np

@@ -6,7 +6,6 @@ Every case either gives the clean record's answer (gauge offset: kappa within 1 
 """
 
 import gzip
-import io
 import json
 import os
 import re

@@ -199,3 +199,44 @@ def test_scorecard_lives_in_data_derived():
     import mmlib.results as results
 
     assert results.REGISTRY.get("scorecard").default_dir == paths.DATA_DERIVED
+
+
+# -- builders in processes (tables --jobs N) ------------------------------------
+def test_jobs_build_the_package_tables_in_processes_as_in_one(tmp_path, monkeypatch):
+    """``build_in_processes`` gives the frames one process builds (two cheap tables of two
+    modules, so two builder processes), and leaves the scorecard to the caller."""
+    from mmlib import results
+    from mmlib.results import check
+
+    monkeypatch.setenv("MMLIB_CACHE_DIR", str(tmp_path / "cache"))
+    names = ["eq_3_25", "appendix_c_sweep", "scorecard"]
+    assert len(check.partition(names, 2)) == 2
+    frames = check.build_in_processes(names, jobs=2)
+    assert sorted(frames) == ["appendix_c_sweep", "eq_3_25"]
+    for n, df in frames.items():
+        pd.testing.assert_frame_equal(df, results.build(n), check_exact=False, rtol=1e-9)
+
+
+def test_jobs_leave_tables_of_another_registry_to_this_process(demo, tmp_path):
+    from mmlib.results import check
+
+    assert check.build_in_processes(["demo_modes", "demo_gains"], jobs=2) == {}
+    assert main(["tables", "--jobs", "2", "-q", "--out", str(tmp_path)]) == 0
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["demo_gains.csv", "demo_modes.csv"]
+
+
+def test_a_failed_builder_writes_nothing_and_says_so_in_one_line(demo, tmp_path, capsys,
+                                                                  monkeypatch):
+    from mmlib.results import check
+
+    def failing(names, jobs):
+        raise check.BuildError("building demo_modes failed (exit 1)")
+
+    monkeypatch.setattr(check, "build_in_processes", failing)
+    monkeypatch.delenv("MMLIB_CACHE", raising=False)  # builders need the cache
+    assert main(["tables", "--out", str(tmp_path)]) == 1
+    err = capsys.readouterr().err
+    assert err.strip() == "error: building demo_modes failed (exit 1); nothing written"
+    assert list(tmp_path.iterdir()) == []
+    assert main(["tables", "--jobs", "0", "--out", str(tmp_path)]) == 2
+    assert "--jobs must be at least 1" in capsys.readouterr().err

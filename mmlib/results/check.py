@@ -46,6 +46,7 @@ import math
 import os
 import subprocess
 import sys
+import tempfile
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -503,6 +504,55 @@ def rebuild(names: Iterable[str], out: str | os.PathLike[str], *,
             raise BuildError("; ".join(f"building {', '.join(g)} failed (exit {rc})"
                                        for g, rc in failed))
     return names
+
+
+def build_in_processes(names: Iterable[str], jobs: int = 2) -> dict[str, pd.DataFrame]:
+    """Build tables in ``jobs`` processes that share the cache, and return them.
+
+    The tables of :func:`partition` are built by ``python -m mmlib tables NAME ...
+    --frames-to DIR`` processes at the same time (each pickles its frames to a scratch
+    folder, read back here); the scorecard, which quotes the others through the cache, and
+    any table that a fresh ``import mmlib.results`` does not register (a test's own
+    registry), are left to the caller, who builds them after.  This is how ``python -m
+    mmlib tables`` uses both cores: the studies are cached to disk
+    (:mod:`mmlib.cache`), so the caller's later builds read what the builders computed.
+
+    Parameters
+    ----------
+    names : iterable of str
+    jobs : int, default 2
+
+    Returns
+    -------
+    dict
+        ``{name: DataFrame}`` of the tables the builders made.
+
+    Raises
+    ------
+    BuildError
+        If a builder fails (its own one-line error is on standard error above).
+    """
+    from . import MODULES
+    from .registry import REGISTRY
+
+    own = {f"{__package__}.{m}" for m in MODULES}
+    names = [n for n in names if n != "scorecard" and REGISTRY.get(n).func.__module__ in own]
+    groups = partition(names, jobs)
+    if len(groups) < 2:
+        return {}
+    env = dict(os.environ)
+    for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+        env.setdefault(var, "1")  # as rebuild: builders and their workers share the cores
+    with tempfile.TemporaryDirectory(prefix="mmlib-tables-") as tmp:
+        procs = [(g, subprocess.Popen([sys.executable, "-m", "mmlib", "tables", *g,
+                                       "--frames-to", tmp], env=env, stdout=_stderr_fd()))
+                 for g in groups]
+        failed = [(g, p.wait()) for g, p in procs]
+        failed = [(g, rc) for g, rc in failed if rc != 0]
+        if failed:
+            raise BuildError("; ".join(f"building {', '.join(g)} failed (exit {rc})"
+                                       for g, rc in failed))
+        return {n: pd.read_pickle(Path(tmp) / f"{n}.pkl") for g in groups for n in g}
 
 
 #: A cell whose committed magnitude is below this share of its column's largest

@@ -321,6 +321,7 @@ def write(
     echo: bool = True,
     show: bool = False,
     stream: TextIO | None = None,
+    build_many: Callable[[list[str]], dict[str, pd.DataFrame]] | None = None,
 ) -> list[Path]:
     """Build tables and write each to ``OUT/NAME.csv`` (and its companion files).
 
@@ -344,6 +345,11 @@ def write(
         Also print each table's text (``DataFrame.to_string``) under its line.
     stream : file-like, optional
         Where to print the written lines and tables; default :data:`sys.stdout`.
+    build_many : callable, optional
+        Called once with the selected names after they and the output directories are
+        checked; returns ``{name: DataFrame}`` of the tables it built (some or all; the
+        rest are built here, in order, after it).  ``python -m mmlib tables --jobs N``
+        passes :func:`mmlib.results.check.build_in_processes`.
 
     Returns
     -------
@@ -370,10 +376,16 @@ def write(
     for d in dict.fromkeys(out_dir(n) for n in selected):
         ensure_writable_dir(d)  # fail before the (possibly slow) builds
 
+    built = build_many(list(selected)) if build_many is not None else {}
+    rest = [n for n in selected if n not in built]
     frames = []
-    for i, name in enumerate(selected, 1):
+    for name in selected:
+        if name in built:
+            frames.append((name, built[name]))
+            continue
         if echo:
-            print(f"building {name} ({i}/{len(selected)})", file=sys.stderr, flush=True)
+            i = rest.index(name) + 1
+            print(f"building {name} ({i}/{len(rest)})", file=sys.stderr, flush=True)
         frames.append((name, build(name)))
     written: list[Path] = []
     for name, df in frames:

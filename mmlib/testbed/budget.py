@@ -34,7 +34,7 @@ from dataclasses import replace
 import numpy as np
 import pandas as pd
 
-from .. import experiment, grids, kappa
+from .. import experiment, grids, kappa, paths
 from .. import gains as gains_mod
 from ..cache import cached
 from ..closedloop import discrete_verdict, verdict
@@ -51,7 +51,7 @@ from . import experiments as tb_experiments
 from . import records as tb_records
 from .experiments import strain_energy_check
 from .instruments import ENCODER_PPR, Instruments
-from .truth import TruthParameters
+from .truth import GAUGES, TruthParameters
 
 __all__ = ["calibration_alternatives", "hold_radius", "MATRICES", "BUDGET_ITEMS", "ADOPTED",
            "RESIDUAL_TOLERANCE", "BUDGET_RECORD_ONLY", "BUDGET_JOBS",
@@ -101,6 +101,9 @@ def full_matrix_stability_study() -> pd.DataFrame:
     rows = []
     bar = Progress("full-matrix stability", 2 * len(_GRID) ** 2)
     for tL2, s1, s2 in _cases():
+        # the plant's frequency response and its discretisation, the same for every gain set
+        G = dg.sara_response(tL2, s1, s2, omega=_OMEGA)
+        Pd = dg.discrete_plant(tL2, s1, s2)
         for meth in ("pped", "im", "stiff"):
             for mat in (dg.MATRICES if meth != "stiff" else ("diagonal",)):
                 row = dict(laura2_deg=tL2, theta_s1_deg=s1, theta_s2_deg=s2, method=meth,
@@ -124,7 +127,7 @@ def full_matrix_stability_study() -> pd.DataFrame:
                 row["truth_max_real_per_s"] = float(lam.real.max())
                 row["truth_stable"] = stable
                 row["truth_kappa_per_s"] = kappa.kappa_from_poles(A, M, K).kappa
-                Ad, _ = dg.discrete_closed_loop(tL2, s1, s2, P, D)
+                Ad, _ = dg.discrete_loop_matrix(Pd, P, D)
                 rho = dg.spectral_radius(Ad)
                 row["discrete_spectral_radius"] = rho
                 cls = discrete_verdict(rho)
@@ -132,9 +135,9 @@ def full_matrix_stability_study() -> pd.DataFrame:
                 row["discrete_class"] = cls
                 row["p_rank"] = int(np.linalg.matrix_rank(P, tol=1e-9 * np.abs(P).max()))
                 row["delay_margin_continuous_ms"] = 1e3 * dg.delay_margin(
-                    tL2, s1, s2, P, D, omega=_OMEGA)
+                    tL2, s1, s2, P, D, omega=_OMEGA, response=G)
                 row["delay_margin_discrete_ms"] = (1e3 * dg.delay_margin(
-                    tL2, s1, s2, P, D, controller="discrete", omega=_OMEGA)
+                    tL2, s1, s2, P, D, controller="discrete", omega=_OMEGA, response=G)
                     if cls != "unstable" else 0.0)
                 rows.append(row)
         bar.step()
@@ -194,12 +197,50 @@ def record_variant(item: str) -> tuple[TruthParameters, Instruments]:
 BUDGET_JOBS = min(2, os.cpu_count() or 1)
 
 
+def noise_free_record(spec, inst: Instruments | None = None):
+    """The committed record of ``spec`` with its gauge noise switched off.
+
+    The test bed adds the gauge noise after the loop and never feeds it back
+    (:func:`mmlib.testbed.experiments.gauge_noise`), so the record without it is the
+    committed one minus that noise, rounded to the record format's digits as a written
+    record is: the same simulation as the ``none`` rows (no second run of the loop, whose
+    last digits would differ on another machine), with only the noise removed.
+
+    Returns
+    -------
+    mmlib.data.Record
+    """
+    inst = inst if inst is not None else Instruments()
+    csv, _ = tb_records.record_path(paths.DATA_RAW, spec.record_id, spec.kind)
+    rec = read_record(csv)
+    frame = rec.frame.copy()
+    cols = [f"{g}_microstrain" for g in GAUGES]
+    digits = tb_records.FLOAT_FORMATS["microstrain"]
+    clean = frame[cols].to_numpy() - tb_experiments.gauge_noise(spec, inst, len(frame))
+    clean = np.round(clean, digits)
+    clean[clean == 0] = 0.0
+    frame[cols] = clean
+    return replace(rec, frame=frame)
+
+
 def _budget_task(task: tuple[str, float, str]) -> list[dict]:
-    """Simulate, write, read and fit the grid records of one (item, LAURA angle, method)."""
+    """Simulate, write, read and fit the grid records of one (item, LAURA angle, method);
+    ``gauge_noise`` reads the committed records without their noise (:func:`noise_free_record`)."""
     item, tL2, method = task
     tp, inst = record_variant(item)
     stiff = tb_experiments.StiffPD()
     specs = [s for s in record_budget_specs() if s.theta_L2 == tL2 and s.method == method]
+    if item == "gauge_noise":
+        rows = []
+        for s in specs:
+            rec = noise_free_record(s)
+            k = experiment.experiment_kappa(rec, experiment.KAPPA_WINDOW)
+            sat = experiment.saturation_share(rec)
+            rows.append(dict(item=item, switched="off", laura2_deg=s.theta_L2,
+                             theta_s1_deg=s.theta_S1, theta_s2_deg=s.theta_S2, method=method,
+                             kappa_per_s=k.kappa if k.flag == "ok" else np.nan,
+                             flag=k.flag, sat_after_share=sat["sat_after_share"]))
+        return rows
     with np.errstate(over="ignore", invalid="ignore"):  # a loop without limits may diverge
         recs = tb_experiments.simulate(specs, params=tp, inst=inst, stiff=stiff)
     rows = []

@@ -44,7 +44,7 @@ from .instruments import Instruments, discretise, rate_filter
 from .truth import TruthParameters, truth_model
 
 __all__ = ["GainCase", "deployment_gains", "truth_closed_loop", "discrete_closed_loop",
-           "delay_margin", "BUDGET_ITEMS", "budget_params",
+           "delay_margin", "sara_response", "BUDGET_ITEMS", "budget_params",
            "MATRICES"]
 
 #: Gain-matrix structures: as recorded (``diagonal``) and as derived (``full``).
@@ -252,10 +252,34 @@ def spectral_radius(Ad: np.ndarray) -> float:
 MARGIN_OMEGA = 2 * np.pi * np.logspace(-2, np.log10(2000.0), 1500)
 
 
+def sara_response(theta_L2: float, theta_S1: float, theta_S2: float, *,
+                  params: TruthParameters | None = None,
+                  omega: np.ndarray | None = None) -> np.ndarray:
+    """Frequency response of the truth plant from the SARA torques to the SARA angles.
+
+    ``G(j w) = E_S (K - w^2 M + j w C)^-1 B_S`` with the LAURA gains as springs, the plant
+    of :func:`delay_margin`, on ``omega`` (rad/s; default :data:`MARGIN_OMEGA`).  It does
+    not depend on the SARA gains: compute it once per configuration and pass it to
+    :func:`delay_margin` as ``response`` for every gain set there.
+
+    Returns
+    -------
+    ndarray, complex, shape (len(omega), 3, 3)
+    """
+    plant, K = _plant(theta_L2, theta_S1, theta_S2, params)
+    w = MARGIN_OMEGA if omega is None else np.asarray(omega, float)
+    Bs, Es = plant.B[:, 2:5], plant.E[2:5]
+    Z = (-w[:, None, None] ** 2 * plant.M[None] + 1j * w[:, None, None] * plant.C[None]
+         + K[None])
+    X = np.linalg.solve(Z, np.broadcast_to(Bs, (w.size,) + Bs.shape).astype(complex))
+    return Es[None] @ X  # (nw, 3, 3)
+
+
 def delay_margin(theta_L2: float, theta_S1: float, theta_S2: float, P: np.ndarray,
                  D: np.ndarray, *, params: TruthParameters | None = None,
                  controller: str = "continuous", inst: Instruments | None = None,
-                 omega: np.ndarray | None = None) -> float:
+                 omega: np.ndarray | None = None,
+                 response: np.ndarray | None = None) -> float:
     """Smallest extra delay (s) on the SARA torques that destabilises the loop.
 
     Generalized Nyquist: with the same delay ``tau`` on the three SARA
@@ -269,6 +293,9 @@ def delay_margin(theta_L2: float, theta_S1: float, theta_S2: float, P: np.ndarra
     half a sample (``discrete``; valid well below the 2000 Hz Nyquist
     frequency).  Assumes the undelayed loop is stable (check first).
 
+    ``response``: :func:`sara_response` of this configuration, parameters and ``omega``,
+    computed once for several gain sets (the same numbers as computing it here).
+
     Returns
     -------
     float
@@ -276,13 +303,11 @@ def delay_margin(theta_L2: float, theta_S1: float, theta_S2: float, P: np.ndarra
         on the grid.
     """
     inst = inst or Instruments()
-    plant, K = _plant(theta_L2, theta_S1, theta_S2, params)
     w = MARGIN_OMEGA if omega is None else np.asarray(omega, float)
-    Bs, Es = plant.B[:, 2:5], plant.E[2:5]
-    Z = (-w[:, None, None] ** 2 * plant.M[None] + 1j * w[:, None, None] * plant.C[None]
-         + K[None])
-    X = np.linalg.solve(Z, np.broadcast_to(Bs, (w.size,) + Bs.shape).astype(complex))
-    G = Es[None] @ X  # (nw, 3, 3)
+    G = (sara_response(theta_L2, theta_S1, theta_S2, params=params, omega=w)
+         if response is None else response)
+    if G.shape != (w.size, 3, 3):
+        raise ValueError(f"delay_margin: response of shape {G.shape} for {w.size} frequencies")
     if controller == "continuous":
         rate = 1j * w
         zoh = np.ones_like(w, dtype=complex)

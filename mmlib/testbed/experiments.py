@@ -53,6 +53,7 @@ from ..strain import gauge_strain_energy
 from ..recipes import IM_REDUCTION, IM_ZETA, laura_sara_gains
 from ..simulate import free_response
 from ..thesis import IMPACT_CONFIGS
+from ._loop import record_loop  # numba: compiled on first use, cached on disk
 from .instruments import Instruments, discretise, quantise, rate_filter
 from .truth import GAUGES, TruthParameters, truth_model
 
@@ -60,7 +61,7 @@ __all__ = [
     "SEED", "DEPLOYMENT_END_S", "IMPACT_DURATION_S", "TABLE_6_1", "GRID_DEG",
     "ImpactPulse", "StiffPD", "HOLD_GAIN_MARGIN", "SERIES", "Spec", "Perturbation", "impact_specs",
     "deployment_specs", "record_id", "gains_exist", "damping_gains",
-    "simulate", "Record", "StrainEnergyCheck", "strain_energy_check",
+    "simulate", "gauge_noise", "Record", "StrainEnergyCheck", "strain_energy_check",
 ]
 
 #: Base seed of every record's noise generator.
@@ -365,13 +366,28 @@ def _deployment_gains(spec: Spec, stiff: StiffPD) -> dict:
 
 
 # --------------------------------------------------------------------------
-# the discrete closed loop, batched over records
+# the discrete closed loop: set up together, each record compiled (mmlib.testbed._loop)
 # --------------------------------------------------------------------------
+def gauge_noise(spec: Spec, inst: Instruments, n_samples: int) -> np.ndarray:
+    """The noise :func:`simulate` adds to a record's four gauge channels (µε), ``(n_samples, 4)``.
+
+    White noise of ``inst.gauge_noise_microstrain`` per 4000 Hz sample, averaged over the
+    ``inst.decimation`` samples of each recorded one (standard deviation divided by its
+    square root), drawn from ``numpy.random.default_rng([SEED, spec.index])``.  It is added
+    after the loop and never fed back (the controller reads the encoders), so a record
+    without it is the record minus this array.
+    """
+    rng = np.random.default_rng([SEED, spec.index])
+    sig = inst.gauge_noise_microstrain / np.sqrt(inst.decimation)
+    return rng.normal(0.0, sig, size=(n_samples, len(GAUGES)))
+
+
 def simulate(specs: list[Spec], *, params: TruthParameters | None = None,
              inst: Instruments | None = None, pulse: ImpactPulse | None = None,
              stiff: StiffPD | None = None, progress=None,
              perturb: "list[Perturbation | None] | None" = None) -> list[Record]:
-    """Simulate records of one kind together (one batched loop).
+    """Simulate records of one kind: plants and gains set up together, then each record's loop
+    (compiled, :mod:`mmlib.testbed._loop`).
 
     Parameters
     ----------
@@ -383,7 +399,7 @@ def simulate(specs: list[Spec], *, params: TruthParameters | None = None,
     pulse : ImpactPulse, optional
     stiff : StiffPD, optional
     progress : callable, optional
-        Called with a message string every few simulated seconds.
+        Called with a message string after about every quarter of the records.
     perturb : list of Perturbation or None, optional
         One per spec (None: that record unperturbed, as written to ``data/raw``):
         jitters the record's discretised plant, gains and initial state
@@ -499,148 +515,67 @@ def simulate(specs: list[Spec], *, params: TruthParameters | None = None,
         dampP = np.stack([g["P"] for g in P_all])
         dampD = np.stack([g["D"] for g in P_all])
         taps, den = rate_filter(inst)  # on the backward difference (Instruments.rate_estimate)
-        ntap = taps.size
         if den.size > 2:  # pragma: no cover - every option of Instruments is at most first order
             raise ValueError(f"simulate: rate filter of order {den.size - 1} (at most 1)")
         recursive = den.size == 2
         pole = -den[1] if recursive else 0.0
     y0 = np.einsum("bij,bj->bi", np.stack([o[1] for o in outs]), x0)  # outputs at rest
     n_x = 2 * n
-    n_y = y0.shape[1]
     PL = np.array(LAURA_GAINS)
     limL = np.array(LAURA_TORQUE_LIMITS)
     limS = np.array(tp.sara_torque_limits)
 
     # storage
-    gauge_sum = np.zeros((nb, 4))
     rec_gauge = np.zeros((nb, n_rec, 4))
     rec_enc = np.zeros((nb, n_rec, n_enc))
     rec_tau = np.zeros((nb, n_rec, n_act))
-    next_report = 5.0
 
-    # The loop works in buffers and views made here: every numpy call writes with out=
-    # (issue 24: at small batches the cost per call, not the arithmetic, is the time),
-    # and the constants are stored per record (full (nb, .) arrays: numpy then runs one
-    # loop over the batch instead of one per record).  Each call does the floating-point
-    # operation of the formula in its comment, in the same order, so that the records
-    # are bit-identical to those formulae.
+    # The loop itself is compiled (mmlib.testbed._loop): one call per record runs its
+    # 100 040 periods with the record's matrix in the processor's cache (issue 24 item 4).
     if n_act != n_enc:  # pragma: no cover - every plant of the test bed has both
         raise ValueError(f"simulate: {n_act} actuators for {n_enc} encoders")
 
-    def per_record(a):
-        return np.ascontiguousarray(np.broadcast_to(a, (nb, n_enc)))
-
-    q_b = per_record(quantum)
     # LAURA's gains; 1 in SARA's columns, which the PD law overwrites
-    PL_b = per_record(np.concatenate([PL, np.ones(n_enc - 2)]))
-    xw = np.zeros((nb, n_x + n_act + 1))  # the plant's input [x, w] of one period
-    x = xw[:, :n_x]
-    w = xw[:, n_x:]  # torques (n_act), then the impact force
-    w_tau = w[:, :n_act]
-    tau = np.zeros((nb, n_act))  # the torques before the limits (then in w_tau)
-    x[:] = x0
-    z = np.zeros((nb, n_x + n_y))  # the plant's output [x, y] one period later
-    z_x, y = z[:, :n_x], z[:, n_x:]
-    y[:] = y0
-    y_enc, y_gauge = y[:, :n_enc], y[:, n_enc:]
-    in_xw, out_z = xw[:, :, None], z[:, :, None]
-    # this step's encoder reading and the last one (swapped every step)
-    enc, enc_prev = np.zeros((nb, n_enc)), np.zeros((nb, n_enc))
-    thS, thS_prev = enc[:, 2:5], enc_prev[:, 2:5]  # SARA's (deployments)
-    err = np.empty((nb, n_enc))  # reference - reading
+    gain_L = np.concatenate([PL, np.ones(n_enc - 2)])
     if impact:
-        ref = nominal  # LAURA holds the nominal angles
+        ref_dev = np.zeros((nb, 2))
         lim = limL
         # the pulse over the timeline, t = k dt (the values pulse.force gives per step)
         force = pulse.force(np.arange(k0, k0 + n_steps) * dt)
-        w_force = w[:, n_act]
+        none = np.zeros((nb, 3, 3))
+        stiffP = stiffD = dampP = dampD = none
+        taps, pole, recursive = np.zeros(1), 0.0, False
     else:
-        ref = nominal.copy()  # [LAURA (ramped), SARA]
-        refL, nomL = ref[:, :2], nominal[:, :2]
+        ref_dev = dev0
         lim = np.concatenate([limL, limS])  # the actuators are L1, L2, S1, S2, S3
-        ramp_done = False
-        # the reading before the first step (the loop swaps it into enc_prev): at rest
-        enc[:, 2:5] = quantise(nominal[:, 2:] + y0[:, 2:5], quantum[2:])
-        errS = err[:, 2:5]
-        tauS = tau[:, 2:5]
-        tauD = np.empty((nb, 3))
-        rate = np.empty((nb, 3))
-        rate_prev, rate_fb = np.zeros((nb, 3)), np.empty((nb, 3))  # the low-pass's feedback
-        # the rate filter's history, newest first: fd[:, :, pos:pos + ntap]; each step
-        # writes one column (pos - 1), and every fd_len - ntap steps the newest ntap - 1
-        # columns are copied to the end (a ring that needs no shift per step)
-        fd_len = 4 * ntap
-        fd = np.zeros((nb, 3, fd_len))
-        fd_col = [fd[:, :, i] for i in range(fd_len - ntap + 1)]
-        fd_win = [fd[:, :, i:i + ntap] for i in range(fd_len - ntap + 1)]
-        pos = fd_len - ntap + 1
-    lim, nlim = per_record(lim), per_record(-lim)
-    for step in range(n_steps):
-        k = k0 + step
-        t = k * dt
-        enc, enc_prev = enc_prev, enc
-        thS, thS_prev = thS_prev, thS
-        np.add(nominal, y_enc, out=enc)
-        quantise(enc, q_b, out=enc)  # quantise(nominal + y[:, :n_enc], quantum)
+        force = np.zeros(1)
+    lim = np.ascontiguousarray(lim, dtype=float)
+    taps = np.ascontiguousarray(taps, dtype=float)
+    n_in = Phi_big.shape[2]
+    every = max(1, nb // 4)
+    for b in range(nb):
+        xw = np.zeros(n_in)  # the plant's input [x, w] of one period
+        xw[:n_x] = x0[b]
+        yb = y0[b].copy()
+        enc_prev = np.zeros(n_enc)  # the reading before the first period: at rest
         if not impact:
-            if not ramp_done:  # LAURA's reference: refL = nominal[:, :2] + dev0 * (1 - frac)
-                frac = min(max((t - DEPLOY_TIMES[0]) / (DEPLOY_TIMES[1] - DEPLOY_TIMES[0]),
-                               0.0), 1.0)
-                np.multiply(dev0, 1.0 - frac, out=refL)
-                np.add(nomL, refL, out=refL)
-                ramp_done = frac == 1.0
-        np.subtract(ref, enc, out=err)
-        # LAURA: proportional control of the rotor angle relative to the input
-        np.multiply(PL_b, err, out=tau)  # tau[:, :2] = PL * (refL - enc[:, :2])
-        if not impact:
-            # SARA: PD on the angle and its filtered backward difference
-            if pos == 0:
-                fd[:, :, fd_len - ntap + 1:] = fd[:, :, :ntap - 1]
-                pos = fd_len - ntap
-            else:
-                pos -= 1
-            new = fd_col[pos]
-            np.subtract(thS, thS_prev, out=new)
-            np.divide(new, dt, out=new)  # (thS - prev_S) / dt
-            np.matmul(fd_win[pos], taps, out=rate)  # rate = fd_buf @ taps
-            if recursive:  # rate += pole * rate_prev (first-order IIR, rate_filter)
-                np.multiply(rate_prev, pole, out=rate_fb)
-                np.add(rate, rate_fb, out=rate)
-                rate_prev[...] = rate
-            Pm, Dm = (stiffP, stiffD) if t < DEPLOY_TIMES[2] else (dampP, dampD)
-            # tauS = Pm (nominal[:, 2:] - thS) - Dm rate
-            np.einsum("bij,bj->bi", Pm, errS, out=tauS)
-            np.einsum("bij,bj->bi", Dm, rate, out=tauD)
-            np.subtract(tauS, tauD, out=tauS)
-        else:
-            w_force[:] = force[step]
-        if tp.torque_limits:  # w[:, :n_act] = np.clip(tau, -lim, lim)
-            np.maximum(tau, nlim, out=tau)
-            np.minimum(tau, lim, out=w_tau)
-        else:
-            w_tau[...] = tau
-        # record: the 100 Hz sample at t_j averages the 40 gauge samples ending at t_j
-        np.add(gauge_sum, y_gauge, out=gauge_sum)
-        if k >= k_first and (k - k_first) % dec == 0:
-            j = (k - k_first) // dec
-            np.divide(gauge_sum, dec, out=rec_gauge[:, j])
-            rec_enc[:, j] = enc
-            rec_tau[:, j] = w_tau
-            gauge_sum[:] = 0.0
-        # advance the plant one control period: [x, y] = Phi_big [x, w]
-        np.matmul(Phi_big, in_xw, out=out_z)
-        x[:] = z_x
-        if progress is not None and t >= next_report:
-            progress(f"  {kind}: t = {t:5.1f} s of {t_last:.1f} s ({nb} records)")
-            next_report += 5.0
+            enc_prev[2:5] = quantise(nominal[b, 2:] + y0[b, 2:5], quantum[2:])
+        record_loop(np.ascontiguousarray(Phi_big[b].T), xw, yb, np.ascontiguousarray(nominal[b]),
+                    np.ascontiguousarray(ref_dev[b]), quantum, gain_L,
+                    np.ascontiguousarray(stiffP[b]), np.ascontiguousarray(stiffD[b]),
+                    np.ascontiguousarray(dampP[b]), np.ascontiguousarray(dampD[b]),
+                    taps, float(pole), bool(recursive), lim, bool(tp.torque_limits),
+                    force, impact, k0, n_steps, k_first, dec, float(dt),
+                    float(DEPLOY_TIMES[0]), float(DEPLOY_TIMES[1]), float(DEPLOY_TIMES[2]),
+                    enc_prev, rec_gauge[b], rec_enc[b], rec_tau[b])
+        if progress is not None and ((b + 1) % every == 0 or b + 1 == nb):
+            progress(f"  {kind}: {b + 1} of {nb} records simulated")
 
     # assemble records
     times = (k_first + dec * np.arange(n_rec)) * dt
     records = []
     for b, s in enumerate(specs):
-        rng = np.random.default_rng([SEED, s.index])
-        sig = inst.gauge_noise_microstrain / np.sqrt(dec)
-        strain = rec_gauge[b] + rng.normal(0.0, sig, size=rec_gauge[b].shape)
+        strain = rec_gauge[b] + gauge_noise(s, inst, n_rec)
         cols = {"time_s": times}
         for i, g in enumerate(GAUGES):
             cols[f"{g}_microstrain"] = strain[:, i]

@@ -391,7 +391,7 @@ def generate(root: str | os.PathLike, specs: list[Spec] | None = None, *, jobs: 
     """Simulate ``specs`` (default: all) and write their records under ``root``.
 
     Deployments are simulated in groups of one LAURA angle, method and series (up to 64
-    records per batched loop), spread over ``jobs`` processes by
+    records per task), spread over ``jobs`` processes by
     :func:`mmlib.parallel.pmap` (or over a Dask cluster inside
     ``joblib.parallel_config(backend="dask")``); the records do not depend on where
     they were simulated.
