@@ -174,7 +174,12 @@ def test_partition_spreads_the_heavy_units_and_leaves_the_scorecard_last():
     assert len(groups) == 2 and sorted(sum(groups, [])) == sorted(
         n for n in REGISTRY.names() if n != "scorecard")
     where = {check.unit_of(n): i for i, g in enumerate(groups) for n in g}
-    assert where["testbed_budget"] != where["testbed_budget.loss_budget"]
+    # the two heaviest units go to different builders, and the builders' measured loads
+    # differ by at most the heaviest unit (greedy, heaviest first)
+    heavy = sorted(where, key=lambda u: -check.UNIT_SECONDS.get(u, 1.0))
+    assert where[heavy[0]] != where[heavy[1]]
+    load = [sum(check.UNIT_SECONDS.get(u, 1.0) for u in where if where[u] == i) for i in (0, 1)]
+    assert abs(load[0] - load[1]) <= check.UNIT_SECONDS[heavy[0]]
     # a unit is never split: the tables of one study share a builder
     for i, g in enumerate(groups):
         assert all(where[check.unit_of(n)] == i for n in g)

@@ -651,14 +651,12 @@ def tolerance_of(name: str, tolerances: Mapping[str, Tolerance] | None = None) -
 UNITS: dict[str, str] = {"testbed_loss_budget": "testbed_budget.loss_budget",
                          "structural_beyond": "beyond", "structural_beyond_bound": "beyond"}
 
-#: Seconds each unit took in one cold single-builder build on 2 cores (2026-12-17, with
-#: another process running): used only to balance :func:`partition`.
+#: Seconds each unit took in one cold two-builder ``python -m mmlib tables`` on 2 cores
+#: (2026-12-18, after the compiled test-bed loop): used only to balance :func:`partition`.
 UNIT_SECONDS: dict[str, float] = {
-    "testbed_budget": 482.0, "testbed_budget.loss_budget": 431.0,
-    "beyond": 307.0,  # 195 s, and 112 s of the damped LAURA-SARA studies (2026-12-18)
-    "ch6": 50.0, "ch5": 42.0, "ch3": 6.0, "appc": 3.0,
-    "testbed_filters": 75.0,  # 68 s CPU measured once (2026-12-18, loaded machine)
-    "structural": 21.0,  # measured once (2026-12-18, loaded machine)
+    "beyond": 320.0, "testbed_budget": 240.0, "testbed_budget.loss_budget": 206.0,
+    "testbed_filters": 68.0, "ch6": 42.0, "ch5": 27.0, "structural": 9.0, "ch3": 5.0,
+    "appc": 1.0, "ch7": 1.0,
 }
 
 #: The largest cross-machine difference of each column that differed, ``{table: {column:

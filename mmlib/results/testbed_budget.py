@@ -95,6 +95,8 @@ def budget_records() -> pd.DataFrame:
     """Per record κ of the record-budget cases over the 45 deg grid, P-PED and IM: as
     recorded (``none``, the committed records) and with each of :data:`BUDGET_RECORD_ONLY`
     switched off alone, simulated, written to a scratch folder and fitted like the records
+    (``gauge_noise``: the committed records minus their noise,
+    :func:`mmlib.testbed.budget.noise_free_record`, the same loop without a second run)
     (``flag`` ``diverged`` where the simulated loop overflowed; on alone is not simulated:
     :func:`record_variant`)."""
     return record_budget().copy()

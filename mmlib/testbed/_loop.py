@@ -13,9 +13,10 @@ from memory every period (0.46 s per record, at that matmul's floor).  Here a re
 matrix (118 kB) stays in the processor's cache for its 100 040 periods: about 0.2 s per
 record at any batch size (``benchmarks/testbed_loop.py``).
 
-The arithmetic is written out (no BLAS call, no fast-math: no reassociation and no
-fused multiply-add), so every operation and its order are fixed by this source, the
-same on any processor.  The plant step accumulates ``Phi_big[:, j] * xw[j]`` over
+The arithmetic is written out: no BLAS call, and numba's default of no fast-math (no
+reassociation, no fused multiply-add), so every operation and its order are fixed by this
+source rather than by a BLAS kernel chosen for the processor (not yet measured on a
+second machine).  The plant step accumulates ``Phi_big[:, j] * xw[j]`` over
 ``j`` in order for all rows at once (the loop over rows is the one a compiler
 vectorises without reordering a sum); the rate filter sums its taps newest first.
 These orders differ from numpy's BLAS, so records differ from those of the numpy loop

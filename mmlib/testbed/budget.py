@@ -56,7 +56,7 @@ from .truth import GAUGES, TruthParameters
 __all__ = ["calibration_alternatives", "hold_radius", "MATRICES", "BUDGET_ITEMS", "ADOPTED",
            "RESIDUAL_TOLERANCE", "BUDGET_RECORD_ONLY", "BUDGET_JOBS",
            "full_matrix_stability_study", "budget_case", "pole_budget", "record_variant",
-           "record_budget_specs", "record_budget", "record_summary", "calibration_band_study", "N_SPECIAL",
+           "record_budget_specs", "noise_free_record", "record_budget", "record_summary", "calibration_band_study", "N_SPECIAL",
            "calibration_family", "adopted_refit", "member_kappa_points",
            "pped_special_study", "RECONSTRUCTION_CASES", "RECONSTRUCTION_T0_S",
            "reconstruction_study", "regeneration_ensemble_study", "regeneration_tolerances"]
