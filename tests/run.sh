@@ -8,8 +8,9 @@
 #   stream A: the unit tests, then the light notebooks (every notebook not listed below);
 #   stream B: the notebooks that compute the most on a cold cache (HEAVY below).
 # The split is measured, not guessed (pytest --durations, fresh clone, cold cache, both streams
-# running on 2 cores, 18 Dec 2026): unit tests 193 s and notebooks 02 and 07 about 26 s make
-# stream A; notebooks 03, 04, 05, 06, 08, C and T (about 210 s) make stream B, T last: it reads the calibration
+# running on 2 cores): on 18 Dec 2026, after the compiled test-bed loop, stream A (the unit tests
+# 232 s, notebooks 02 and 07 29 s) took 271 s and stream B (03, 04, 05, 06, 08, C and T) 226 s,
+# so notebook 02 (about 20 s) moved to stream B, before T. T runs last: it reads the calibration
 # alternatives that stream A's tests have cached by then (mmlib.testbed.budget; the hold's spectral
 # radii it computes itself: the unit test of the hold reads them from the committed
 # rate_filter_options table). A notebook added later falls into stream A, so none is ever skipped. Stream B prints as it runs; stream A's output follows when both are done. The
@@ -22,7 +23,7 @@ NBVAL=(--nbval-lax --nbval-current-env --nbval-sanitize-with nbval_sanitize.cfg)
 HEAVY=(notebooks/03-Active-Damping-Gains.ipynb notebooks/04-Prediction-Maps.ipynb
        notebooks/05-Simulations.ipynb notebooks/06-Experiments.ipynb
        notebooks/08-Beyond-the-Thesis.ipynb notebooks/C-Guyan-Reduction.ipynb
-       notebooks/T-Virtual-Test-Bed.ipynb)
+       notebooks/02-Model.ipynb notebooks/T-Virtual-Test-Bed.ipynb)
 
 shopt -s nullglob
 ALL=(notebooks/*.ipynb)
