@@ -16,7 +16,7 @@ import pytest
 from mmlib.closedloop import discrete_verdict
 from mmlib import models
 from mmlib.models import laura_sara
-from mmlib.paths import DATA_RAW, ROOT
+from mmlib.paths import DATA_RAW
 from mmlib.thesis import IMPACT_CONFIGS, TABLE_2_5_AVG_HZ
 from mmlib.testbed import calibrate, campaign, experiments, records
 from mmlib.testbed import truth as truth_module
@@ -243,22 +243,22 @@ def test_records_small_enough():
 
 @needs_records
 @pytest.mark.parametrize("rid", ["impact_IV", "deploy_L2+060_im_S1-045_S2-090"])
-def test_regenerating_one_record_agrees_with_the_committed_one(rid):
-    # through the command line (BLAS single-threaded). Bytes are equal only on a machine
-    # whose BLAS kernel rounds as the one that wrote the records did; elsewhere the
-    # record must agree within the measured tolerances (mmlib.testbed.compare), and the
-    # JSON must say what the text says
-    import sys
+def test_regenerating_one_record_agrees_with_the_committed_one(rid, capsys):
+    # through the command line, in this process (make's single-threaded BLAS). Bytes are
+    # equal only on a machine whose BLAS kernel rounds as the one that wrote the records
+    # did; elsewhere the record must agree within the measured tolerances
+    # (mmlib.testbed.compare), and the JSON must say what the text says
+    from mmlib.cli import main
 
-    cmd = [sys.executable, "-m", "mmlib", "testbed", "--only", rid, "--jobs", "1"]
-    out = subprocess.run(cmd + ["--json"], capture_output=True, text=True, cwd=ROOT)
-    assert out.returncode == 0, out.stdout[-2000:] + out.stderr[-2000:]
-    rep = json.loads(out.stdout)
+    code = main(["testbed", "--only", rid, "--jobs", "1", "--json"])
+    out = capsys.readouterr()
+    assert code == 0, out.out[-2000:] + out.err[-2000:]
+    rep = json.loads(out.out)
     assert rep["ok"] and rep["problems"] == []
     (r,) = rep["records"]
     assert r["record"] == rid and r["status"] in ("identical", "within tolerance")
     line = f"{rid}: identical" if r["status"] == "identical" else f"{rid}: equal within tolerance"
-    assert line in out.stderr  # the per-record lines go to stderr with --json
+    assert line in out.err  # the per-record lines go to stderr with --json
     assert "regenerated records agree with the committed ones" in rep["summary"]
 
 
