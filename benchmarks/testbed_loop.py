@@ -44,6 +44,7 @@ import numpy as np  # noqa: E402
 from numba import njit  # noqa: E402
 
 from mmlib.testbed import experiments, records  # noqa: E402
+from mmlib.testbed._loop import plant_step  # noqa: E402
 from mmlib.testbed.truth import truth_model  # noqa: E402
 
 PATTERN = "deploy_L2-015_im_"  # 64 grid records, one batch of the regeneration
@@ -71,20 +72,14 @@ def numpy_floor_time(nb: int, shape: tuple[int, int], steps: int) -> float:
 
 @njit(cache=False)
 def _plant_steps(phiT, xw, z, n_x, steps):
-    n_in, n_z = phiT.shape
     for _ in range(steps):
-        for i in range(n_z):
-            z[i] = 0.0
-        for j in range(n_in):
-            a = xw[j]
-            for i in range(n_z):
-                z[i] += phiT[j, i] * a
+        plant_step(phiT, xw, z)
         for i in range(n_x):
             xw[i] = z[i]
 
 
 def floor_time(shape: tuple[int, int], n_x: int, steps: int) -> float:
-    """One record's plant step alone, compiled as :mod:`mmlib.testbed._loop` does it."""
+    """One record's plant step alone: :func:`mmlib.testbed._loop.plant_step`, ``steps`` times."""
     rng = np.random.default_rng(0)
     phiT = np.ascontiguousarray(rng.standard_normal(shape).T * 1e-2)
     xw = rng.standard_normal(shape[1])

@@ -489,21 +489,35 @@ def rebuild(names: Iterable[str], out: str | os.PathLike[str], *,
     cache_dir.mkdir(parents=True, exist_ok=True)
     env = dict(os.environ, MMLIB_CACHE_DIR=str(cache_dir.resolve()))
     env.setdefault("MPLBACKEND", "Agg")
-    # one BLAS thread per builder, as make sets: two builders and their worker processes
-    # share the cores, and idle OpenBLAS threads spin (20 min instead of 11 on 2 cores)
-    for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
-        env.setdefault(var, "1")
     stages = [partition(names, jobs)] + ([[["scorecard"]]] if "scorecard" in names else [])
     for stage in stages:
-        procs = [(g, subprocess.Popen([sys.executable, "-m", "mmlib", "tables", *g, "--out",
-                                       str(out)], env=env, stdout=_stderr_fd()))
-                 for g in stage]
-        failed = [(g, p.wait()) for g, p in procs]
-        failed = [(g, rc) for g, rc in failed if rc != 0]
-        if failed:
-            raise BuildError("; ".join(f"building {', '.join(g)} failed (exit {rc})"
-                                       for g, rc in failed))
+        _run_builders(stage, ["--out", str(out)], env)
     return names
+
+
+def _run_builders(groups: list[list[str]], args: list[str], env: dict) -> None:
+    """Run ``python -m mmlib tables GROUP... ARGS`` for every group at once and wait for all.
+
+    Each builder gets one BLAS thread unless ``env`` says otherwise, as make sets: two
+    builders and their worker processes share the cores, and idle OpenBLAS threads spin
+    (20 min instead of 11 on 2 cores).  Their progress goes to standard error.
+
+    Raises
+    ------
+    BuildError
+        Naming every builder that failed and its exit code.
+    """
+    env = dict(env)
+    for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+        env.setdefault(var, "1")
+    procs = [(g, subprocess.Popen([sys.executable, "-m", "mmlib", "tables", *g, *args],
+                                  env=env, stdout=_stderr_fd()))
+             for g in groups]
+    failed = [(g, p.wait()) for g, p in procs]
+    failed = [(g, rc) for g, rc in failed if rc != 0]
+    if failed:
+        raise BuildError("; ".join(f"building {', '.join(g)} failed (exit {rc})"
+                                   for g, rc in failed))
 
 
 def build_in_processes(names: Iterable[str], jobs: int = 2) -> dict[str, pd.DataFrame]:
@@ -540,18 +554,8 @@ def build_in_processes(names: Iterable[str], jobs: int = 2) -> dict[str, pd.Data
     groups = partition(names, jobs)
     if len(groups) < 2:
         return {}
-    env = dict(os.environ)
-    for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
-        env.setdefault(var, "1")  # as rebuild: builders and their workers share the cores
     with tempfile.TemporaryDirectory(prefix="mmlib-tables-") as tmp:
-        procs = [(g, subprocess.Popen([sys.executable, "-m", "mmlib", "tables", *g,
-                                       "--frames-to", tmp], env=env, stdout=_stderr_fd()))
-                 for g in groups]
-        failed = [(g, p.wait()) for g, p in procs]
-        failed = [(g, rc) for g, rc in failed if rc != 0]
-        if failed:
-            raise BuildError("; ".join(f"building {', '.join(g)} failed (exit {rc})"
-                                       for g, rc in failed))
+        _run_builders(groups, ["--frames-to", tmp], dict(os.environ))
         return {n: pd.read_pickle(Path(tmp) / f"{n}.pkl") for g in groups for n in g}
 
 

@@ -29,7 +29,24 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-__all__ = ["record_loop"]
+__all__ = ["plant_step", "record_loop"]
+
+
+@njit(cache=True, nogil=True)
+def plant_step(phiT, xw, z):
+    """One period of the plant, ``z = [x, y] = Phi_big [x, w]``, into ``z``.
+
+    Accumulates ``Phi_big[:, j] * xw[j]`` over ``j`` in order, for all rows at once
+    (``phiT`` is ``Phi_big`` transposed): the floor of :func:`record_loop`, timed alone by
+    ``benchmarks/testbed_loop.py``.
+    """
+    n_in, n_z = phiT.shape
+    for i in range(n_z):
+        z[i] = 0.0
+    for j in range(n_in):
+        a = xw[j]
+        for i in range(n_z):
+            z[i] += phiT[j, i] * a
 
 
 @njit(cache=True, nogil=True)
@@ -151,13 +168,7 @@ def record_loop(phiT, xw, y, nominal, dev0, quantum, gain_L, stiffP, stiffD, dam
                 rec_tau[jr, i] = xw[n_x + i]
         for i in range(n_enc):
             enc_prev[i] = enc[i]
-        # advance the plant one control period: [x, y] = Phi_big [x, w]
-        for i in range(n_z):
-            z[i] = 0.0
-        for j in range(n_in):
-            a = xw[j]
-            for i in range(n_z):
-                z[i] += phiT[j, i] * a
+        plant_step(phiT, xw, z)  # advance the plant one control period
         for i in range(n_x):
             xw[i] = z[i]
         for i in range(n_enc + n_g):

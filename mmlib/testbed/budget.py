@@ -223,6 +223,17 @@ def noise_free_record(spec, inst: Instruments | None = None):
     return replace(rec, frame=frame)
 
 
+def _fitted_row(item: str, spec, rec) -> dict:
+    """The record-budget row of one record (``item`` switched off): κ, its flag, saturation."""
+    with np.errstate(over="ignore", invalid="ignore"):  # huge, growing records
+        k = experiment.experiment_kappa(rec, experiment.KAPPA_WINDOW)
+    sat = experiment.saturation_share(rec)
+    return dict(item=item, switched="off", laura2_deg=spec.theta_L2,
+                theta_s1_deg=spec.theta_S1, theta_s2_deg=spec.theta_S2, method=spec.method,
+                kappa_per_s=k.kappa if k.flag == "ok" else np.nan, flag=k.flag,
+                sat_after_share=sat["sat_after_share"])
+
+
 def _budget_task(task: tuple[str, float, str]) -> list[dict]:
     """Simulate, write, read and fit the grid records of one (item, LAURA angle, method);
     ``gauge_noise`` reads the committed records without their noise (:func:`noise_free_record`)."""
@@ -231,36 +242,21 @@ def _budget_task(task: tuple[str, float, str]) -> list[dict]:
     stiff = tb_experiments.StiffPD()
     specs = [s for s in record_budget_specs() if s.theta_L2 == tL2 and s.method == method]
     if item == "gauge_noise":
-        rows = []
-        for s in specs:
-            rec = noise_free_record(s)
-            k = experiment.experiment_kappa(rec, experiment.KAPPA_WINDOW)
-            sat = experiment.saturation_share(rec)
-            rows.append(dict(item=item, switched="off", laura2_deg=s.theta_L2,
-                             theta_s1_deg=s.theta_S1, theta_s2_deg=s.theta_S2, method=method,
-                             kappa_per_s=k.kappa if k.flag == "ok" else np.nan,
-                             flag=k.flag, sat_after_share=sat["sat_after_share"]))
-        return rows
+        return [_fitted_row(item, s, noise_free_record(s)) for s in specs]
     with np.errstate(over="ignore", invalid="ignore"):  # a loop without limits may diverge
         recs = tb_experiments.simulate(specs, params=tp, inst=inst, stiff=stiff)
     rows = []
     with tempfile.TemporaryDirectory(prefix="mmlib-budget-") as tmp:
         for r in recs:
-            row = dict(item=item, switched="off", laura2_deg=r.spec.theta_L2,
-                       theta_s1_deg=r.spec.theta_S1, theta_s2_deg=r.spec.theta_S2,
-                       method=method)
             if not np.isfinite(r.data.to_numpy()).all():
-                rows.append(dict(row, kappa_per_s=np.nan, flag="diverged",
+                rows.append(dict(item=item, switched="off", laura2_deg=r.spec.theta_L2,
+                                 theta_s1_deg=r.spec.theta_S1, theta_s2_deg=r.spec.theta_S2,
+                                 method=method, kappa_per_s=np.nan, flag="diverged",
                                  sat_after_share=np.nan))
                 continue
             csv, _ = tb_records.write_record(tmp, r, params=tp, inst=inst,
                                              pulse=tb_experiments.ImpactPulse(), stiff=stiff)
-            rec = read_record(csv)
-            with np.errstate(over="ignore", invalid="ignore"):  # huge, growing records
-                k = experiment.experiment_kappa(rec, experiment.KAPPA_WINDOW)
-            sat = experiment.saturation_share(rec)
-            rows.append(dict(row, kappa_per_s=k.kappa if k.flag == "ok" else np.nan,
-                             flag=k.flag, sat_after_share=sat["sat_after_share"]))
+            rows.append(_fitted_row(item, r.spec, read_record(csv)))
     return rows
 
 
